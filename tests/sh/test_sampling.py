@@ -1,0 +1,91 @@
+"""Sampling schemes: measures, distributions, convergence rates and exactness."""
+
+import numpy as np
+import pytest
+
+from shvis.sh import eval_basis, gauss_legendre, n_coeffs, sample_cosine_hemisphere, sample_sphere
+from shvis.sh.sampling import HEMISPHERE_SCHEMES, SPHERE_SCHEMES, radical_inverse_base2
+
+
+@pytest.mark.parametrize("scheme", SPHERE_SCHEMES)
+def test_sphere_weights_and_unit_dirs(scheme):
+    dirs, w = sample_sphere(scheme, 1000, seed=1)
+    np.testing.assert_allclose(w.sum(), 4 * np.pi, rtol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(dirs, axis=1), 1.0, atol=1e-12)
+    # int z^2 = 4 pi / 3. Uniform MC: relative stderr sqrt(4/45) / (1/3) / sqrt(1000) = 2.8 %,
+    # allowed 4 sigma; the deterministic and stratified schemes are far better than 1 %.
+    rtol = 4 * 0.028 if scheme == "uniform" else 0.01
+    np.testing.assert_allclose((w * dirs[:, 2] ** 2).sum(), 4 * np.pi / 3, rtol=rtol)
+
+
+@pytest.mark.parametrize("scheme", HEMISPHERE_SCHEMES)
+def test_cosine_hemisphere(scheme):
+    dirs, w = sample_cosine_hemisphere(scheme, 4096, seed=2)
+    assert dirs[:, 2].min() >= 0
+    np.testing.assert_allclose(w.sum(), np.pi, rtol=1e-12)
+    # density cos/pi: E[cos] = 2/3 and the estimator of int_H cos^2 dw = 2 pi / 3
+    np.testing.assert_allclose(dirs[:, 2].mean(), 2 / 3, rtol=0.02)
+    np.testing.assert_allclose((w * dirs[:, 2]).sum(), 2 * np.pi / 3, rtol=0.02)
+
+
+def test_seed_reproducible_and_distinct():
+    a, _ = sample_sphere("uniform", 100, seed=5)
+    b, _ = sample_sphere("uniform", 100, seed=5)
+    c, _ = sample_sphere("uniform", 100, seed=6)
+    np.testing.assert_array_equal(a, b)
+    assert np.abs(a - c).max() > 0.1
+
+
+def test_stratified_count_is_the_nearest_square():
+    dirs, w = sample_sphere("stratified", 250, seed=0)
+    assert len(dirs) == 16 * 16
+
+
+def test_radical_inverse():
+    np.testing.assert_allclose(
+        radical_inverse_base2(np.arange(8)), [0, 0.5, 0.25, 0.75, 0.125, 0.625, 0.375, 0.875]
+    )
+
+
+def test_gauss_legendre_is_exact_for_band_limited_products():
+    lmax = 12
+    for seed in (None, 3):
+        dirs, w = gauss_legendre(lmax, seed=seed)
+        Y = eval_basis(dirs, lmax)
+        np.testing.assert_allclose(Y.T @ (w[:, None] * Y), np.eye(n_coeffs(lmax)), atol=1e-12)
+
+
+def _rms_error(scheme, n, seeds=12):
+    """RMS error of the estimate of int exp(x) dw = 4 pi sinh(1)."""
+    exact = 4 * np.pi * np.sinh(1.0)
+    errs = []
+    for seed in range(seeds):
+        d, w = sample_sphere(scheme, n, seed=seed)
+        errs.append((w * np.exp(d[:, 0])).sum() - exact)
+    return np.sqrt(np.mean(np.square(errs)))
+
+
+def test_convergence_rates_where_monte_carlo_is_slow():
+    ns = np.array([64, 256, 1024, 4096])
+    slope = {
+        s: np.polyfit(np.log(ns), np.log([_rms_error(s, n) for n in ns]), 1)[0]
+        for s in ("uniform", "stratified", "fibonacci")
+    }
+    assert -0.65 < slope["uniform"] < -0.35  # N^-1/2
+    assert slope["stratified"] < -0.8  # jittered: N^-3/4 or better for smooth f
+    assert slope["fibonacci"] < -0.8
+    d, w = sample_sphere("gauss_legendre", 400)
+    np.testing.assert_allclose((w * np.exp(d[:, 0])).sum(), 4 * np.pi * np.sinh(1.0), rtol=1e-13)
+
+
+@pytest.mark.parametrize("n", [0, -3, 2.5])
+def test_bad_counts(n):
+    with pytest.raises(ValueError, match="sample count"):
+        sample_sphere("uniform", n)
+
+
+def test_unknown_scheme():
+    with pytest.raises(ValueError, match="unknown sampling scheme"):
+        sample_sphere("sobol", 10)
+    with pytest.raises(ValueError, match="unknown hemisphere scheme"):
+        sample_cosine_hemisphere("gauss_legendre", 10)

@@ -1,0 +1,48 @@
+"""The ``shvis`` command end to end, in subprocesses (real argument parsing, real exit codes)."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+from PIL import Image
+
+
+def run_shvis(*args, cwd=None):
+    return subprocess.run(
+        [sys.executable, "-m", "shvis.cli", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=600,
+    )
+
+
+def test_demo_writes_the_lobe_picture(tmp_path):
+    out = tmp_path / "lobes.png"
+    res = run_shvis("demo", "-o", str(out))
+    assert res.returncode == 0, res.stderr
+    assert str(out) in res.stdout
+    img = np.asarray(Image.open(out).convert("RGB")).astype(int)
+    green = (img[..., 1] > img[..., 0] + 40) & (img[..., 1] > img[..., 2] + 40)
+    red = (img[..., 0] > img[..., 1] + 40) & (img[..., 0] > img[..., 2] + 40)
+    assert green.mean() > 0.02 and red.mean() > 0.02  # both signs drawn
+
+
+def test_bench_sh_quick_writes_json_and_charts(tmp_path):
+    res = run_shvis("bench", "sh", "--quick", "--out-dir", str(tmp_path))
+    assert res.returncode == 0, res.stderr
+    data = json.loads((tmp_path / "sh.json").read_text())
+    assert set(data["summary"]) >= {
+        "rotation_blocks_ms",
+        "basis_ratio_auto_vs_sphericart_same_threads",
+    }
+    for name in ("sh_basis", "sh_rotation", "sh_projection", "sh_failures"):
+        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
+
+
+def test_bad_lmax_is_a_clear_error(tmp_path):
+    res = run_shvis("demo", "--lmax", "-3", "-o", str(tmp_path / "x.png"))
+    assert res.returncode == 2
+    assert "lmax must be in" in res.stderr
+    assert not (tmp_path / "x.png").exists()
