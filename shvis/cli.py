@@ -12,7 +12,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 DEFAULT_OUT = Path("out")
-BENCH_SUITES = ("sh",)
+LAYOUT_CHOICES = ("latlong", "hcross", "vcross", "vstrip", "hstrip")
+BENCH_SUITES = ("sh", "env")
 
 
 class UserError(Exception):
@@ -26,11 +27,37 @@ def _demo(args: argparse.Namespace) -> None:
     print(f"wrote the SH basis lobes (l = 0..{args.lmax}) to {path.resolve()}")
 
 
+def _env_info(args: argparse.Namespace) -> None:
+    import json
+
+    from shvis.lighting.report import describe, format_report, load_environment
+
+    info = describe(load_environment(args.file, up=args.up, layout=args.layout), lmax=args.lmax)
+    print(json.dumps(info, indent=2) if args.json else format_report(info))
+
+
+def _env_convert(args: argparse.Namespace) -> None:
+    from shvis.lighting.report import load_environment
+
+    env = load_environment(args.input, up="y", layout=args.layout)
+    if args.to == "latlong":
+        out = env.to_latlong(args.size)
+        path = out.save(args.output, layout="latlong")
+    else:
+        out = env.to_cubemap(args.size)
+        path = out.save(args.output, layout=args.cube_layout)
+    print(
+        f"wrote {path} ({args.to}, {out.resolution[0]} x {out.resolution[1]}"
+        f"{' per face' if out.kind == 'cube' else ''})"
+    )
+
+
 def _bench(args: argparse.Namespace) -> None:
+    import importlib
+
     suites = BENCH_SUITES if args.suite == "all" else (args.suite,)
     for suite in suites:
-        if suite == "sh":
-            from shvis.bench.sh import run as run_suite
+        run_suite = importlib.import_module(f"shvis.bench.{suite}").run
         written = run_suite(args.out_dir, quick=args.quick)
         for path in written:
             print(f"wrote {path}")
@@ -51,6 +78,44 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--lmax", type=int, default=4, help="highest band shown (default: 4)")
     demo.set_defaults(func=_demo)
+
+    env = sub.add_parser("env", help="inspect and convert HDR environments")
+    env_sub = env.add_subparsers(dest="env_command", required=True)
+    info = env_sub.add_parser("info", help="resolution, range, bad pixels, SH, recommended lmax")
+    info.add_argument("file", help="EXR or .hdr file, or 'sky' for the built-in sun and sky")
+    info.add_argument("--lmax", type=int, default=4, help="bands to report (default: 4)")
+    info.add_argument("--up", choices=("y", "z"), default="y", help="the file's up axis")
+    info.add_argument(
+        "--layout",
+        choices=LAYOUT_CHOICES,
+        default=None,
+        help="override the layout detected from the shape",
+    )
+    info.add_argument("--json", action="store_true", help="print JSON instead of text")
+    info.set_defaults(func=_env_info)
+    convert = env_sub.add_parser("convert", help="lat-long <-> cube map, written as EXR")
+    convert.add_argument("input")
+    convert.add_argument("output", type=Path)
+    convert.add_argument("--to", choices=("cube", "latlong"), required=True)
+    convert.add_argument(
+        "--size",
+        type=int,
+        default=None,
+        help="lat-long width or cube face size (default: thesis eq. 6.1)",
+    )
+    convert.add_argument(
+        "--cube-layout",
+        choices=LAYOUT_CHOICES[1:],
+        default="vcross",
+        help="layout of the written cube map (default: %(default)s)",
+    )
+    convert.add_argument(
+        "--layout",
+        choices=LAYOUT_CHOICES,
+        default=None,
+        help="override the input layout detected from the shape",
+    )
+    convert.set_defaults(func=_env_convert)
 
     bench = sub.add_parser("bench", help="speed/accuracy benchmarks writing JSON + PNG charts")
     bench.add_argument("suite", choices=(*BENCH_SUITES, "all"))

@@ -1,0 +1,26 @@
+"""Layering: lower layers never import Qt, and the headless ones not VTK either.
+
+napari's rule, checked in a fresh interpreter per module so nothing else has imported them.
+"""
+
+import subprocess
+import sys
+
+import pytest
+
+NO_VTK = ["shvis.sh", "shvis.sh.euler", "shvis.sh.windowing", "shvis.bench.sh",
+          "shvis.lighting", "shvis.lighting.bands", "shvis.lighting.report", "shvis.bench.env"]
+GUI = ("PyQt5", "pyvistaqt")
+GL_AND_VTK = ("vtkmodules", "pyvista")
+
+
+def imported(module):
+    code = f"import sys, {module}; print(' '.join(sorted(sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return set(out.stdout.split())
+
+
+@pytest.mark.parametrize("module", NO_VTK)
+def test_headless_modules_import_no_gui_and_no_vtk(module):
+    mods = imported(module)
+    assert not [m for m in (*GUI, *GL_AND_VTK) if m in mods]
