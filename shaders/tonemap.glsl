@@ -1,7 +1,7 @@
 // tonemap.glsl -- linear HDR radiance to display values, shared by the SH object shader
 // and the skybox. Same formulas as shvis/lighting/tonemap.py (tested against it).
 //
-// Inserted as a library (no //VTK:: tag of its own) by shvis.render.shaders.
+// Inserted as a library (no VTK:: tag of its own) by shvis.render.shaders.
 // Uniforms (declared by the including shader through VTK's custom uniforms):
 //   float u_exposure   exposure in stops (x * 2^stops)
 //   int   u_operator   0 linear (clamp), 1 Reinhard x/(1+x), 2 filmic (Narkowicz ACES fit)

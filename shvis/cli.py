@@ -13,7 +13,7 @@ from pathlib import Path
 
 DEFAULT_OUT = Path("out")
 LAYOUT_CHOICES = ("latlong", "hcross", "vcross", "vstrip", "hstrip")
-BENCH_SUITES = ("sh", "env")
+BENCH_SUITES = ("sh", "env", "bake")
 
 
 class UserError(Exception):
@@ -49,6 +49,51 @@ def _env_convert(args: argparse.Namespace) -> None:
     print(
         f"wrote {path} ({args.to}, {out.resolution[0]} x {out.resolution[1]}"
         f"{' per face' if out.kind == 'cube' else ''})"
+    )
+
+
+def _bake(args: argparse.Namespace) -> None:
+    import time
+
+    from tqdm import tqdm
+
+    from shvis.bake import bake_cached, load_mesh
+    from shvis.bake.mesh_io import report_of
+
+    mesh = load_mesh(args.mesh)
+    report = report_of(mesh)
+    print(
+        f"{args.mesh}: {report.points} vertices, {report.triangles} triangles"
+        + ("" if report.is_closed else f", open ({report.boundary_edges} boundary edges)")
+    )
+    output = args.output or Path(args.mesh).with_suffix(".baked.vtp").name
+    bar = tqdm(
+        total=mesh.n_points, unit="vtx", unit_scale=True, desc=f"bake {args.mode}", disable=None
+    )
+
+    def progress(done: int, total: int) -> None:
+        bar.update(done - bar.n)
+
+    start = time.perf_counter()
+    try:
+        baked, reused = bake_cached(
+            mesh,
+            output,
+            lmax=args.lmax,
+            mode=args.mode,
+            rays=args.rays,
+            seed=args.seed,
+            scheme=args.scheme,
+            threads=args.threads,
+            progress=progress,
+        )
+    finally:
+        bar.close()
+    seconds = time.perf_counter() - start
+    what = "reused the cache" if reused else f"baked in {seconds:.2f} s"
+    print(
+        f"{what}: {output} (lmax {args.lmax}, {args.mode}, {args.rays} rays); "
+        f"AO mean {float(baked['ao'].mean()):.3f}"
     )
 
 
@@ -116,6 +161,25 @@ def build_parser() -> argparse.ArgumentParser:
         help="override the input layout detected from the shape",
     )
     convert.set_defaults(func=_env_convert)
+
+    bake = sub.add_parser("bake", help="per-vertex SH transfer, AO and bent normals (Embree)")
+    bake.add_argument("mesh", help="VRML, PLY, OBJ, STL, VTK or VTP mesh")
+    bake.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        help="baked .vtp (default: MESH.baked.vtp in the current folder)",
+    )
+    bake.add_argument("--lmax", type=int, default=4, help="highest band (default: 4)")
+    bake.add_argument(
+        "--mode", choices=("unshadowed", "shadowed", "interreflected"), default="shadowed"
+    )
+    bake.add_argument("--rays", type=int, default=256, help="rays per vertex (default: 256)")
+    bake.add_argument("--scheme", choices=("stratified", "fibonacci"), default="stratified")
+    bake.add_argument("--seed", type=int, default=0)
+    bake.add_argument("--threads", type=int, default=None, help="default: all cores")
+    bake.set_defaults(func=_bake)
 
     bench = sub.add_parser("bench", help="speed/accuracy benchmarks writing JSON + PNG charts")
     bench.add_argument("suite", choices=(*BENCH_SUITES, "all"))

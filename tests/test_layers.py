@@ -8,8 +8,16 @@ import sys
 
 import pytest
 
-NO_VTK = ["shvis.sh", "shvis.sh.euler", "shvis.sh.windowing", "shvis.bench.sh",
-          "shvis.lighting", "shvis.lighting.bands", "shvis.lighting.report", "shvis.bench.env"]
+NO_VTK = [
+    "shvis.sh",
+    "shvis.sh.euler",
+    "shvis.sh.windowing",
+    "shvis.bench.sh",
+    "shvis.lighting",
+    "shvis.lighting.bands",
+    "shvis.lighting.report",
+    "shvis.bench.env",
+]
 GUI = ("PyQt5", "pyvistaqt")
 GL_AND_VTK = ("vtkmodules", "pyvista")
 
@@ -24,3 +32,9 @@ def imported(module):
 def test_headless_modules_import_no_gui_and_no_vtk(module):
     mods = imported(module)
     assert not [m for m in (*GUI, *GL_AND_VTK) if m in mods]
+
+
+@pytest.mark.parametrize("module", ["shvis.bake", "shvis.bake.generate", "shvis.bench.bake"])
+def test_bake_layer_touches_no_opengl_and_no_qt(module):
+    mods = imported(module)
+    assert not [m for m in mods if m.startswith(GUI) or "Rendering" in m or "OpenGL" in m]

@@ -1,0 +1,23 @@
+"""``shvis.bake``: meshes, Embree ray casting, SH transfer / AO / bent normals, the cache.
+
+Nothing here touches OpenGL (pyvista's core and VTK's I/O only).
+"""
+
+from shvis.bake.cache import bake_cached, load_baked, save_baked
+from shvis.bake.mesh_io import MeshWarning, load_mesh, prepare_mesh
+from shvis.bake.shade import shade
+from shvis.bake.transfer import MODES, BakeCancelled, BakeSettings, bake
+
+__all__ = [
+    "MODES",
+    "BakeCancelled",
+    "BakeSettings",
+    "MeshWarning",
+    "bake",
+    "bake_cached",
+    "load_baked",
+    "load_mesh",
+    "prepare_mesh",
+    "save_baked",
+    "shade",
+]

@@ -1,0 +1,88 @@
+"""Baked meshes on disk: ``.vtp`` files (ParaView reads them) written atomically.
+
+The bake settings and the SHA-256 of the source mesh travel in the field data
+(``bake_*``); :func:`bake_cached` reuses a file only when both match.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, fields
+from pathlib import Path
+
+import pyvista as pv
+
+from shvis.bake.transfer import BakeSettings, bake, mesh_hash
+from shvis.io_utils import atomic_path
+
+
+def save_baked(mesh: pv.PolyData, path: Path | str) -> Path:
+    """Write a baked mesh as ``.vtp`` via a temporary file and a rename."""
+    path = Path(path)
+    if path.suffix.lower() != ".vtp":
+        raise ValueError(f"{path}: baked meshes are written as .vtp")
+    if "sh_transfer" not in mesh.point_data:
+        raise ValueError(f"{path}: the mesh carries no 'sh_transfer' to save")
+    with atomic_path(path) as tmp:
+        mesh.save(str(tmp), binary=True)
+    return path
+
+
+def settings_of(mesh: pv.PolyData) -> BakeSettings | None:
+    """The :class:`BakeSettings` stored in a baked mesh, or None if it has none."""
+    fd = mesh.field_data
+    try:
+        values = {
+            f.name: type(getattr(BakeSettings(), f.name))(fd[f"bake_{f.name}"][0])
+            for f in fields(BakeSettings)
+        }
+    except (KeyError, IndexError, ValueError):
+        return None
+    return BakeSettings(**values)
+
+
+def load_baked(path: Path | str) -> pv.PolyData:
+    """Read a baked ``.vtp``; ``ValueError`` naming the file when it is not one."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such file")
+    try:
+        mesh = pv.read(str(path))
+    except Exception as exc:
+        raise ValueError(f"{path}: unreadable .vtp ({exc})") from exc
+    if "sh_transfer" not in mesh.point_data or settings_of(mesh) is None:
+        raise ValueError(
+            f"{path}: not a shvis bake (no sh_transfer / bake settings); bake it "
+            "with `shvis bake MESH -o OUT.vtp`"
+        )
+    return mesh
+
+
+def bake_cached(mesh: pv.PolyData, path: Path | str, **settings) -> tuple[pv.PolyData, bool]:
+    """Load ``path`` if it holds this mesh baked with these settings, else bake and save.
+
+    Returns ``(baked, reused)``. Keyword arguments are those of :func:`shvis.bake.bake`.
+    """
+    path = Path(path)
+    wanted = BakeSettings(
+        **{k: v for k, v in settings.items() if k in BakeSettings.__dataclass_fields__}
+    ).validate()
+    if path.exists():
+        try:
+            cached = load_baked(path)
+        except ValueError:
+            cached = None
+        if (
+            cached is not None
+            and settings_of(cached) == wanted
+            and str(cached.field_data["bake_source_hash"][0]) == mesh_hash(mesh)
+        ):
+            return cached, True
+    baked = bake(
+        mesh,
+        **{
+            **asdict(wanted),
+            **{k: v for k, v in settings.items() if k not in BakeSettings.__dataclass_fields__},
+        },
+    )
+    save_baked(baked, path)
+    return baked, False

@@ -1,0 +1,41 @@
+"""Embree ray queries through embreex, with the conventions spelled out.
+
+embreex' ``run(..., query="OCCLUDED")`` returns 0 for an occluded ray and -1 for a free
+one (``astype(bool)`` inverts that); :func:`occluded` returns a plain boolean "blocked".
+Embree intersects both sides of every triangle (no back-face culling): a ray leaving an
+open mesh through its inside hits the back of a face and counts as occluded.
+embreex releases the GIL during queries, so several threads trace in parallel.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from embreex import rtcore_scene as rtcs
+from embreex.mesh_construction import TriangleMesh
+
+
+class RayScene:
+    """A committed Embree scene of one triangle mesh (float32 copies of the arrays)."""
+
+    def __init__(self, points: np.ndarray, faces: np.ndarray) -> None:
+        self._scene = rtcs.EmbreeScene()
+        self._vertices = np.ascontiguousarray(points, dtype=np.float32)
+        self._indices = np.ascontiguousarray(faces, dtype=np.int32)
+        TriangleMesh(self._scene, self._vertices, self._indices)
+
+    def occluded(self, origins: np.ndarray, dirs: np.ndarray) -> np.ndarray:
+        """Boolean (N,): True where the ray from ``origins`` along ``dirs`` hits anything."""
+        hit = self._scene.run(
+            np.ascontiguousarray(origins, dtype=np.float32),
+            np.ascontiguousarray(dirs, dtype=np.float32),
+            query="OCCLUDED",
+        )
+        return np.asarray(hit) != -1
+
+    def intersect(self, origins: np.ndarray, dirs: np.ndarray) -> dict[str, np.ndarray]:
+        """First hits: ``primID`` (-1: miss), barycentrics ``u, v``, ``tfar``, geometric ``Ng``."""
+        return self._scene.run(
+            np.ascontiguousarray(origins, dtype=np.float32),
+            np.ascontiguousarray(dirs, dtype=np.float32),
+            output=1,
+        )

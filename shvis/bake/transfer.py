@@ -1,0 +1,296 @@
+"""Per-vertex SH transfer, ambient occlusion and bent normals (thesis 1.3.1, 2.3.2).
+
+Conventions (DESIGN.md section 3), with ``V`` the visibility and ``n`` the vertex normal:
+
+* ``T_i = (1/pi) int V(w) max(0, n . w) Y_i(w) dw`` -- exitant radiance of albedo ``rho``
+  under light ``L`` is ``rho sum_i L_i T_i``;
+* ``AO = (1/pi) int V(w) max(0, n . w) dw`` (1 = unoccluded; ``AO = sqrt(4 pi) T_0``);
+* bent normal = normalised cosine-weighted mean of the unoccluded directions.
+
+Modes:
+
+``"unshadowed"``  closed form, no rays: ``T = rotate_zonal(clamped_cosine_zh) / pi`` at n.
+``"shadowed"``    cosine-distributed rays (stratified or spherical-Fibonacci pattern,
+                  turned by a random angle about each normal); with density ``cos / pi``
+                  the estimators are ``T_i = (1/N) sum_k V_k Y_i(w_k)``,
+                  ``AO = (1/N) sum_k V_k``, bent ~ ``sum_k V_k w_k`` -- one ray pass gives
+                  all three.
+``"interreflected"`` the shadowed pass with first-hit queries; every occluded ray that hits
+                  the front of a face brings the transfer of the hit point (barycentric
+                  mix of its triangle's vertices) times ``albedo`` (Sloan et al. 2002):
+                  ``T^{b+1} = T^0 + (albedo / N) sum_hits T^b(hit)``. Front and back are
+                  judged by the interpolated vertex normals at the hit, not the winding;
+                  hits on the back (inside a closed object, under an open sheet) bring 0.
+
+Rays start at ``p + offset * diag * n`` (``diag``: the bounding-box diagonal), which keeps
+them off their own faces; Embree tests both sides of every triangle, so an open mesh's
+back faces occlude. Vertices with a zero normal get zero transfer and AO.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import threading
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import pyvista as pv
+
+from shvis.bake.embree import RayScene
+from shvis.sh import n_coeffs
+from shvis.sh.basis import eval_basis_trusted
+from shvis.sh.conventions import check_lmax
+from shvis.sh.sampling import sample_cosine_hemisphere
+from shvis.sh.zonal import clamped_cosine_zh, rotate_zonal
+
+MODES = ("unshadowed", "shadowed", "interreflected")
+SCHEMES = ("stratified", "fibonacci")
+
+#: Bytes of basis values one worker holds at a time (sets the vertex chunk size).
+CHUNK_BYTES = 48 << 20
+
+ProgressFn = Callable[[int, int], None]
+CancelFn = Callable[[], bool]
+
+
+class BakeCancelled(Exception):
+    """Raised by :func:`bake` when its ``cancel`` callback returned True."""
+
+
+@dataclass(frozen=True)
+class BakeSettings:
+    """Everything that determines a bake's result (stored in the output's field data)."""
+
+    lmax: int = 4
+    mode: str = "shadowed"
+    rays: int = 256
+    seed: int = 0
+    scheme: str = "stratified"
+    offset: float = 1e-4
+    bounces: int = 1
+    albedo: float = 0.8
+
+    def validate(self) -> BakeSettings:
+        """Return self, or raise ``ValueError`` saying which setting is wrong."""
+        check_lmax(self.lmax)
+        if self.mode not in MODES:
+            raise ValueError(f"mode must be one of {', '.join(MODES)}, got {self.mode!r}")
+        if self.scheme not in SCHEMES:
+            raise ValueError(f"scheme must be one of {', '.join(SCHEMES)}, got {self.scheme!r}")
+        if self.mode != "unshadowed" and not 1 <= self.rays <= 1 << 20:
+            raise ValueError(f"rays must be in [1, 1048576], got {self.rays}")
+        if not 0 < self.offset < 0.1:
+            raise ValueError(
+                f"offset must be in (0, 0.1) of the bounding-box diagonal, got {self.offset}"
+            )
+        if self.mode == "interreflected" and not (1 <= self.bounces <= 8 and 0 <= self.albedo < 1):
+            raise ValueError(
+                f"interreflection needs 1..8 bounces and albedo in [0, 1), got "
+                f"{self.bounces} and {self.albedo}"
+            )
+        return self
+
+
+def mesh_hash(mesh: pv.PolyData) -> str:
+    """SHA-256 of the points, faces and normals: what a cached bake depends on."""
+    h = hashlib.sha256()
+    h.update(np.ascontiguousarray(mesh.points, dtype=np.float64).tobytes())
+    h.update(np.ascontiguousarray(mesh.regular_faces, dtype=np.int64).tobytes())
+    h.update(np.ascontiguousarray(mesh.point_data["Normals"], dtype=np.float64).tobytes())
+    return h.hexdigest()
+
+
+def bake(
+    mesh: pv.PolyData,
+    lmax: int = 4,
+    mode: str = "shadowed",
+    rays: int = 256,
+    seed: int = 0,
+    *,
+    scheme: str = "stratified",
+    offset: float = 1e-4,
+    bounces: int = 1,
+    albedo: float = 0.8,
+    threads: int | None = None,
+    progress: ProgressFn | None = None,
+    cancel: CancelFn | None = None,
+) -> pv.PolyData:
+    """Bake transfer, AO and bent normals; returns a copy of ``mesh`` carrying them.
+
+    Parameters
+    ----------
+    mesh : pyvista.PolyData
+        Triangles with point ``Normals`` (as :func:`shvis.bake.load_mesh` returns).
+    lmax, mode, rays, seed, scheme, offset, bounces, albedo
+        See :class:`BakeSettings` and the module docstring.
+    threads : int, optional
+        Worker threads tracing vertex chunks (default: all cores).
+    progress : callable(done, total), optional
+        Called from the calling thread with vertices finished so far.
+    cancel : callable() -> bool, optional
+        Polled between chunks; when it returns True the bake stops with
+        :class:`BakeCancelled` and nothing is returned or written.
+
+    Returns
+    -------
+    pyvista.PolyData with point data ``sh_transfer`` (N, (lmax+1)^2) float32, ``ao`` (N,)
+    float32, ``bent_normal`` (N, 3) float32 and field data ``bake_*`` describing the bake.
+    """
+    settings = BakeSettings(lmax, mode, rays, seed, scheme, offset, bounces, albedo).validate()
+    if "Normals" not in mesh.point_data:
+        raise ValueError("mesh has no point 'Normals': load it with shvis.bake.load_mesh")
+    points = np.asarray(mesh.points, dtype=np.float64)
+    normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
+    faces = np.asarray(mesh.regular_faces, dtype=np.int64)
+    if settings.mode == "unshadowed":
+        transfer, ao, bent = _unshadowed(normals, settings.lmax)
+        if progress:
+            progress(len(points), len(points))
+    else:
+        transfer, ao, bent = _traced(points, normals, faces, settings, threads, progress, cancel)
+    out = mesh.copy(deep=True)
+    out.point_data["sh_transfer"] = transfer.astype(np.float32)
+    out.point_data["ao"] = ao.astype(np.float32)
+    out.point_data["bent_normal"] = bent.astype(np.float32)
+    for key, value in asdict(settings).items():
+        out.field_data[f"bake_{key}"] = [value]
+    out.field_data["bake_source_hash"] = [mesh_hash(mesh)]
+    return out
+
+
+def _unshadowed(normals: np.ndarray, lmax: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    valid = np.linalg.norm(normals, axis=1) > 0.5
+    transfer = np.zeros((len(normals), n_coeffs(lmax)))
+    if valid.any():
+        transfer[valid] = rotate_zonal(clamped_cosine_zh(lmax), normals[valid]) / np.pi
+    return transfer, valid.astype(float), np.where(valid[:, None], normals, 0.0)
+
+
+def tangent_frames(normals: np.ndarray, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit tangents (N, 3) and bitangents with ``t x b = n``, turned by ``angles`` about n."""
+    helper = np.where(np.abs(normals[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    t = np.cross(helper, normals)
+    t /= np.maximum(np.linalg.norm(t, axis=1), 1e-300)[:, None]
+    b = np.cross(normals, t)
+    c, s = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    return c * t + s * b, -s * t + c * b
+
+
+@dataclass
+class _Chunk:
+    transfer: np.ndarray
+    ao: np.ndarray
+    bent: np.ndarray
+    hits: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+
+
+def _traced(points, normals, faces, settings: BakeSettings, threads, progress, cancel):
+    scene = RayScene(points, faces)
+    diag = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0))) or 1.0
+    pattern, _ = sample_cosine_hemisphere(settings.scheme, settings.rays, seed=settings.seed)
+    n_rays = len(pattern)
+    n_c = n_coeffs(settings.lmax)
+    chunk = int(np.clip(CHUNK_BYTES // (n_rays * n_c * 8), 8, 4096))
+    starts = list(range(0, len(points), chunk))
+    want_hits = settings.mode == "interreflected"
+
+    pattern32 = pattern.astype(np.float32)
+
+    def work(start: int) -> tuple[int, _Chunk]:
+        idx = np.arange(start, min(start + chunk, len(points)))
+        rng = np.random.default_rng([settings.seed, start])
+        n = normals[idx]
+        t, b = tangent_frames(n, rng.uniform(0.0, 2.0 * np.pi, len(idx)))
+        frames = np.stack([t, b, n], axis=1).astype(np.float32)  # (C, 3, 3): rows t, b, n
+        dirs = np.matmul(pattern32[None], frames)  # (C, R, 3) float32, unit to ~1e-7
+        flat = dirs.reshape(-1, 3)
+        start_at = (points[idx] + settings.offset * diag * n).astype(np.float32)
+        origins = np.repeat(start_at, n_rays, axis=0)
+        hits = None
+        if want_hits:
+            res = scene.intersect(origins, flat)
+            prim = np.asarray(res["primID"])
+            blocked = prim != -1
+            which = np.flatnonzero(blocked)
+            u, v = np.asarray(res["u"])[which], np.asarray(res["v"])[which]
+            tri = faces[prim[which]]
+            n_hit = (
+                (1 - u - v)[:, None] * normals[tri[:, 0]]
+                + u[:, None] * normals[tri[:, 1]]
+                + v[:, None] * normals[tri[:, 2]]
+            )
+            front = np.einsum("ij,ij->i", n_hit, flat[which]) < 0  # the lit side only
+            which, u, v = which[front], u[front], v[front]
+            hits = (idx[which // n_rays], prim[which], u, v)
+        else:
+            blocked = scene.occluded(origins, flat)
+        visible = (~blocked).reshape(len(idx), n_rays).astype(np.float32)
+        values, signs = eval_basis_trusted(flat, settings.lmax)
+        values = values.reshape(len(idx), n_rays, n_c)
+        transfer = np.matmul(visible[:, None, :], values)[:, 0, :] * (signs / n_rays)
+        ao = visible.mean(axis=1, dtype=np.float64)
+        bent = np.matmul(visible[:, None, :], dirs)[:, 0, :].astype(np.float64)
+        norm = np.linalg.norm(bent, axis=1)
+        bent = np.where(norm[:, None] > 1e-12, bent / np.maximum(norm, 1e-300)[:, None], n)
+        dead = np.linalg.norm(n, axis=1) < 0.5
+        transfer[dead], ao[dead], bent[dead] = 0.0, 0.0, 0.0
+        return start, _Chunk(transfer, ao, bent, hits)
+
+    results = _run_chunks(work, starts, threads, len(points), chunk, progress, cancel)
+    transfer = np.concatenate([results[s].transfer for s in starts])
+    ao = np.concatenate([results[s].ao for s in starts])
+    bent = np.concatenate([results[s].bent for s in starts])
+    if want_hits:
+        hit_parts = [results[s].hits for s in starts]
+        src, prim, u, v = (np.concatenate([h[k] for h in hit_parts]) for k in range(4))
+        transfer = _bounce(transfer, faces, src, prim, u, v, n_rays, settings)
+    return transfer, ao, bent
+
+
+def _bounce(direct, faces, src, prim, u, v, n_rays, settings):
+    """Add ``bounces`` diffuse interreflections from the stored front-face hits."""
+    tri = faces[prim]
+    w = np.stack([1.0 - u - v, u, v], axis=1)
+    current = direct
+    for _ in range(settings.bounces):
+        at_hit = (
+            w[:, 0:1] * current[tri[:, 0]]
+            + w[:, 1:2] * current[tri[:, 1]]
+            + w[:, 2:3] * current[tri[:, 2]]
+        )
+        gathered = np.zeros_like(direct)
+        np.add.at(gathered, src, at_hit)
+        current = direct + settings.albedo * gathered / n_rays
+    return current
+
+
+def _run_chunks(work, starts, threads, total, chunk, progress, cancel):
+    """Run ``work(start)`` for every chunk on a pool; poll ``cancel``; report progress."""
+    workers = max(1, threads or os.cpu_count() or 1)
+    results: dict[int, _Chunk] = {}
+    stop = threading.Event()
+    pending: set[Future] = set()
+    queue = list(reversed(starts))
+    done = 0
+    with ThreadPoolExecutor(workers) as pool:
+        try:
+            while queue or pending:
+                if cancel is not None and cancel():
+                    stop.set()
+                    raise BakeCancelled("bake cancelled")
+                while queue and len(pending) < 2 * workers:
+                    pending.add(pool.submit(work, queue.pop()))
+                finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    start, part = fut.result()
+                    results[start] = part
+                    done += len(part.ao)
+                    if progress is not None:
+                        progress(done, total)
+        finally:
+            for fut in pending:
+                fut.cancel()
+    return results

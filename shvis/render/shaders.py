@@ -1,0 +1,65 @@
+"""Loading the GLSL sources of ``shaders/`` and filling their ``${...}`` placeholders.
+
+The files ship inside the wheel as ``shvis/shaders`` (hatch force-include) and are read
+with :mod:`importlib.resources`; in a source checkout the top-level ``shaders/`` folder
+is used. :func:`render_shader` fails on a missing *and* on an unused key, so a template
+and its caller cannot drift apart silently.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import string
+from pathlib import Path
+
+_CHECKOUT = Path(__file__).resolve().parents[2] / "shaders"
+
+
+def shader_source(name: str) -> str:
+    """The text of ``shaders/<name>`` (installed copy first, then the checkout)."""
+    packaged = importlib.resources.files("shvis").joinpath("shaders", name)
+    if packaged.is_file():
+        return packaged.read_text()
+    path = _CHECKOUT / name
+    if not path.is_file():
+        raise FileNotFoundError(f"shader {name!r} not found in the package or in {_CHECKOUT}")
+    return path.read_text()
+
+
+def strip_header(source: str) -> str:
+    """Drop the leading comment header (lines starting ``// ``); VTK tag lines stay."""
+    lines = source.splitlines()
+    while lines and (lines[0].startswith("// ") or lines[0] == "//"):
+        lines.pop(0)
+    return "\n".join(lines) + "\n"
+
+
+def render_shader(name: str, **values: str) -> str:
+    """Fill a template's ``${key}`` placeholders; every key must be used exactly as given.
+
+    The file's header comment is dropped: VTK substitutes its tags everywhere, comments
+    included, so only code goes into VTK's shaders.
+    """
+    template = string.Template(strip_header(shader_source(name)))
+    wanted = set(template.get_identifiers())
+    given = set(values)
+    if wanted - given:
+        raise KeyError(f"{name}: missing values for {sorted(wanted - given)}")
+    if given - wanted:
+        raise KeyError(f"{name}: unused values {sorted(given - wanted)}")
+    return template.substitute(values)
+
+
+def tonemap_library() -> str:
+    """The shared tonemap functions (``shaders/tonemap.glsl``), header comments dropped."""
+    return strip_header(shader_source("tonemap.glsl"))
+
+
+def attribute_inputs(n_chunks: int) -> str:
+    """Generated -- do not edit: ``in vec4 shvisC<k>;`` for every attribute chunk."""
+    return "\n".join(f"in vec4 shvisC{k};" for k in range(n_chunks))
+
+
+def attribute_gather(n_slots: int) -> str:
+    """Generated -- do not edit: copy the vec4 chunks into ``shvisT[0 .. n_slots-1]``."""
+    return "\n".join(f"  shvisT[{i}] = shvisC{i // 4}.{'xyzw'[i % 4]};" for i in range(n_slots))

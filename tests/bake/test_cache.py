@@ -1,0 +1,114 @@
+"""The baked-mesh cache: atomic writes, invalidation, and the CLI around it."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from shvis.bake import BakeSettings, bake, bake_cached, load_baked, save_baked, shade
+from shvis.bake import generate as G
+from shvis.bake.cache import settings_of
+from shvis.bake.shade import LmaxWarning
+from shvis.sh import n_coeffs
+
+
+@pytest.fixture(scope="module")
+def small():
+    return G.blob(2000, seed=4)
+
+
+def test_round_trip_keeps_data_and_settings(small, tmp_path):
+    baked = bake(small, 3, "shadowed", 32, seed=5)
+    save_baked(baked, tmp_path / "b.vtp")
+    back = load_baked(tmp_path / "b.vtp")
+    np.testing.assert_array_equal(back["sh_transfer"], baked["sh_transfer"])
+    assert settings_of(back) == BakeSettings(lmax=3, mode="shadowed", rays=32, seed=5)
+
+
+def test_cache_reuse_and_invalidation(small, tmp_path):
+    path = tmp_path / "c.vtp"
+    first, reused = bake_cached(small, path, lmax=2, rays=16)
+    assert not reused
+    again, reused = bake_cached(small, path, lmax=2, rays=16)
+    assert reused
+    np.testing.assert_array_equal(again["sh_transfer"], first["sh_transfer"])
+    _, reused = bake_cached(small, path, lmax=2, rays=32)  # other settings
+    assert not reused
+    changed = small.copy()
+    changed.points[0] += 0.01  # a changed mesh
+    _, reused = bake_cached(changed, path, lmax=2, rays=32)
+    assert not reused
+
+
+def test_interrupted_bake_leaves_nothing(small, tmp_path):
+    path = tmp_path / "never.vtp"
+
+    def explode(done, total):
+        raise RuntimeError("power cut")
+
+    with pytest.raises(RuntimeError, match="power cut"):
+        bake_cached(small, path, lmax=2, rays=16, progress=explode)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_interrupted_overwrite_keeps_the_old_file(small, tmp_path):
+    path = tmp_path / "keep.vtp"
+    bake_cached(small, path, lmax=2, rays=16)
+    before = path.read_bytes()
+
+    def explode(done, total):
+        raise RuntimeError("power cut")
+
+    with pytest.raises(RuntimeError):
+        bake_cached(small, path, lmax=2, rays=64, progress=explode)
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.vtp"]
+
+
+def test_not_a_bake(tmp_path, small):
+    small.save(tmp_path / "plain.vtp")
+    with pytest.raises(ValueError, match="not a shvis bake"):
+        load_baked(tmp_path / "plain.vtp")
+
+
+def test_shade_is_the_dot_product_and_truncates(small):
+    baked = bake(small, 4, "unshadowed")
+    light = np.random.default_rng(0).normal(size=(n_coeffs(2), 3))
+    with pytest.warns(LmaxWarning, match="transfer has lmax 4, light lmax 2"):
+        rgb = shade(baked, light, albedo=(0.5, 1.0, 2.0))
+    t = np.asarray(baked["sh_transfer"], float)[:, :9]
+    ao = np.asarray(baked["ao"], float)
+    np.testing.assert_allclose(rgb, (t @ light) * ao[:, None] * [0.5, 1.0, 2.0], rtol=1e-6)
+
+
+def test_cli_bake_with_progress_and_errors(small, tmp_path):
+    small.save(tmp_path / "blob.vtp")
+    out = tmp_path / "out.vtp"
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "shvis.cli",
+            "bake",
+            str(tmp_path / "blob.vtp"),
+            "-o",
+            str(out),
+            "--lmax",
+            "2",
+            "--rays",
+            "16",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert res.returncode == 0, res.stderr
+    assert "baked in" in res.stdout and load_baked(out).n_points == small.n_points
+    res = subprocess.run(
+        [sys.executable, "-m", "shvis.cli", "bake", str(tmp_path / "nope.ply")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert res.returncode == 2 and "nope.ply: no such file" in res.stderr
