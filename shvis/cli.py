@@ -97,6 +97,52 @@ def _bake(args: argparse.Namespace) -> None:
     )
 
 
+def _render(args: argparse.Namespace) -> None:
+    from tqdm import tqdm
+
+    from shvis.render.scene import render_file
+
+    bar = tqdm(unit="vtx", unit_scale=True, desc="bake", disable=None)
+
+    def progress(done: int, total: int) -> None:
+        bar.total = total
+        bar.update(done - bar.n)
+
+    try:
+        path = render_file(
+            args.mesh,
+            args.output,
+            env=args.env,
+            lmax=args.lmax,
+            mode=args.mode,
+            rays=args.rays,
+            bake_mode=args.bake_mode,
+            rotate_env=args.rotate_env,
+            exposure=args.exposure,
+            view=args.view,
+            size=args.size,
+            skybox=not args.no_skybox,
+            progress=progress,
+        )
+    finally:
+        bar.close()
+    print(f"wrote {path}")
+
+
+def _triple(text: str) -> tuple[float, float, float]:
+    parts = text.split(",")
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f"expected yaw,pitch,roll in degrees, got {text!r}")
+    return tuple(float(p) for p in parts)  # type: ignore[return-value]
+
+
+def _size(text: str) -> tuple[int, int]:
+    w, _, h = text.lower().partition("x")
+    if not (w.isdigit() and h.isdigit()) or int(w) < 16 or int(h) < 16:
+        raise argparse.ArgumentTypeError(f"expected WxH of at least 16x16, got {text!r}")
+    return int(w), int(h)
+
+
 def _bench(args: argparse.Namespace) -> None:
     import importlib
 
@@ -180,6 +226,35 @@ def build_parser() -> argparse.ArgumentParser:
     bake.add_argument("--seed", type=int, default=0)
     bake.add_argument("--threads", type=int, default=None, help="default: all cores")
     bake.set_defaults(func=_bake)
+
+    render = sub.add_parser("render", help="offscreen screenshot of an SH-lit mesh (EGL)")
+    render.add_argument("mesh", help="mesh file, a baked .vtp, or 'demo'")
+    render.add_argument("-o", "--output", type=Path, required=True, help="PNG to write")
+    render.add_argument("--env", default="sky", help="EXR/.hdr file or 'sky' (default)")
+    render.add_argument("--lmax", type=int, default=4)
+    render.add_argument(
+        "--mode",
+        default="sh_ao",
+        help="sh_ao (default), sh, ao, band:<l>, coeff:<i>, cpu_reference",
+    )
+    render.add_argument("--rays", type=int, default=256, help="rays per vertex when baking")
+    render.add_argument(
+        "--bake-mode", choices=("unshadowed", "shadowed", "interreflected"), default="shadowed"
+    )
+    render.add_argument(
+        "--rotate-env",
+        type=_triple,
+        default=(0.0, 0.0, 0.0),
+        metavar="YAW,PITCH,ROLL",
+        help="degrees: Ry(yaw) Rx(pitch) Rz(roll)",
+    )
+    render.add_argument("--exposure", type=float, default=0.0, help="stops (EV)")
+    render.add_argument(
+        "--view", choices=("+x", "-x", "+y", "-y", "+z", "-z", "iso"), default="iso"
+    )
+    render.add_argument("--size", type=_size, default=(800, 600), metavar="WxH")
+    render.add_argument("--no-skybox", action="store_true", help="plain background")
+    render.set_defaults(func=_render)
 
     bench = sub.add_parser("bench", help="speed/accuracy benchmarks writing JSON + PNG charts")
     bench.add_argument("suite", choices=(*BENCH_SUITES, "all"))

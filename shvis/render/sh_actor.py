@@ -6,7 +6,7 @@ arrays ``shvis_c<k>`` (one array per vec4 chunk: a single 16-component array rea
 ``mat4`` renders garbage silently), adds the shader replacements of ``shaders/`` and
 returns an :class:`SHMeshController`. Every per-frame quantity is a uniform: changing the
 light, rotation, mode, exposure, gamma, operator, scale, AO strength or albedo re-renders
-without recompiling the program.
+(``plotter.render()``, a no-op before the first render) without recompiling the program.
 
 Frames: the transfer lives in the mesh's object frame. With the object turned by
 ``R_obj`` (the actor's orientation) the light it needs is ``L' = rotate(L, R_obj^T)``
@@ -21,18 +21,31 @@ from dataclasses import dataclass
 
 import numpy as np
 import pyvista as pv
-from vtkmodules.vtkCommonDataModel import vtkDataObject
-from vtkmodules.vtkRenderingCore import vtkActor
+from vtkmodules.util.numpy_support import numpy_to_vtk
+from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkImageData
+from vtkmodules.vtkRenderingCore import vtkActor, vtkTexture
 from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLPolyDataMapper
 
 from shvis.bake.shade import default_ao_exponent
 from shvis.lighting.tonemap import OPERATOR_IDS
-from shvis.render.shaders import attribute_gather, attribute_inputs, render_shader, tonemap_library
+from shvis.render.shaders import (
+    attribute_gather,
+    attribute_inputs,
+    render_shader,
+    texture_gather,
+    texture_inputs,
+    tonemap_library,
+)
 from shvis.sh import rotate, rotation_blocks
 from shvis.sh.conventions import check_coeffs, check_rotation, lmax_of
 
 #: vec4 attributes beside position and normal (GL_MAX_VERTEX_ATTRIBS is 16 on llvmpipe).
 MAX_ATTRIBUTE_CHUNKS = 14
+
+#: Row length of the coefficient texture (GL_MAX_TEXTURE_SIZE is 16384 here).
+TEXTURE_WIDTH = 8192
+
+PATHS = ("auto", "attributes", "texture")
 
 DISPLAY_MODES = ("sh_ao", "sh", "ao", "band:<l>", "coeff:<i>", "cpu_reference")
 
@@ -76,6 +89,29 @@ def coefficient_mask(mode: ParsedMode, lmax: int) -> np.ndarray:
     return mask
 
 
+def coefficient_texture(slots: np.ndarray) -> vtkTexture:
+    """A float RGBA texture of per-vertex vec4 chunks, row-wrapped at ``TEXTURE_WIDTH``.
+
+    Texel ``v * k_chunks + k`` holds chunk ``k`` of vertex ``v``; no interpolation, no
+    mipmaps, scalars passed as they are (``SetColorModeToDirectScalars``).
+    """
+    texels = slots.reshape(-1, 4)
+    height = -(-len(texels) // TEXTURE_WIDTH)
+    if height > 16384:
+        raise ValueError(f"{len(texels)} texels exceed a 16384 x {TEXTURE_WIDTH} texture")
+    data = np.zeros((height * TEXTURE_WIDTH, 4), dtype=np.float32)
+    data[: len(texels)] = texels
+    image = vtkImageData()
+    image.SetDimensions(TEXTURE_WIDTH, height, 1)
+    image.GetPointData().SetScalars(numpy_to_vtk(data, deep=True))
+    texture = vtkTexture()
+    texture.SetInputData(image)
+    texture.SetColorModeToDirectScalars()
+    texture.InterpolateOff()
+    texture.MipmapOff()
+    return texture
+
+
 class SHMeshController:
     """The handle of one SH-lit mesh in a plotter: set light, rotation and display state."""
 
@@ -92,6 +128,7 @@ class SHMeshController:
         sh_scale: float = 1.0,
         ao_exponent: float | None = None,
         albedo=(1.0, 1.0, 1.0),
+        path: str = "auto",
     ) -> None:
         if "sh_transfer" not in baked.point_data:
             raise ValueError(
@@ -123,15 +160,20 @@ class SHMeshController:
         self.n = (lmax + 1) ** 2
         n_slots = self.n + 1  # + AO
         self.n_chunks = -(-n_slots // 4)
-        if self.n_chunks > MAX_ATTRIBUTE_CHUNKS:
+        if path not in PATHS:
+            raise ValueError(f"path must be one of {', '.join(PATHS)}, got {path!r}")
+        if path == "auto":
+            path = "attributes" if self.n_chunks <= MAX_ATTRIBUTE_CHUNKS else "texture"
+        if path == "attributes" and self.n_chunks > MAX_ATTRIBUTE_CHUNKS:
             raise ValueError(
                 f"lmax {lmax} needs {self.n_chunks} vec4 attributes; at most "
-                f"{MAX_ATTRIBUTE_CHUNKS} fit (lmax <= 6) on this path"
+                f"{MAX_ATTRIBUTE_CHUNKS} fit (lmax <= 6): use path='texture'"
             )
+        self.path = path
         self._light_world = light[: self.n].astype(np.float64)
         self._rotation = np.eye(3)
         self._dirty_light = True
-        self.actor, self.mapper = self._build(n_slots)
+        self.actor, self.mapper = self._build()
         self._cpu_actor = None
         plotter.add_actor(self.actor, reset_camera=False, name=None)
         self.set_display(
@@ -145,7 +187,7 @@ class SHMeshController:
         )
 
     # ------------------------------------------------------------------ construction
-    def _build(self, n_slots: int):
+    def _build(self):
         t = np.asarray(self.baked.point_data["sh_transfer"], dtype=np.float32)[:, : self.n]
         ao = np.asarray(self.baked.point_data["ao"], dtype=np.float32)[:, None]
         slots = np.zeros((self.baked.n_points, self.n_chunks * 4), dtype=np.float32)
@@ -156,22 +198,28 @@ class SHMeshController:
         mapper = vtkOpenGLPolyDataMapper()
         mapper.SetInputData(poly)
         mapper.ScalarVisibilityOff()
-        for k in range(self.n_chunks):
-            poly.point_data[f"shvis_c{k}"] = np.ascontiguousarray(slots[:, 4 * k : 4 * k + 4])
-            mapper.MapDataArrayToVertexAttribute(
-                f"shvisC{k}", f"shvis_c{k}", vtkDataObject.FIELD_ASSOCIATION_POINTS, -1
-            )
         actor = vtkActor()
         actor.SetMapper(mapper)
+        if self.path == "attributes":
+            for k in range(self.n_chunks):
+                poly.point_data[f"shvis_c{k}"] = np.ascontiguousarray(slots[:, 4 * k : 4 * k + 4])
+                mapper.MapDataArrayToVertexAttribute(
+                    f"shvisC{k}", f"shvis_c{k}", vtkDataObject.FIELD_ASSOCIATION_POINTS, -1
+                )
+            inputs, gather = attribute_inputs(self.n_chunks), attribute_gather(4 * self.n_chunks)
+        else:
+            poly.point_data["shvis_vertex_id"] = np.arange(poly.n_points, dtype=np.float32)
+            mapper.MapDataArrayToVertexAttribute(
+                "shvisVertexId", "shvis_vertex_id", vtkDataObject.FIELD_ASSOCIATION_POINTS, -1
+            )
+            self._texture = coefficient_texture(slots)
+            actor.GetProperty().SetTexture("shvisCoeffTex", self._texture)
+            inputs, gather = texture_inputs(), texture_gather(self.n_chunks, TEXTURE_WIDTH)
         sp = actor.GetShaderProperty()
         sp.AddVertexShaderReplacement(
             "//VTK::Color::Dec",
             True,
-            render_shader(
-                "sh_vertex_dec.glsl",
-                inputs=attribute_inputs(self.n_chunks),
-                tonemap=tonemap_library(),
-            ),
+            render_shader("sh_vertex_dec.glsl", inputs=inputs, tonemap=tonemap_library()),
             False,
         )
         sp.AddVertexShaderReplacement(
@@ -179,9 +227,9 @@ class SHMeshController:
             True,
             render_shader(
                 "sh_vertex_impl.glsl",
-                n_slots=str(n_slots),
+                n_slots=str(4 * self.n_chunks),
                 n_coeffs=str(self.n),
-                gather=attribute_gather(n_slots),
+                gather=gather,
             ),
             False,
         )
@@ -208,6 +256,7 @@ class SHMeshController:
         self._light_world = light[: self.n].astype(np.float64)
         self._dirty_light = True
         self._upload_light()
+        self.plotter.render()
 
     def set_rotation(self, R: np.ndarray) -> None:
         """Turn the object by ``R`` (about its origin); the light follows as ``R^T``."""
@@ -215,8 +264,11 @@ class SHMeshController:
         m = np.eye(4)
         m[:3, :3] = self._rotation
         self.actor.SetUserMatrix(pv.vtkmatrix_from_array(m))
+        if self._cpu_actor is not None:
+            self._cpu_actor.SetUserMatrix(self.actor.GetUserMatrix())
         self._dirty_light = True
         self._upload_light()
+        self.plotter.render()
 
     def _upload_light(self) -> None:
         if not self._dirty_light:
@@ -273,6 +325,7 @@ class SHMeshController:
         self._upload_light()
         if self._cpu_actor is not None and self._cpu_actor.GetVisibility():
             self._refresh_cpu()
+        self.plotter.render()
 
     # ------------------------------------------------------------------ CPU reference
     def cpu_colors(self) -> np.ndarray:

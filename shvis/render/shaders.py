@@ -63,3 +63,24 @@ def attribute_inputs(n_chunks: int) -> str:
 def attribute_gather(n_slots: int) -> str:
     """Generated -- do not edit: copy the vec4 chunks into ``shvisT[0 .. n_slots-1]``."""
     return "\n".join(f"  shvisT[{i}] = shvisC{i // 4}.{'xyzw'[i % 4]};" for i in range(n_slots))
+
+
+def texture_inputs() -> str:
+    """Generated -- do not edit: the vertex-id attribute and the coefficient texture."""
+    return "in float shvisVertexId;\nuniform sampler2D shvisCoeffTex;"
+
+
+def texture_gather(n_chunks: int, width: int) -> str:
+    """Generated -- do not edit: fetch vertex ``id``'s ``n_chunks`` texels (row-wrapped)."""
+    return "\n".join(
+        [
+            f"  int shvisBase = int(shvisVertexId + 0.5) * {n_chunks};",
+            f"  for (int k = 0; k < {n_chunks}; ++k)",
+            "  {",
+            "    int texel = shvisBase + k;",
+            f"    vec4 c = texelFetch(shvisCoeffTex, ivec2(texel % {width}, texel / {width}), 0);",
+            "    shvisT[4 * k] = c.x; shvisT[4 * k + 1] = c.y;",
+            "    shvisT[4 * k + 2] = c.z; shvisT[4 * k + 3] = c.w;",
+            "  }",
+        ]
+    )

@@ -1,0 +1,93 @@
+"""The HDR environment behind the scene, with the objects' orientation and tonemap.
+
+A full-screen quad at the far plane whose fragment shader (``shaders/skybox_fs.glsl``)
+looks the float lat-long texture up in each pixel's direction with shvis' own mapping
+and applies the same GLSL tonemap as the SH objects. (VTK's ``vtkSkybox`` keeps its shader
+on an internal actor that cannot take replacements, and mirrors the lat-long mapping.)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyvista as pv
+from vtkmodules.util.numpy_support import numpy_to_vtk
+from vtkmodules.vtkCommonDataModel import vtkImageData
+from vtkmodules.vtkRenderingCore import vtkActor, vtkTexture
+from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLPolyDataMapper
+
+from shvis.lighting import Environment
+from shvis.lighting.tonemap import OPERATOR_IDS
+from shvis.render.shaders import render_shader, tonemap_library
+from shvis.sh.conventions import check_rotation
+
+
+def latlong_texture(env: Environment, width: int | None = None) -> vtkTexture:
+    """A linear float RGB texture of the lat-long map (rows flipped: VTK is bottom-up)."""
+    lat = env if env.kind == "latlong" else env.to_latlong(width)
+    rgb = np.ascontiguousarray(lat.data[::-1], dtype=np.float32)
+    h, w, _ = rgb.shape
+    image = vtkImageData()
+    image.SetDimensions(w, h, 1)
+    image.GetPointData().SetScalars(numpy_to_vtk(rgb.reshape(-1, 3), deep=True))
+    texture = vtkTexture()
+    texture.SetInputData(image)
+    texture.SetColorModeToDirectScalars()
+    texture.InterpolateOn()
+    texture.MipmapOff()
+    texture.RepeatOn()
+    return texture
+
+
+class Skybox:
+    """A tonemapped HDR skybox in a plotter; :meth:`set_display` mirrors the SH actors'."""
+
+    def __init__(
+        self,
+        plotter: pv.Plotter,
+        env: Environment,
+        exposure: float = 0.0,
+        operator: str = "reinhard",
+        gamma: float | None = None,
+    ) -> None:
+        self.plotter = plotter
+        quad = pv.PolyData(
+            np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float),
+            np.array([4, 0, 1, 2, 3]),
+        )
+        mapper = vtkOpenGLPolyDataMapper()
+        mapper.SetInputData(quad)
+        self.actor = vtkActor()
+        self.actor.SetMapper(mapper)
+        self.actor.SetTexture(latlong_texture(env))
+        self.actor.PickableOff()
+        self.actor.UseBoundsOff()  # never part of reset_camera's bounds
+        sp = self.actor.GetShaderProperty()
+        sp.AddVertexShaderReplacement(
+            "//VTK::PositionVC::Dec", True, render_shader("skybox_vs_dec.glsl"), False
+        )
+        sp.AddVertexShaderReplacement(
+            "//VTK::PositionVC::Impl", True, render_shader("skybox_vs_impl.glsl"), False
+        )
+        sp.SetFragmentShaderCode(render_shader("skybox_fs.glsl", tonemap=tonemap_library()))
+        self._quad = quad
+        self.set_orientation(env.orientation)
+        self.set_display(exposure, operator, gamma)
+        plotter.add_actor(self.actor, reset_camera=False)
+
+    def set_orientation(self, R: np.ndarray) -> None:
+        """Orientation of the environment: image direction ``d`` shows at world ``R d``."""
+        R = check_rotation(R)
+        u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
+        for name, column in zip(("shvisSkyX", "shvisSkyY", "shvisSkyZ"), R.T, strict=True):
+            u.SetUniform3f(name, column.tolist())
+
+    def set_display(
+        self, exposure: float | None = None, operator: str | None = None, gamma: float | None = None
+    ) -> None:
+        """Exposure (stops), tonemap operator and gamma (None: sRGB), as the SH shader's."""
+        u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
+        if exposure is not None:
+            u.SetUniformf("shvisExposure", float(exposure))
+        if operator is not None:
+            u.SetUniformi("shvisOperator", OPERATOR_IDS[operator])
+        u.SetUniformf("shvisGamma", float(gamma) if gamma else -1.0)

@@ -1,0 +1,40 @@
+"""Shared fixtures for the offscreen rendering tests (real VTK + Mesa EGL)."""
+
+import numpy as np
+import pytest
+
+from shvis.bake import bake
+from shvis.bake import generate as G
+from shvis.render.offscreen import offscreen_plotter
+
+SIZE = (240, 240)
+
+
+@pytest.fixture
+def plotter():
+    p = offscreen_plotter(SIZE)
+    p.set_background("black")
+    yield p
+    p.close()
+
+
+@pytest.fixture(scope="session")
+def blob_mesh():
+    return G.blob(4000, seed=1)
+
+
+@pytest.fixture(scope="session")
+def baked_blobs(blob_mesh):
+    """Shadowed bakes of one blob at every lmax the tests use (64 rays: fast, not noisy)."""
+    return {lmax: bake(blob_mesh, lmax, "shadowed", 64) for lmax in (2, 4, 6, 10)}
+
+
+def image_diff(a, b):
+    d = np.abs(np.asarray(a, int) - np.asarray(b, int))
+    return d.mean(), d.max()
+
+
+def shot(plotter):
+    """Render, then grab: pyvista's screenshot renders by itself only the first time."""
+    plotter.render()
+    return plotter.screenshot()
