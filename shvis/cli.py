@@ -11,20 +11,41 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-DEFAULT_OUT = Path("out")
 LAYOUT_CHOICES = ("latlong", "hcross", "vcross", "vstrip", "hstrip")
-BENCH_SUITES = ("sh", "env", "bake")
+BENCH_SUITES = ("sh", "env", "bake", "render")
 
 
 class UserError(Exception):
     """A problem with the user's input: printed as one line, exit status 2."""
 
 
-def _demo(args: argparse.Namespace) -> None:
-    from shvis.render.lobes import save_basis_picture
+def _demo(args: argparse.Namespace) -> int:
+    from shvis.app.main import DEMO_SCREENSHOT, needs_virtual_display, rerun_under_xvfb
 
-    path = save_basis_picture(args.output, lmax=args.lmax)
-    print(f"wrote the SH basis lobes (l = 0..{args.lmax}) to {path.resolve()}")
+    if args.lobes is not None:
+        from shvis.render.lobes import save_basis_picture
+
+        path = save_basis_picture(args.lobes, lmax=args.lmax)
+        print(f"wrote the SH basis lobes (l = 0..{args.lmax}) to {path.resolve()}")
+        return 0
+    if needs_virtual_display():
+        shot = args.screenshot or DEMO_SCREENSHOT
+        print(f"no display: running the workbench under Xvfb, saving {shot}")
+        return rerun_under_xvfb(["demo", "--screenshot", str(shot)])
+    from shvis.app.main import run_workbench
+
+    return run_workbench([], None, args.screenshot, demo=True)
+
+
+def _view(args: argparse.Namespace) -> int:
+    from shvis.app.main import needs_virtual_display, rerun_under_xvfb, run_workbench
+
+    if needs_virtual_display():
+        if args.screenshot is None:
+            raise UserError("no display: pass --screenshot PATH to run headless")
+        argv = ["view", *args.meshes, "--screenshot", str(args.screenshot)]
+        return rerun_under_xvfb(argv + (["--env", args.env] if args.env else []))
+    return run_workbench(args.meshes, args.env, args.screenshot)
 
 
 def _env_info(args: argparse.Namespace) -> None:
@@ -159,16 +180,32 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="shvis", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
 
-    demo = sub.add_parser("demo", help="run the main job on the built-in demo scene")
+    demo = sub.add_parser("demo", help="the workbench on the built-in demo scene")
     demo.add_argument(
-        "-o",
-        "--output",
+        "--screenshot",
         type=Path,
-        default=DEFAULT_OUT / "demo" / "lobes.png",
-        help="PNG to write (default: %(default)s)",
+        default=None,
+        help="save the whole window once baked and rendered, then exit",
     )
-    demo.add_argument("--lmax", type=int, default=4, help="highest band shown (default: 4)")
+    demo.add_argument(
+        "--lobes",
+        type=Path,
+        default=None,
+        help="instead: write the SH basis lobes picture to this PNG",
+    )
+    demo.add_argument("--lmax", type=int, default=4, help="bands of --lobes (default: 4)")
     demo.set_defaults(func=_demo)
+
+    view = sub.add_parser("view", help="the workbench with your meshes and environment")
+    view.add_argument("meshes", nargs="*", help="mesh files to open (baked on opening)")
+    view.add_argument("--env", default=None, help="EXR/.hdr environment (default: sky)")
+    view.add_argument(
+        "--screenshot",
+        type=Path,
+        default=None,
+        help="save the whole window once baked and rendered, then exit",
+    )
+    view.set_defaults(func=_view)
 
     env = sub.add_parser("env", help="inspect and convert HDR environments")
     env_sub = env.add_subparsers(dest="env_command", required=True)
@@ -277,11 +314,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``shvis``; returns the exit status."""
     args = build_parser().parse_args(argv)
     try:
-        args.func(args)
+        status = args.func(args)
     except (UserError, ValueError, FileNotFoundError, OSError) as exc:
         print(f"shvis {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    return 0
+    return int(status or 0)
 
 
 if __name__ == "__main__":

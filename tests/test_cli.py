@@ -18,9 +18,9 @@ def run_shvis(*args, cwd=None):
     )
 
 
-def test_demo_writes_the_lobe_picture(tmp_path):
+def test_demo_lobes_picture(tmp_path):
     out = tmp_path / "lobes.png"
-    res = run_shvis("demo", "-o", str(out))
+    res = run_shvis("demo", "--lobes", str(out))
     assert res.returncode == 0, res.stderr
     assert str(out) in res.stdout
     img = np.asarray(Image.open(out).convert("RGB")).astype(int)
@@ -42,7 +42,7 @@ def test_bench_sh_quick_writes_json_and_charts(tmp_path):
 
 
 def test_bad_lmax_is_a_clear_error(tmp_path):
-    res = run_shvis("demo", "--lmax", "-3", "-o", str(tmp_path / "x.png"))
+    res = run_shvis("demo", "--lmax", "-3", "--lobes", str(tmp_path / "x.png"))
     assert res.returncode == 2
     assert "lmax must be in" in res.stderr
     assert not (tmp_path / "x.png").exists()

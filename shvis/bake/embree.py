@@ -1,27 +1,55 @@
 """Embree ray queries through embreex, with the conventions spelled out.
 
 embreex' ``run(..., query="OCCLUDED")`` returns 0 for an occluded ray and -1 for a free
-one (``astype(bool)`` inverts that); :func:`occluded` returns a plain boolean "blocked".
-Embree intersects both sides of every triangle (no back-face culling): a ray leaving an
-open mesh through its inside hits the back of a face and counts as occluded.
+one (``astype(bool)`` inverts that); :func:`RayScene.occluded` returns a plain boolean
+"blocked". Embree intersects both sides of every triangle (no back-face culling): a ray
+leaving an open mesh through its inside hits the back of a face and counts as occluded.
 embreex releases the GIL during queries, so several threads trace in parallel.
+
+All scenes share one Embree device, created on first use, and building or releasing a
+scene holds a lock: a device per scene, created and destroyed from different threads
+(GUI bakes run in a QThread), crashed Embree in the workbench tests.
 """
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
+from embreex import rtcore
 from embreex import rtcore_scene as rtcs
 from embreex.mesh_construction import TriangleMesh
+
+_SCENE_LOCK = threading.Lock()
+_DEVICE: list = []
+
+
+def _device():
+    """The process-wide Embree device (call with the lock held)."""
+    if not _DEVICE:
+        _DEVICE.append(rtcore.EmbreeDevice())
+    return _DEVICE[0]
 
 
 class RayScene:
     """A committed Embree scene of one triangle mesh (float32 copies of the arrays)."""
 
     def __init__(self, points: np.ndarray, faces: np.ndarray) -> None:
-        self._scene = rtcs.EmbreeScene()
         self._vertices = np.ascontiguousarray(points, dtype=np.float32)
         self._indices = np.ascontiguousarray(faces, dtype=np.int32)
-        TriangleMesh(self._scene, self._vertices, self._indices)
+        with _SCENE_LOCK:
+            self._scene = rtcs.EmbreeScene(_device())
+            self._mesh = TriangleMesh(self._scene, self._vertices, self._indices)
+
+    def close(self) -> None:
+        """Release the Embree scene now (idempotent)."""
+        with _SCENE_LOCK:
+            self._mesh = None
+            self._scene = None
+
+    def __del__(self) -> None:
+        if getattr(self, "_scene", None) is not None:
+            self.close()
 
     def occluded(self, origins: np.ndarray, dirs: np.ndarray) -> np.ndarray:
         """Boolean (N,): True where the ray from ``origins`` along ``dirs`` hits anything."""

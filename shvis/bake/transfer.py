@@ -239,7 +239,10 @@ def _traced(points, normals, faces, settings: BakeSettings, threads, progress, c
         transfer[dead], ao[dead], bent[dead] = 0.0, 0.0, 0.0
         return start, _Chunk(transfer, ao, bent, hits)
 
-    results = _run_chunks(work, starts, threads, len(points), chunk, progress, cancel)
+    try:
+        results = _run_chunks(work, starts, threads, len(points), chunk, progress, cancel)
+    finally:
+        scene.close()  # now, in this thread -- not whenever a traceback lets go of it
     transfer = np.concatenate([results[s].transfer for s in starts])
     ao = np.concatenate([results[s].ao for s in starts])
     bent = np.concatenate([results[s].bent for s in starts])

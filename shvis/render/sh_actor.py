@@ -175,7 +175,8 @@ class SHMeshController:
         self._dirty_light = True
         self.actor, self.mapper = self._build()
         self._cpu_actor = None
-        plotter.add_actor(self.actor, reset_camera=False, name=None)
+        # every uniform must exist before the first render builds the program: VTK
+        # declares custom uniforms only when it compiles (QtInteractor renders on add)
         self.set_display(
             mode=mode,
             exposure=exposure,
@@ -185,6 +186,7 @@ class SHMeshController:
             ao_exponent=default_ao_exponent(baked) if ao_exponent is None else ao_exponent,
             albedo=albedo,
         )
+        plotter.add_actor(self.actor, reset_camera=False, name=None)
 
     # ------------------------------------------------------------------ construction
     def _build(self):
@@ -255,7 +257,7 @@ class SHMeshController:
             raise ValueError(f"light has {light.shape[0]} coefficients, this mesh shows {self.n}")
         self._light_world = light[: self.n].astype(np.float64)
         self._dirty_light = True
-        self._upload_light()
+        self.upload_light()
         self.plotter.render()
 
     def set_rotation(self, R: np.ndarray) -> None:
@@ -267,10 +269,15 @@ class SHMeshController:
         if self._cpu_actor is not None:
             self._cpu_actor.SetUserMatrix(self.actor.GetUserMatrix())
         self._dirty_light = True
-        self._upload_light()
+        self.upload_light()
         self.plotter.render()
 
-    def _upload_light(self) -> None:
+    def upload_light(self) -> None:
+        """Rotate the light into the object frame and upload it, if anything changed.
+
+        This is the per-frame CPU work: the rotation blocks for ``R_obj^T`` and one
+        ``SetUniform1fv`` of ``3 n`` floats.
+        """
         if not self._dirty_light:
             return
         blocks = rotation_blocks(self._rotation.T, self.lmax)
@@ -322,7 +329,7 @@ class SHMeshController:
         if albedo is not None:
             self.albedo = np.broadcast_to(np.asarray(albedo, float), (3,)).copy()
             u.SetUniform3f("shvisAlbedo", self.albedo.tolist())
-        self._upload_light()
+        self.upload_light()
         if self._cpu_actor is not None and self._cpu_actor.GetVisibility():
             self._refresh_cpu()
         self.plotter.render()

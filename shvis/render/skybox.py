@@ -70,7 +70,7 @@ class Skybox:
         )
         sp.SetFragmentShaderCode(render_shader("skybox_fs.glsl", tonemap=tonemap_library()))
         self._quad = quad
-        self.set_orientation(env.orientation)
+        self.set_orientation(env.orientation)  # uniforms first: see SHMeshController
         self.set_display(exposure, operator, gamma)
         plotter.add_actor(self.actor, reset_camera=False)
 

@@ -1,0 +1,72 @@
+"""Dialogs of the workbench: bake settings and the bake progress with Cancel."""
+
+from __future__ import annotations
+
+import math
+
+from PyQt5.QtCore import Qt
+from PyQt5.QtWidgets import (
+    QComboBox,
+    QDialog,
+    QDialogButtonBox,
+    QFormLayout,
+    QProgressDialog,
+    QSpinBox,
+)
+
+from shvis.bake import MODES
+
+
+class BakeSettingsDialog(QDialog):
+    """Mode, lmax and rays for a bake."""
+
+    def __init__(self, lmax: int = 4, mode: str = "shadowed", rays: int = 128, parent=None) -> None:
+        super().__init__(parent)
+        self.setWindowTitle("Bake transfer")
+        form = QFormLayout(self)
+        self.mode = QComboBox()
+        self.mode.addItems(MODES)
+        self.mode.setCurrentText(mode)
+        self.lmax = QSpinBox()
+        self.lmax.setRange(0, 14)
+        self.lmax.setValue(lmax)
+        self.rays = QSpinBox()
+        self.rays.setRange(1, 65536)
+        self.rays.setValue(rays)
+        form.addRow("mode", self.mode)
+        form.addRow("lmax", self.lmax)
+        form.addRow("rays per vertex", self.rays)
+        buttons = QDialogButtonBox(QDialogButtonBox.Ok | QDialogButtonBox.Cancel)
+        buttons.accepted.connect(self.accept)
+        buttons.rejected.connect(self.reject)
+        form.addRow(buttons)
+
+    def settings(self) -> dict:
+        """The chosen settings as :func:`shvis.bake.bake` keyword arguments."""
+        return {
+            "mode": self.mode.currentText(),
+            "lmax": self.lmax.value(),
+            "rays": self.rays.value(),
+        }
+
+
+class BakeProgressDialog(QProgressDialog):
+    """Vertices done, ETA, and a Cancel button wired to a :class:`BakeJob`."""
+
+    def __init__(self, job, name: str, parent=None) -> None:
+        super().__init__(f"Baking {name} ...", "Cancel", 0, 1000, parent)
+        self.setWindowTitle("Bake")
+        self.setWindowModality(Qt.NonModal)  # the view stays interactive
+        self.setMinimumDuration(0)
+        self.name = name
+        self.job = job
+        self.canceled.connect(job.cancel)
+        job.progress.connect(self.on_progress)
+        for signal in (job.succeeded, job.failed, job.cancelled):
+            signal.connect(self.close)
+
+    def on_progress(self, done: int, total: int, eta: float) -> None:
+        """Show vertices done and the estimated time left."""
+        self.setValue(int(1000 * done / max(total, 1)))
+        eta_text = "" if math.isnan(eta) else f", about {eta:.0f} s left"
+        self.setLabelText(f"Baking {self.name}: {done:,} of {total:,} vertices{eta_text}")

@@ -1,0 +1,91 @@
+"""Starting the workbench: ``shvis view`` and ``shvis demo``.
+
+Without a display (no ``$DISPLAY``) the command re-runs itself under ``xvfb-run`` and,
+for the demo, saves a screenshot of the whole window -- so the main job runs anywhere.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+DEMO_SCREENSHOT = Path("out") / "demo" / "workbench.png"
+
+
+def needs_virtual_display() -> bool:
+    """No X display and no Qt platform chosen: Qt's xcb plugin would fail."""
+    return not os.environ.get("DISPLAY") and not os.environ.get("QT_QPA_PLATFORM")
+
+
+def rerun_under_xvfb(argv: list[str]) -> int:
+    """Run ``python -m shvis.cli argv`` under ``xvfb-run``; returns its exit status."""
+    xvfb = shutil.which("xvfb-run")
+    if xvfb is None:
+        print(
+            "no display and no xvfb-run: install it (apt-get install xvfb xauth) or set DISPLAY",
+            file=sys.stderr,
+        )
+        return 2
+    cmd = [xvfb, "-a", "-s", "-screen 0 1920x1200x24", sys.executable, "-m", "shvis.cli", *argv]
+    return subprocess.call(cmd)
+
+
+def run_workbench(
+    meshes: list[str], env: str | None, screenshot: Path | None, demo: bool = False
+) -> int:
+    """Open the window; with ``screenshot``, save it once everything is baked and exit."""
+    os.environ.setdefault("QT_API", "pyqt5")
+    from PyQt5.QtCore import QTimer
+    from PyQt5.QtWidgets import QApplication
+
+    from shvis.app.main_window import MainWindow
+    from shvis.app.model import SceneModel
+    from shvis.bake.generate import demo_scene
+    from shvis.lighting.report import load_environment
+
+    app = QApplication.instance() or QApplication(sys.argv[:1])
+    model = SceneModel(lmax=4)
+    model.set_environment(load_environment(env or "sky"))
+    if demo:
+        model.set_display(exposure=-3.0)
+    settings = None
+    if screenshot is not None:  # a reproducible picture: the default layout, no history
+        import tempfile
+
+        from PyQt5.QtCore import QSettings
+
+        scratch = tempfile.mkdtemp(prefix="shvis-settings-")
+        settings = QSettings(str(Path(scratch) / "workbench.ini"), QSettings.IniFormat)
+    window = MainWindow(model, settings=settings)
+    window.show()
+    pending = {"n": 0}
+    status = {"code": 0}
+
+    def maybe_finish() -> None:
+        pending["n"] -= 1
+        if pending["n"] <= 0 and screenshot is not None:
+            QTimer.singleShot(300, finish)
+
+    def finish() -> None:
+        app.processEvents()
+        path = window.save_screenshot(screenshot)
+        print(f"wrote a screenshot of the workbench to {path.resolve()}")
+        window.close()
+        app.quit()
+
+    window.bake_finished.connect(maybe_finish)
+    if demo:
+        pending["n"] += 1
+        window.start_bake(demo_scene(), "demo", {"lmax": 4, "mode": "shadowed", "rays": 128})
+    for path in meshes:
+        if window.open_mesh(path) is not None:
+            pending["n"] += 1
+        else:
+            status["code"] = 2
+    if screenshot is not None and pending["n"] == 0:
+        QTimer.singleShot(300, finish)
+    app.exec_()
+    return status["code"]

@@ -1,0 +1,1 @@
+"""Dockable panels: each is a live view of :class:`shvis.app.model.SceneModel`."""

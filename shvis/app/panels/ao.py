@@ -1,0 +1,51 @@
+"""AO panel: histogram of ambient occlusion over the selected mesh, AO-only and bent normals."""
+
+from __future__ import annotations
+
+import numpy as np
+from PyQt5.QtWidgets import QCheckBox, QHBoxLayout, QWidget
+
+from shvis.app.panels.base import PlotPanel
+
+
+class AOPanel(PlotPanel):
+    """Histogram of the selected mesh's AO; toggles for the AO-only view and bent normals."""
+
+    title = "AO field"
+
+    def __init__(self, model, parent=None) -> None:
+        super().__init__(model, parent)
+        row = QWidget()
+        row.setLayout(QHBoxLayout())
+        self.ao_only = QCheckBox("AO only")
+        self.bent = QCheckBox("bent normals")
+        row.layout().addWidget(self.ao_only)
+        row.layout().addWidget(self.bent)
+        self.layout().addWidget(row)
+        self.ao_only.toggled.connect(self._toggle_ao)
+        self.bent.toggled.connect(lambda on: self.model.set_display(bent_normals=on))
+        self.listen("meshes", "selection", "display")
+        self.refresh()
+
+    def _toggle_ao(self, on: bool) -> None:
+        if on != (self.model.display.mode == "ao"):
+            self.model.set_display(mode="ao" if on else "sh_ao")
+
+    def refresh(self) -> None:
+        """Redraw from the model."""
+        self.ao_only.blockSignals(True)
+        self.ao_only.setChecked(self.model.display.mode == "ao")
+        self.ao_only.blockSignals(False)
+        self.figure.clear()
+        ax = self.figure.add_subplot(111)
+        entry = self.model.selected_mesh()
+        if entry is None:
+            ax.text(0.5, 0.5, "no mesh", ha="center")
+        else:
+            ao = np.asarray(entry.baked.point_data["ao"], float)
+            ax.hist(ao, bins=40, range=(0, 1), color="tab:green")
+            mode = str(entry.baked.field_data["bake_mode"][0])
+            ax.set(
+                xlabel="AO", ylabel="vertices", title=f"{entry.name}: mean {ao.mean():.3f} ({mode})"
+            )
+        self.canvas.draw_idle()

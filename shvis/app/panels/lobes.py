@@ -1,0 +1,90 @@
+"""Basis lobes panel: every Y_lm up to the current lmax (thesis figure 2) and the light's lobe.
+
+Choosing a lobe in the list shows that coefficient alone in the main view (display mode
+``coeff:<i>``); "all" goes back to the full shading.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from PyQt5.QtWidgets import QComboBox
+from pyvistaqt import QtInteractor
+
+from shvis.app.panels.base import Panel
+from shvis.lighting.bands import LUMINANCE
+from shvis.render.lobes import add_lobe, basis_lobe, lobe_mesh
+from shvis.sh import index
+
+#: Bands drawn at most (the pyramid of lmax 6 already has 49 lobes).
+MAX_DRAWN = 6
+
+
+class LobesPanel(Panel):
+    """A small 3-D view of the basis pyramid plus the environment's reconstruction."""
+
+    title = "Basis lobes"
+
+    def __init__(self, model, parent=None) -> None:
+        super().__init__(model, parent)
+        self.choice = QComboBox()
+        self.layout().addWidget(self.choice)
+        self.plotter = QtInteractor(self, auto_update=False)
+        self.plotter.set_background("white")
+        self.layout().addWidget(self.plotter.interactor)
+        self.choice.currentIndexChanged.connect(self._chosen)
+        self.listen("light", "environment")
+        self.listen("display", slot=self._sync_choice)
+        self.refresh()
+
+    def _chosen(self, row: int) -> None:
+        if row <= 0:
+            if self.model.display.mode.startswith("coeff:"):
+                self.model.set_display(mode="sh_ao")
+            return
+        self.model.set_display(mode=f"coeff:{row - 1}")
+
+    def _sync_choice(self) -> None:
+        mode = self.model.display.mode
+        want = int(mode.split(":")[1]) + 1 if mode.startswith("coeff:") else 0
+        if self.choice.currentIndex() != want and want < self.choice.count():
+            self.choice.blockSignals(True)
+            self.choice.setCurrentIndex(want)
+            self.choice.blockSignals(False)
+
+    def refresh(self) -> None:
+        """Redraw from the model."""
+        lmax = self.model.lmax
+        self.choice.blockSignals(True)
+        self.choice.clear()
+        self.choice.addItem("all coefficients")
+        for l in range(lmax + 1):
+            for m in range(-l, l + 1):
+                self.choice.addItem(f"Y[{l},{m}]  (i = {index(l, m)})")
+        self.choice.blockSignals(False)
+        self._sync_choice()
+        p = self.plotter
+        p.clear_actors()
+        drawn = min(lmax, MAX_DRAWN)
+        for l in range(drawn + 1):
+            for m in range(-l, l + 1):
+                lobe = basis_lobe(l, m, resolution=24)
+                lobe.points *= 0.5 / max(np.abs(lobe.points).max(), 1e-12)
+                add_lobe(p, lobe, offset=(m * 1.1, 0.0, -l * 1.1))
+        if self.model.environment is not None:
+            light = self.model.light() @ LUMINANCE
+            env_lobe = lobe_mesh(light, resolution=32)
+            env_lobe.points *= 1.2 / max(np.abs(env_lobe.points).max(), 1e-12)
+            add_lobe(p, env_lobe, offset=(-(drawn + 2) * 1.1, 0.0, 0.0))
+        p.camera_position = [
+            (0.0, -12.0 * (drawn + 1), 3.0 - drawn * 0.55),
+            (-1.1, 0.0, -drawn * 0.55),
+            (0.0, 0.0, 1.0),
+        ]
+        p.enable_parallel_projection()
+        p.reset_camera()
+        p.render()
+
+    def closeEvent(self, event) -> None:
+        """Stop jobs, save the layout, release panels and plotters."""
+        self.plotter.close()
+        super().closeEvent(event)

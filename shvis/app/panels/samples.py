@@ -1,0 +1,61 @@
+"""Sample distribution panel: a scheme's directions on the sphere and in (phi, cos theta)."""
+
+from __future__ import annotations
+
+import numpy as np
+from PyQt5.QtWidgets import QComboBox, QHBoxLayout, QLabel, QSpinBox, QWidget
+
+from shvis.app.panels.base import PlotPanel
+from shvis.sh.sampling import SPHERE_SCHEMES, sample_sphere
+
+
+def uniformity_chi2(dirs: np.ndarray, cells: int = 8) -> float:
+    """Chi-square per degree of freedom of counts in a cells x cells grid of (phi, cos t).
+
+    Equal-area cells, so a uniform distribution gives about 1 (i.i.d. random) and a
+    stratified one much less.
+    """
+    phi = np.mod(np.arctan2(dirs[:, 1], dirs[:, 0]), 2 * np.pi) / (2 * np.pi)
+    z = (dirs[:, 2] + 1) / 2
+    counts, _, _ = np.histogram2d(phi, z, bins=cells, range=[[0, 1], [0, 1]])
+    expected = len(dirs) / cells**2
+    return float(((counts - expected) ** 2 / expected).sum() / (cells**2 - 1))
+
+
+class SamplesPanel(PlotPanel):
+    """Pick a scheme and count; see the points and a uniformity statistic."""
+
+    title = "Sample distribution"
+
+    def __init__(self, model, parent=None) -> None:
+        super().__init__(model, parent, figsize=(4.5, 2.6))
+        row = QWidget()
+        row.setLayout(QHBoxLayout())
+        self.scheme = QComboBox()
+        self.scheme.addItems([s for s in SPHERE_SCHEMES])
+        self.scheme.setCurrentText("stratified")
+        self.count = QSpinBox()
+        self.count.setRange(16, 16384)
+        self.count.setValue(256)
+        self.stat = QLabel()
+        for w in (self.scheme, self.count, self.stat):
+            row.layout().addWidget(w)
+        self.layout().addWidget(row)
+        self.scheme.currentTextChanged.connect(lambda _: self.refresh())
+        self.count.valueChanged.connect(lambda _: self.refresh())
+        self.refresh()
+
+    def refresh(self) -> None:
+        """Redraw from the model."""
+        dirs, _ = sample_sphere(self.scheme.currentText(), self.count.value(), seed=0)
+        self.figure.clear()
+        ax3 = self.figure.add_subplot(121, projection="3d")
+        ax3.scatter(*dirs.T, s=2, c=dirs[:, 2], cmap="viridis")
+        ax3.set_box_aspect((1, 1, 1))
+        ax3.set_axis_off()
+        ax = self.figure.add_subplot(122)
+        phi = np.mod(np.arctan2(dirs[:, 1], dirs[:, 0]), 2 * np.pi)
+        ax.scatter(phi, dirs[:, 2], s=2)
+        ax.set(xlabel="phi", ylabel="cos theta", xlim=(0, 2 * np.pi), ylim=(-1, 1))
+        self.stat.setText(f"N={len(dirs)}  chi2/dof={uniformity_chi2(dirs):.2f}")
+        self.canvas.draw_idle()

@@ -1,0 +1,129 @@
+"""``shvis bench render``: SH frame time vs plain PyVista shading, and the per-frame CPU work.
+
+Writes ``render.json`` and ``render_frame_time.png``. Frames are rendered offscreen at
+1024 x 768 through EGL (Mesa llvmpipe here), each followed by ``WaitForCompletion`` so the
+time covers the GPU work; the camera turns a little every frame.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from shvis.bake import bake
+from shvis.bake import generate as G
+from shvis.bench.common import best_time, new_figure, save_figure, write_json
+from shvis.lighting import synthetic as S
+from shvis.render.offscreen import offscreen_plotter
+from shvis.render.scene import set_view
+from shvis.render.sh_actor import add_sh_mesh
+from shvis.sh.sampling import random_rotation
+
+SIZE = (1024, 768)
+
+
+def _frame_seconds(plotter, frames: int) -> float:
+    """Median seconds per frame over ``frames`` renders with a slowly turning camera."""
+    plotter.render()
+    plotter.screenshot()  # first render: shader compile, uploads
+    times = []
+    for _ in range(frames):
+        plotter.camera.Azimuth(2.0)
+        start = time.perf_counter()
+        plotter.ren_win.Render()
+        plotter.ren_win.WaitForCompletion()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
+def frame_times(mesh, baked_by_lmax: dict, light, frames: int, multisamples: int) -> dict:
+    """Plain PyVista shading vs SH shading of the same mesh, per lmax."""
+    plain = offscreen_plotter(SIZE, multisamples)
+    plain.add_mesh(mesh, color="white", smooth_shading=True)
+    set_view(plain, mesh, "iso")
+    out = {"plain": _frame_seconds(plain, frames)}
+    plain.close()
+    for lmax, baked in baked_by_lmax.items():
+        p = offscreen_plotter(SIZE, multisamples)
+        ctrl = add_sh_mesh(p, baked, light[: (lmax + 1) ** 2], exposure=-3.0)
+        set_view(p, baked, "iso")
+        out[f"sh_l{lmax}"] = _frame_seconds(p, frames)
+        out[f"path_l{lmax}"] = ctrl.path
+        p.close()
+    return out
+
+
+def rotation_upload_times(baked_by_lmax: dict, light) -> dict:
+    """CPU seconds of rotating the light and uploading the uniform, per lmax."""
+    out = {}
+    for lmax, baked in baked_by_lmax.items():
+        p = offscreen_plotter((64, 64))
+        ctrl = add_sh_mesh(p, baked, light[: (lmax + 1) ** 2])
+        rotations = [random_rotation(s) for s in range(16)]
+        state = {"i": 0}
+
+        def step():
+            state["i"] += 1
+            ctrl._rotation = rotations[state["i"] % 16]  # what set_rotation stores
+            ctrl._dirty_light = True
+            ctrl.upload_light()
+
+        out[str(lmax)] = best_time(step, repeat=5, number=50)
+        p.close()
+    return out
+
+
+def run(out_dir: Path, quick: bool = False) -> list[Path]:
+    """Run the suite; returns the files written."""
+    out_dir = Path(out_dir)
+    sizes = [20_000, 200_000] if quick else [20_000, 200_000, 1_000_000]
+    lmaxes = [2, 4] if quick else [2, 4, 6, 10]
+    frames = 3 if quick else 7
+    light = S.sun_sky().to_environment(512).project(max(lmaxes))
+    results: dict = {"size": list(SIZE), "frames": frames, "meshes": {}, "quick": quick}
+    upload = None
+    for n in sizes:
+        mesh = G.blob(n, seed=0)
+        baked = {lmax: bake(mesh, lmax, "unshadowed") for lmax in lmaxes}
+        row = {"vertices": mesh.n_points, "no_msaa": frame_times(mesh, baked, light, frames, 0)}
+        if n == 200_000:
+            row["msaa8"] = frame_times(mesh, {4: baked[4]}, light, frames, 8)
+            upload = rotation_upload_times(baked, light)
+        results["meshes"][str(n)] = row
+    results["rotation_upload_seconds"] = upload
+    r200 = results["meshes"]["200000"]["no_msaa"]
+    results["summary"] = {
+        "ratio_sh_l4_to_plain_200k": r200["sh_l4"] / r200["plain"],
+        "rotation_upload_ms": {k: v * 1e3 for k, v in (upload or {}).items()},
+    }
+    fig, axes = new_figure(2)
+    for row in results["meshes"].values():
+        t = row["no_msaa"]
+        axes[0].plot(
+            lmaxes,
+            [t[f"sh_l{lmax}"] * 1e3 for lmax in lmaxes],
+            "o-",
+            label=f"SH, {row['vertices']:,} vtx",
+        )
+        axes[0].axhline(
+            t["plain"] * 1e3,
+            ls=":",
+            color=axes[0].lines[-1].get_color(),
+            label=f"plain PyVista, {row['vertices']:,} vtx",
+        )
+    axes[0].set(
+        xlabel="lmax", ylabel="ms per frame (1024 x 768, no MSAA)", title="frame time, llvmpipe"
+    )
+    axes[0].legend(fontsize=7)
+    if upload:
+        axes[1].plot([int(k) for k in upload], [v * 1e3 for v in upload.values()], "o-")
+        axes[1].axhline(1.0, color="grey", ls=":", label="goal 1 ms @ l=4")
+        axes[1].axhline(5.0, color="grey", ls="--", label="goal 5 ms @ l=10")
+        axes[1].set(xlabel="lmax", ylabel="ms per frame", title="light rotation + uniform upload")
+        axes[1].legend(fontsize=7)
+    return [
+        write_json(out_dir / "render.json", results),
+        save_figure(fig, out_dir / "render_frame_time.png"),
+    ]

@@ -1,0 +1,84 @@
+"""Fixtures for the workbench tests: real Qt under Xvfb (pytest-xvfb), real VTK."""
+
+import numpy as np
+import pytest
+from PyQt5.QtCore import QSettings
+
+from shvis.app.main_window import MainWindow
+from shvis.app.model import MeshEntry, SceneModel
+from shvis.bake import bake
+from shvis.bake import generate as G
+from shvis.lighting import synthetic as S
+
+
+@pytest.fixture(scope="session")
+def small_baked():
+    return bake(G.blob(3000, seed=1), 4, "shadowed", 32)
+
+
+@pytest.fixture(scope="session")
+def workbench(qapp, tmp_path_factory):
+    """One window for the whole session, never deleted.
+
+    Deleting a window with pyvistaqt's QOpenGLWidgets crashed a *later* test inside
+    pyvistaqt's context-destroyed handler (pyvistaqt 0.14.1); sip is told not to destroy
+    C++ objects at exit, so the window is simply leaked when the tests end.
+    """
+    from PyQt5 import sip
+
+    sip.setdestroyonexit(False)
+    root = tmp_path_factory.mktemp("workbench")
+    settings = QSettings(str(root / "settings.ini"), QSettings.IniFormat)
+    win = MainWindow(SceneModel(lmax=4), settings=settings)
+    win.resize(1200, 800)
+    win.show()
+    yield win
+    for job in list(win.jobs):
+        job.cancel()
+        job.wait()
+    win.hide()
+
+
+@pytest.fixture
+def window(workbench, qtbot, tmp_path, monkeypatch, small_baked):
+    """The session window reset to a known scene: the sun sky and one small blob."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    win = workbench
+    model = win.model
+    model.meshes.clear()
+    model.selected = None
+    model.lmax = 4
+    model.env_angles = (0.0, 0.0, 0.0)
+    model.display = type(model.display)(exposure=-3.0)
+    for slider in (win.yaw, win.pitch):
+        slider.blockSignals(True)
+        slider.setValue(0)
+        slider.blockSignals(False)
+    win.exposure_box.blockSignals(True)
+    win.exposure_box.setValue(-3.0)
+    win.exposure_box.blockSignals(False)
+    model.set_environment(S.sun_sky().to_environment(256))
+    model.set_display()
+    model.add_mesh(MeshEntry("blob", small_baked))
+    qtbot.waitExposed(win)
+    yield win
+
+
+@pytest.fixture
+def errors(monkeypatch):
+    """Record error dialogs instead of blocking on them (the dialog call is Qt's own)."""
+    from PyQt5.QtWidgets import QMessageBox
+
+    seen = []
+    monkeypatch.setattr(
+        QMessageBox, "critical", lambda parent, title, text: seen.append((title, text))
+    )
+    return seen
+
+
+def grab_array(widget):
+    image = widget.grab().toImage().convertToFormat(4)  # Format_RGB32
+    w, h = image.width(), image.height()
+    ptr = image.bits()
+    ptr.setsize(h * w * 4)
+    return np.frombuffer(ptr, np.uint8).reshape(h, w, 4)[..., :3].copy()
