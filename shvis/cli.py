@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 LAYOUT_CHOICES = ("latlong", "hcross", "vcross", "vstrip", "hstrip")
-BENCH_SUITES = ("sh", "env", "bake", "render")
+BENCH_SUITES = ("sh", "env", "bake", "render", "app")
 
 
 class UserError(Exception):

@@ -317,10 +317,16 @@ class MainWindow(QMainWindow):
         if path:
             self.save_screenshot(path)
 
+    def flush_panels(self) -> None:
+        """Bring every panel up to date now (pending redraws are otherwise delayed)."""
+        for panel in self.panels.values():
+            panel.flush()
+
     def save_screenshot(self, path: str | Path) -> Path:
         """The whole window (plotter and panels) as a PNG."""
         from shvis.io_utils import atomic_path
 
+        self.flush_panels()
         self.plotter.render()
         path = Path(path)
         with atomic_path(path) as tmp:

@@ -69,7 +69,7 @@ class SceneView:
             return
         light = self.model.light()
         for ctrl in self.meshes:
-            ctrl.set_light(light)
+            ctrl.set_light(light, render=False)
         if self.skybox is not None:
             self.skybox.set_orientation(
                 self.model.env_rotation() @ self.model.environment.orientation
@@ -81,6 +81,7 @@ class SceneView:
         d = self.model.display
         for ctrl in self.meshes:
             ctrl.set_display(
+                render=False,
                 **self._display_kwargs(),
                 ao_exponent=d.ao_exponent if d.ao_exponent is not None else None,
             )

@@ -48,12 +48,14 @@ def basis_lobe(l: int, m: int, resolution: int = 64) -> pv.PolyData:
     return lobe_mesh(c, resolution)
 
 
-def add_lobe(plotter: pv.Plotter, lobe: pv.PolyData, offset=(0.0, 0.0, 0.0)) -> None:
-    """Draw a lobe with the sign colours, translated by ``offset``."""
+def add_lobe(plotter: pv.Plotter, lobe: pv.PolyData, offset=(0.0, 0.0, 0.0)):
+    """Draw a lobe with the sign colours, translated by ``offset``; returns the actor."""
     colors = np.where(lobe.point_data["sign"][:, None] >= 0, POSITIVE, NEGATIVE)
     moved = lobe.translate(offset, inplace=False)
     moved.point_data["rgb"] = (colors * 255).astype(np.uint8)
-    plotter.add_mesh(moved, scalars="rgb", rgb=True, smooth_shading=True, show_scalar_bar=False)
+    return plotter.add_mesh(
+        moved, scalars="rgb", rgb=True, smooth_shading=True, show_scalar_bar=False
+    )
 
 
 def basis_pyramid(plotter: pv.Plotter, lmax: int = 4, spacing: float = 1.1) -> None:

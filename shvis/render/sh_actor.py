@@ -250,7 +250,7 @@ class SHMeshController:
         """VTK's custom vertex uniforms of this actor (for inspection and tests)."""
         return self.actor.GetShaderProperty().GetVertexCustomUniforms()
 
-    def set_light(self, light: np.ndarray) -> None:
+    def set_light(self, light: np.ndarray, render: bool = True) -> None:
         """New world-frame light coefficients (truncated to this actor's lmax)."""
         light = check_coeffs(light)
         if light.shape[0] < self.n:
@@ -258,9 +258,10 @@ class SHMeshController:
         self._light_world = light[: self.n].astype(np.float64)
         self._dirty_light = True
         self.upload_light()
-        self.plotter.render()
+        if render:
+            self.plotter.render()
 
-    def set_rotation(self, R: np.ndarray) -> None:
+    def set_rotation(self, R: np.ndarray, render: bool = True) -> None:
         """Turn the object by ``R`` (about its origin); the light follows as ``R^T``."""
         self._rotation = check_rotation(R)
         m = np.eye(4)
@@ -270,7 +271,8 @@ class SHMeshController:
             self._cpu_actor.SetUserMatrix(self.actor.GetUserMatrix())
         self._dirty_light = True
         self.upload_light()
-        self.plotter.render()
+        if render:
+            self.plotter.render()
 
     def upload_light(self) -> None:
         """Rotate the light into the object frame and upload it, if anything changed.
@@ -298,6 +300,7 @@ class SHMeshController:
         albedo=None,
         *,
         reset_gamma: bool = False,
+        render: bool = True,
     ) -> None:
         """Change display uniforms; ``None`` keeps a value (``reset_gamma`` -> sRGB)."""
         u = self.vertex_uniforms
@@ -332,7 +335,8 @@ class SHMeshController:
         self.upload_light()
         if self._cpu_actor is not None and self._cpu_actor.GetVisibility():
             self._refresh_cpu()
-        self.plotter.render()
+        if render:
+            self.plotter.render()
 
     # ------------------------------------------------------------------ CPU reference
     def cpu_colors(self) -> np.ndarray:

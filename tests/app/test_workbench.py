@@ -31,6 +31,7 @@ def view_pixels(window):
 
 def test_window_opens_with_every_panel(window, qtbot):
     assert sorted(window.panels) == sorted(PANELS)
+    window.flush_panels()
     for title in ("Rotation sparsity", "AO field", "Sample distribution", "Basis lobes"):
         pixels = grab_array(window.panels[title])
         assert pixels.std() > 10, title  # a drawn picture, not a blank widget
@@ -49,6 +50,7 @@ def test_controls_update_uniforms_and_pixels(window, qtbot):
     assert window.model.lmax == 2 and window.view.meshes[0].lmax == 2
     window.mode_box.setCurrentText("ao")
     window.mode_box.activated.emit(0)
+    window.flush_panels()
     assert window.model.display.mode == "ao"
     assert uniform(window.view.meshes[0], "shvisAoOnly") == 1.0
     assert window.panels["AO field"].ao_only.isChecked()
@@ -60,11 +62,13 @@ def test_controls_update_uniforms_and_pixels(window, qtbot):
 
 def test_environment_rotation_updates_light_and_sparsity_panel(window, qtbot):
     ctrl = window.view.meshes[0]
+    window.flush_panels()
     label = window.panels["Rotation sparsity"].label.text()
     assert label.startswith("non-zero 25 of")  # identity: only the diagonal
     before = view_pixels(window)
     window.yaw.setValue(120)
     assert window.model.env_angles[0] == 120
+    window.flush_panels()
     assert not window.panels["Rotation sparsity"].label.text().startswith("non-zero 25 of")
     after = view_pixels(window)
     assert np.abs(after - before).mean() > 1
@@ -108,6 +112,7 @@ def test_bake_cancel_changes_nothing_and_bake_to_the_end_updates_the_ao_panel(
     with qtbot.waitSignal(window.bake_finished, timeout=60_000):
         window.start_bake(small, "fresh", {"lmax": 2, "mode": "shadowed", "rays": 16})
     assert window.model.meshes[-1].name == "fresh"
+    window.flush_panels()
     assert "fresh" in ao_panel.figure.axes[0].get_title()
     assert len(list((tmp_path / "cache").rglob("*.vtp"))) == 1
 

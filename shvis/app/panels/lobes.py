@@ -63,25 +63,35 @@ class LobesPanel(Panel):
         self.choice.blockSignals(False)
         self._sync_choice()
         p = self.plotter
-        p.clear_actors()
         drawn = min(lmax, MAX_DRAWN)
-        for l in range(drawn + 1):
-            for m in range(-l, l + 1):
-                lobe = basis_lobe(l, m, resolution=24)
-                lobe.points *= 0.5 / max(np.abs(lobe.points).max(), 1e-12)
-                add_lobe(p, lobe, offset=(m * 1.1, 0.0, -l * 1.1))
+        if getattr(self, "_drawn", None) != drawn:  # the pyramid depends on lmax only
+            p.clear_actors()
+            self._env_actor = None
+            for l in range(drawn + 1):
+                for m in range(-l, l + 1):
+                    lobe = basis_lobe(l, m, resolution=24)
+                    lobe.points *= 0.5 / max(np.abs(lobe.points).max(), 1e-12)
+                    add_lobe(p, lobe, offset=(m * 1.1, 0.0, -l * 1.1))
+            p.camera_position = [
+                (0.0, -12.0 * (drawn + 1), 3.0 - drawn * 0.55),
+                (-1.1, 0.0, -drawn * 0.55),
+                (0.0, 0.0, 1.0),
+            ]
+            p.enable_parallel_projection()
+            self._drawn = drawn
+            reset = True
+        else:
+            reset = False
+        if getattr(self, "_env_actor", None) is not None:
+            p.remove_actor(self._env_actor)
+            self._env_actor = None
         if self.model.environment is not None:
             light = self.model.light() @ LUMINANCE
             env_lobe = lobe_mesh(light, resolution=32)
             env_lobe.points *= 1.2 / max(np.abs(env_lobe.points).max(), 1e-12)
-            add_lobe(p, env_lobe, offset=(-(drawn + 2) * 1.1, 0.0, 0.0))
-        p.camera_position = [
-            (0.0, -12.0 * (drawn + 1), 3.0 - drawn * 0.55),
-            (-1.1, 0.0, -drawn * 0.55),
-            (0.0, 0.0, 1.0),
-        ]
-        p.enable_parallel_projection()
-        p.reset_camera()
+            self._env_actor = add_lobe(p, env_lobe, offset=(-(drawn + 2) * 1.1, 0.0, 0.0))
+        if reset:
+            p.reset_camera()
         p.render()
 
     def closeEvent(self, event) -> None:

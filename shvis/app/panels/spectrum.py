@@ -30,8 +30,11 @@ class SpectrumPanel(PlotPanel):
             ax.text(0.5, 0.5, "no environment", ha="center")
             self.canvas.draw_idle()
             return
-        light = self.model.environment.project(8)
-        spec = band_spectrum(light)
+        # band energies do not change under rotation: one projection per environment
+        if getattr(self, "_spectrum_of", None) is not self.model.environment:
+            self._spectrum = band_spectrum(self.model.environment.project(8))
+            self._spectrum_of = self.model.environment
+        spec = self._spectrum
         bands = np.arange(len(spec.per_band))
         colors = ["tab:blue" if b <= self.model.lmax else "lightgrey" for b in bands]
         ax.bar(bands, np.maximum(spec.per_band, 1e-12), color=colors)

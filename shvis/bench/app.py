@@ -1,0 +1,146 @@
+"""``shvis bench app``: interaction frame time of the workbench vs a bare Qt plotter.
+
+Rotating the environment at lmax 4 (light rotation + uniform upload + render of the
+whole window's 3-D view) for the demo scene and a 200k-vertex mesh, next to a bare
+``pyvistaqt.QtInteractor`` drawing the same mesh with plain shading, in the same run.
+Needs an X display; without one the suite re-runs itself under ``xvfb-run``.
+Writes ``app.json`` and ``app_frame_time.png``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from shvis.bench.common import new_figure, save_figure, write_json
+
+STEPS = 12
+
+
+def _measure(quick: bool) -> dict:
+    os.environ.setdefault("QT_API", "pyqt5")
+    from PyQt5 import sip
+    from PyQt5.QtCore import QSettings
+    from PyQt5.QtWidgets import QApplication
+    from pyvistaqt import QtInteractor
+
+    from shvis.app.main_window import MainWindow
+    from shvis.app.model import MeshEntry, SceneModel
+    from shvis.bake import bake
+    from shvis.bake import generate as G
+    from shvis.lighting import synthetic as S
+
+    sip.setdestroyonexit(False)
+    app = QApplication.instance() or QApplication([])
+    scenes = {"demo": G.demo_scene(), "blob_200k": G.blob(50_000 if quick else 200_000)}
+    env = S.sun_sky().to_environment(512)
+    out = {}
+    for name, mesh in scenes.items():
+        baked = bake(mesh, 4, "unshadowed")
+        model = SceneModel(lmax=4)
+        model.set_environment(env)
+        settings = QSettings(
+            str(Path(os.environ.get("TMPDIR", "/tmp")) / "shvis-bench.ini"), QSettings.IniFormat
+        )
+        win = MainWindow(model, settings=settings)
+        win.resize(1500, 950)
+        win.show()
+        model.add_mesh(MeshEntry(name, baked))
+        app.processEvents()
+        times = []
+        for step in range(STEPS):
+            start = time.perf_counter()
+            model.set_env_angles(5.0 * (step + 1), 0.0, 0.0)  # uploads and renders once
+            win.plotter.ren_win.WaitForCompletion()
+            times.append(time.perf_counter() - start)
+            app.processEvents()
+        size = win.plotter.interactor.size()
+        win.hide()
+        bare = QtInteractor()
+        bare.resize(size)
+        bare.show()
+        bare.add_mesh(mesh, color="white", smooth_shading=True)
+        bare.view_isometric()
+        app.processEvents()
+        bare_times = []
+        for _ in range(STEPS):
+            start = time.perf_counter()
+            bare.camera.Azimuth(5.0)
+            bare.ren_win.Render()
+            bare.ren_win.WaitForCompletion()
+            bare_times.append(time.perf_counter() - start)
+            app.processEvents()
+        bare.hide()
+        out[name] = {
+            "vertices": mesh.n_points,
+            "view_size": [size.width(), size.height()],
+            "env_rotation_frame_s": float(np.median(times)),
+            "bare_frame_s": float(np.median(bare_times)),
+        }
+        out[name]["ratio"] = out[name]["env_rotation_frame_s"] / out[name]["bare_frame_s"]
+    return out
+
+
+def run(out_dir: Path, quick: bool = False) -> list[Path]:
+    """Run the suite (under Xvfb when there is no display); returns the files written."""
+    out_dir = Path(out_dir)
+    if not os.environ.get("DISPLAY"):
+        code = (
+            "import json, sys; from shvis.bench.app import _measure; "
+            f"print('RESULT' + json.dumps(_measure({quick})))"
+        )
+        res = subprocess.run(
+            [
+                "xvfb-run",
+                "-a",
+                "-s",
+                "-screen 0 1920x1200x24",
+                sys.executable,
+                "-W",
+                "ignore",
+                "-c",
+                code,
+            ],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        line = [x for x in res.stdout.splitlines() if x.startswith("RESULT")][-1]
+        results = json.loads(line[len("RESULT") :])
+    else:
+        results = _measure(quick)
+    data = {
+        "steps": STEPS,
+        "lmax": 4,
+        "scenes": results,
+        "quick": quick,
+        "summary": {k: v["ratio"] for k, v in results.items()},
+    }
+    fig, (ax,) = new_figure()
+    names = list(results)
+    x = np.arange(len(names))
+    ax.bar(
+        x - 0.2,
+        [results[n]["env_rotation_frame_s"] * 1e3 for n in names],
+        0.4,
+        label="workbench, rotating the environment (lmax 4)",
+    )
+    ax.bar(
+        x + 0.2,
+        [results[n]["bare_frame_s"] * 1e3 for n in names],
+        0.4,
+        label="bare QtInteractor, plain shading",
+    )
+    ax.set_xticks(x, [f"{n}\n{results[n]['vertices']:,} vtx" for n in names])
+    ax.set(ylabel="ms per frame", title="interaction frame time (Xvfb + llvmpipe)")
+    ax.legend(fontsize=8)
+    return [
+        write_json(out_dir / "app.json", data),
+        save_figure(fig, out_dir / "app_frame_time.png"),
+    ]
