@@ -12,6 +12,7 @@ from pathlib import Path
 from PyQt5.QtCore import QSettings, Qt, QTimer, pyqtSignal
 from PyQt5.QtWidgets import (
     QAction,
+    QActionGroup,
     QComboBox,
     QDockWidget,
     QDoubleSpinBox,
@@ -27,6 +28,7 @@ from pyvistaqt import QtInteractor
 
 from shvis.app.bake_job import BakeJob
 from shvis.app.dialogs import BakeProgressDialog, BakeSettingsDialog
+from shvis.app.interaction import Interaction
 from shvis.app.model import MeshEntry, SceneModel
 from shvis.app.panels.ao import AOPanel
 from shvis.app.panels.benchmarks import BenchmarksPanel
@@ -67,6 +69,7 @@ class MainWindow(QMainWindow):
         self._build_toolbar()
         self._build_menus()
         self._build_status()
+        self.interaction = Interaction(self)
         for name in ("light", "display", "meshes"):
             getattr(self.model.events, name).connect(self._sync_controls)
         self._restore()
@@ -100,6 +103,25 @@ class MainWindow(QMainWindow):
             first = dock
 
     def _build_toolbar(self) -> None:
+        files = self.addToolBar("Files")
+        files.setObjectName("FilesToolbar")
+        self._action(files, "Open mesh", self.open_mesh_dialog)
+        self._action(files, "Open environment", self.open_env_dialog)
+        self._action(files, "Bake...", self.bake_dialog)
+        files.addSeparator()
+        group = QActionGroup(self)
+        self.mode_actions = {}
+        for mode, text in (
+            ("camera", "Camera"),
+            ("environment", "Rotate environment"),
+            ("object", "Move object"),
+        ):
+            action = QAction(text, self, checkable=True)
+            action.triggered.connect(lambda _=False, m=mode: self.interaction.set_mode(m))
+            group.addAction(action)
+            files.addAction(action)
+            self.mode_actions[mode] = action
+        self.mode_actions["camera"].setChecked(True)
         bar = self.addToolBar("Lighting")
         bar.setObjectName("LightingToolbar")
         self.lmax_box = QSpinBox()
@@ -192,6 +214,14 @@ class MainWindow(QMainWindow):
         self.timer.start(500)
 
     # ------------------------------------------------------------------ state -> widgets
+    def set_env_angles(self, yaw: float, pitch: float, roll: float = 0.0) -> None:
+        """Turn the environment and keep the sliders in step (mouse trackball mode)."""
+        for slider, value in ((self.yaw, yaw), (self.pitch, pitch)):
+            slider.blockSignals(True)
+            slider.setValue(int(round(value)))
+            slider.blockSignals(False)
+        self.model.set_env_angles(yaw, pitch, roll)
+
     def _set_mode(self, mode: str) -> None:
         try:
             self.model.set_display(mode=mode)

@@ -67,6 +67,7 @@ class SceneModel:
     display: Display = field(default_factory=Display)
     meshes: list[MeshEntry] = field(default_factory=list)
     selected: int | None = None
+    picked_vertex: int | None = None  # a vertex of the selected mesh (its bake rays)
 
     def __post_init__(self) -> None:
         self.events = SceneEvents()
@@ -160,6 +161,13 @@ class SceneModel:
             self.lmax = self.max_lmax
             self.events.light.emit()
         self.events.meshes.emit()
+
+    def set_selected(self, index: int | None, vertex: int | None = None) -> None:
+        """Select a mesh (by index, None: nothing) and optionally one of its vertices."""
+        if index is not None and not 0 <= index < len(self.meshes):
+            raise ValueError(f"no mesh {index}; the scene has {len(self.meshes)}")
+        self.selected, self.picked_vertex = index, vertex
+        self.events.selection.emit()
 
     def selected_mesh(self) -> MeshEntry | None:
         """The selected mesh, if any."""

@@ -20,11 +20,13 @@ class SceneView:
         self.meshes: list[SHMeshController] = []
         self.skybox: Skybox | None = None
         self._glyphs = None
+        self._outline = None
         self._slots = {
             "environment": self.on_environment,
             "light": self.on_light,
             "display": self.on_display,
             "meshes": self.on_meshes,
+            "selection": self.on_selection,
         }
         for name, slot in self._slots.items():
             getattr(model.events, name).connect(slot)
@@ -114,6 +116,19 @@ class SceneView:
             )
         if first and self.model.meshes:
             set_view(self.plotter, self.model.meshes[0].baked, "iso")
+        self.on_selection()
+
+    def on_selection(self) -> None:
+        """Outline the selected mesh's bounding box (and refresh its glyphs)."""
+        if self._outline is not None:
+            self.plotter.remove_actor(self._outline)
+            self._outline = None
+        index = self.model.selected
+        if index is not None and index < len(self.meshes):
+            box = pv.Box(self.meshes[index].actor.GetBounds()).outline()
+            self._outline = self.plotter.add_mesh(
+                box, color="yellow", line_width=2, reset_camera=False, pickable=False
+            )
         self._update_glyphs()
         self.plotter.render()
 

@@ -179,6 +179,43 @@ def tangent_frames(normals: np.ndarray, angles: np.ndarray) -> tuple[np.ndarray,
     return c * t + s * b, -s * t + c * b
 
 
+def chunk_size(n_rays: int, n_c: int) -> int:
+    """Vertices per work item: bounded by ``CHUNK_BYTES`` of basis values."""
+    return int(np.clip(CHUNK_BYTES // (n_rays * n_c * 8), 8, 4096))
+
+
+def vertex_rays(mesh: pv.PolyData, vertex: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The rays a bake cast from one vertex, re-traced: ``(dirs, blocked, bent_normal)``.
+
+    Uses the settings stored in the baked mesh's field data and the same per-chunk random
+    rotation, so the directions are exactly those of the bake (for the GUI's picking).
+    """
+    from shvis.bake.cache import settings_of
+
+    settings = settings_of(mesh)
+    if settings is None or settings.mode == "unshadowed":
+        raise ValueError("this mesh was not baked with rays (unshadowed or no bake settings)")
+    points = np.asarray(mesh.points, dtype=np.float64)
+    normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
+    pattern, _ = sample_cosine_hemisphere(settings.scheme, settings.rays, seed=settings.seed)
+    chunk = chunk_size(len(pattern), n_coeffs(settings.lmax))
+    start = (vertex // chunk) * chunk
+    count = min(start + chunk, len(points)) - start
+    angles = np.random.default_rng([settings.seed, start]).uniform(0.0, 2.0 * np.pi, count)
+    n = normals[vertex][None]
+    t, b = tangent_frames(n, angles[vertex - start : vertex - start + 1])
+    frame = np.stack([t[0], b[0], n[0]]).astype(np.float32)
+    dirs = pattern.astype(np.float32) @ frame
+    diag = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0))) or 1.0
+    origin = (points[vertex] + settings.offset * diag * normals[vertex]).astype(np.float32)
+    scene = RayScene(points, np.asarray(mesh.regular_faces))
+    try:
+        blocked = scene.occluded(np.repeat(origin[None], len(dirs), axis=0), dirs)
+    finally:
+        scene.close()
+    return dirs.astype(np.float64), blocked, np.asarray(mesh.point_data["bent_normal"][vertex])
+
+
 @dataclass
 class _Chunk:
     transfer: np.ndarray
@@ -193,7 +230,7 @@ def _traced(points, normals, faces, settings: BakeSettings, threads, progress, c
     pattern, _ = sample_cosine_hemisphere(settings.scheme, settings.rays, seed=settings.seed)
     n_rays = len(pattern)
     n_c = n_coeffs(settings.lmax)
-    chunk = int(np.clip(CHUNK_BYTES // (n_rays * n_c * 8), 8, 4096))
+    chunk = chunk_size(n_rays, n_c)
     starts = list(range(0, len(points), chunk))
     want_hits = settings.mode == "interreflected"
 

@@ -274,6 +274,20 @@ class SHMeshController:
         if render:
             self.plotter.render()
 
+    def follow_actor(self, render: bool = True) -> None:
+        """Light the object for the rotation in the actor's own matrix.
+
+        Used after the user turned it with VTK's actor interaction; ``R`` is the nearest
+        rotation to the matrix's upper-left 3x3.
+        """
+        m = pv.array_from_vtkmatrix(self.actor.GetMatrix())[:3, :3]
+        u, _, vt = np.linalg.svd(m)  # drop scale; nearest rotation
+        self._rotation = u @ vt
+        self._dirty_light = True
+        self.upload_light()
+        if render:
+            self.plotter.render()
+
     def upload_light(self) -> None:
         """Rotate the light into the object frame and upload it, if anything changed.
 

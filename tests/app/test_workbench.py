@@ -54,6 +54,7 @@ def test_controls_update_uniforms_and_pixels(window, qtbot):
     assert window.model.display.mode == "ao"
     assert uniform(window.view.meshes[0], "shvisAoOnly") == 1.0
     assert window.panels["AO field"].ao_only.isChecked()
+    window.model.set_selected(None)  # no yellow bounding box over the mesh
     ao = view_pixels(window)
     h, w, _ = ao.shape
     centre = ao[h // 2 - 10 : h // 2 + 10, w // 2 - 10 : w // 2 + 10]  # the mesh, not the sky
@@ -122,3 +123,40 @@ def test_several_meshes_and_lmax_limited_by_the_bake(window, small_baked):
     assert len(window.view.meshes) == 2
     window.lmax_box.setValue(8)  # the bakes stop at 4
     assert window.model.lmax == 4
+
+
+def test_click_picks_a_mesh_and_its_vertex_rays(window, qtbot):
+    win = window
+    win.plotter.render()
+    w, h = win.plotter.window_size
+    index = win.interaction.pick(w // 2, h // 2)  # the blob sits in the middle
+    assert index == 0 and win.model.picked_vertex is not None
+    assert win.view._outline is not None
+    samples = win.panels["Sample distribution"]
+    samples.flush()
+    assert samples.figure.axes[0].get_title().startswith(f"vertex {win.model.picked_vertex}")
+    win.interaction.pick(2, 2)  # the sky
+    assert win.model.selected is None and win.view._outline is None
+
+
+def test_environment_trackball_mode_turns_the_environment(window, qtbot):
+    win = window
+    win.interaction.set_mode("environment")
+    iren = win.interaction.iren
+    iren.SetEventPosition(100, 100)
+    iren.InvokeEvent("LeftButtonPressEvent")
+    iren.SetEventPosition(160, 100)
+    iren.InvokeEvent("MouseMoveEvent")
+    iren.InvokeEvent("LeftButtonReleaseEvent")
+    assert win.model.env_angles[0] == pytest.approx(30.0)
+    assert win.yaw.value() == 30
+    win.interaction.set_mode("camera")
+
+
+def test_moving_an_object_turns_its_light(window, qtbot):
+    ctrl = window.view.meshes[0]
+    before = np.array(ctrl.vertex_uniforms.GetUniformfv if False else ctrl._light_world)
+    ctrl.actor.RotateY(90.0)  # what the trackball-actor style does
+    window.interaction._object_moved(None, None)
+    np.testing.assert_allclose(ctrl._rotation[:, 0], [0, 0, -1], atol=1e-9)
+    np.testing.assert_allclose(ctrl._light_world, before)  # the world light is unchanged

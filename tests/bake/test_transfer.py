@@ -6,6 +6,7 @@ import pyvista as pv
 
 from shvis.bake import BakeCancelled, bake, prepare_mesh, shade
 from shvis.bake import generate as G
+from shvis.bake.transfer import vertex_rays
 from shvis.sh import clamped_cosine_zh, eval_basis, n_coeffs, rotate_zonal
 from shvis.sh.sampling import sample_sphere
 
@@ -149,3 +150,13 @@ def test_mesh_without_normals():
     bare.point_data.clear()
     with pytest.raises(ValueError, match="Normals"):
         bake(bare, 2)
+
+
+def test_vertex_rays_are_the_bakes_own_rays():
+    mesh, v = G.wall_scene()
+    baked = bake(mesh, 2, "shadowed", 256, offset=1e-6, seed=3)
+    dirs, blocked, bent = vertex_rays(baked, v)
+    assert len(dirs) == 256
+    assert np.mean(~blocked) == pytest.approx(float(baked["ao"][v]), abs=1e-6)
+    mean = (dirs[~blocked]).sum(axis=0)
+    np.testing.assert_allclose(mean / np.linalg.norm(mean), bent, atol=1e-5)

@@ -43,14 +43,40 @@ class SamplesPanel(PlotPanel):
         self.layout().addWidget(row)
         self.scheme.currentTextChanged.connect(lambda _: self.refresh())
         self.count.valueChanged.connect(lambda _: self.refresh())
+        self.listen("selection")
         self.refresh()
+
+    def picked_rays(self):
+        """``(dirs, blocked, bent)`` of the picked vertex, or None."""
+        entry = self.model.selected_mesh()
+        if entry is None or self.model.picked_vertex is None:
+            return None
+        from shvis.bake.transfer import vertex_rays
+
+        try:
+            return vertex_rays(entry.baked, self.model.picked_vertex)
+        except ValueError:  # unshadowed bakes cast no rays
+            return None
 
     def refresh(self) -> None:
         """Redraw from the model."""
         dirs, _ = sample_sphere(self.scheme.currentText(), self.count.value(), seed=0)
         self.figure.clear()
         ax3 = self.figure.add_subplot(121, projection="3d")
-        ax3.scatter(*dirs.T, s=2, c=dirs[:, 2], cmap="viridis")
+        rays = self.picked_rays()
+        if rays is None:
+            ax3.scatter(*dirs.T, s=2, c=dirs[:, 2], cmap="viridis")
+            ax3.set_title("scheme on the sphere", fontsize=8)
+        else:
+            ray_dirs, blocked, bent = rays
+            ax3.scatter(*ray_dirs[~blocked].T, s=3, c="tab:green")
+            ax3.scatter(*ray_dirs[blocked].T, s=3, c="tab:red")
+            ax3.quiver(0, 0, 0, *bent, color="orange", linewidth=2)
+            ax3.set_title(
+                f"vertex {self.model.picked_vertex}: {int((~blocked).sum())} free "
+                f"(green), {int(blocked.sum())} hit (red), bent normal",
+                fontsize=8,
+            )
         ax3.set_box_aspect((1, 1, 1))
         ax3.set_axis_off()
         ax = self.figure.add_subplot(122)

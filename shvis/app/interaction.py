@@ -1,0 +1,96 @@
+"""Mouse modes of the main view: camera, environment trackball, and moving objects.
+
+* ``"camera"`` -- VTK's trackball camera; a click (press and release without moving)
+  picks the mesh under the cursor and its nearest vertex (bounding box highlighted,
+  the vertex's bake rays shown in the sample panel).
+* ``"environment"`` -- drags turn the environment as the thesis' trackball: horizontal
+  motion is yaw (0.5 degree per pixel), vertical motion is pitch; the camera stays.
+* ``"object"`` -- VTK's trackball-actor style on the picked mesh: left drag rotates,
+  middle drag translates; its light follows the rotation as ``rotate(L, R^T)``.
+"""
+
+from __future__ import annotations
+
+from vtkmodules.vtkInteractionStyle import (
+    vtkInteractorStyleTrackballActor,
+    vtkInteractorStyleTrackballCamera,
+    vtkInteractorStyleUser,
+)
+from vtkmodules.vtkRenderingCore import vtkPointPicker, vtkPropPicker
+
+MODES = ("camera", "environment", "object")
+DEGREES_PER_PIXEL = 0.5
+
+
+class Interaction:
+    """Installs the mouse mode on a plotter and reports picks and drags to the window."""
+
+    def __init__(self, window) -> None:
+        self.window = window
+        self.iren = window.plotter.iren.interactor
+        self.mode = "camera"
+        self._press = None
+        self._last = None
+        self._styles = {
+            "camera": vtkInteractorStyleTrackballCamera(),
+            "environment": vtkInteractorStyleUser(),
+            "object": vtkInteractorStyleTrackballActor(),
+        }
+        self._styles["object"].AddObserver("InteractionEvent", self._object_moved)
+        self.iren.AddObserver("LeftButtonPressEvent", self._on_press, 10.0)
+        self.iren.AddObserver("LeftButtonReleaseEvent", self._on_release, 10.0)
+        self.iren.AddObserver("MouseMoveEvent", self._on_move, 10.0)
+        self.set_mode("camera")
+
+    def set_mode(self, mode: str) -> None:
+        """Switch the mouse mode (see the module docstring)."""
+        if mode not in MODES:
+            raise ValueError(f"mouse mode must be one of {', '.join(MODES)}, got {mode!r}")
+        self.mode = mode
+        self.iren.SetInteractorStyle(self._styles[mode])
+
+    def _on_press(self, obj, event) -> None:
+        self._press = self._last = self.iren.GetEventPosition()
+
+    def _on_release(self, obj, event) -> None:
+        pos = self.iren.GetEventPosition()
+        if self._press is not None and self.mode == "camera" and pos == self._press:
+            self.pick(*pos)
+        self._press = None
+
+    def _on_move(self, obj, event) -> None:
+        if self.mode != "environment" or self._press is None:
+            return
+        x, y = self.iren.GetEventPosition()
+        dx, dy = x - self._last[0], y - self._last[1]
+        self._last = (x, y)
+        yaw, pitch, roll = self.window.model.env_angles
+        self.window.set_env_angles(
+            yaw + DEGREES_PER_PIXEL * dx,
+            max(-90.0, min(90.0, pitch - DEGREES_PER_PIXEL * dy)),
+            roll,
+        )
+
+    def pick(self, x: int, y: int) -> int | None:
+        """Select the mesh under display position (x, y) and its nearest vertex."""
+        renderer = self.window.plotter.renderer
+        picker = vtkPropPicker()
+        picker.Pick(x, y, 0, renderer)
+        actor = picker.GetActor()
+        actors = [ctrl.actor for ctrl in self.window.view.meshes]
+        if actor is None or actor not in actors:
+            self.window.model.set_selected(None)
+            return None
+        index = actors.index(actor)
+        points = vtkPointPicker()
+        points.PickFromListOn()
+        points.AddPickList(actor)
+        points.Pick(x, y, 0, renderer)
+        vertex = points.GetPointId()
+        self.window.model.set_selected(index, vertex if vertex >= 0 else None)
+        return index
+
+    def _object_moved(self, obj, event) -> None:
+        for ctrl in self.window.view.meshes:
+            ctrl.follow_actor(render=False)
+        self.window.view.on_selection()
