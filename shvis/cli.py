@@ -315,7 +315,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         status = args.func(args)
-    except (UserError, ValueError, FileNotFoundError, OSError) as exc:
+    except (UserError, ValueError, FileNotFoundError, OSError, RuntimeError) as exc:
         print(f"shvis {args.command}: error: {exc}", file=sys.stderr)
         return 2
     return int(status or 0)

@@ -22,7 +22,7 @@ from shvis.bake.generate import demo_scene
 from shvis.io_utils import atomic_path
 from shvis.lighting import Environment
 from shvis.lighting.report import load_environment
-from shvis.render.offscreen import offscreen_plotter
+from shvis.render.offscreen import ensure_opengl, offscreen_plotter
 from shvis.render.sh_actor import SHMeshController, add_sh_mesh, parse_mode
 from shvis.render.skybox import Skybox
 from shvis.sh.euler import axis_rotation
@@ -159,7 +159,8 @@ def render_file(
     progress=None,
 ) -> Path:
     """The whole ``shvis render`` job; returns the PNG written."""
-    parse_mode(mode, lmax)  # fail on a bad mode before baking anything
+    parse_mode(mode, lmax)  # fail on a bad mode, or on a machine without GL, before baking
+    ensure_opengl()
     if view not in VIEWS:
         raise ValueError(f"unknown view {view!r}; choose one of {', '.join(VIEWS)}")
     environment = load_environment(env).rotated(euler_yaw_pitch_roll(*rotate_env))

@@ -81,4 +81,5 @@ def grab_array(widget):
     w, h = image.width(), image.height()
     ptr = image.bits()
     ptr.setsize(h * w * 4)
-    return np.frombuffer(ptr, np.uint8).reshape(h, w, 4)[..., :3].copy()
+    bgra = np.frombuffer(ptr, np.uint8).reshape(h, w, 4)  # Format_RGB32: B, G, R, A bytes
+    return bgra[..., 2::-1].copy()

@@ -65,3 +65,19 @@ def test_render_errors(tmp_path):
     assert res.returncode == 2 and "unknown display mode" in res.stderr
     res = run("demo", "-o", str(tmp_path / "x.png"), "--size", "big", env=env)
     assert res.returncode == 2 and "WxH" in res.stderr
+
+
+def test_no_opengl_is_a_clear_error_not_a_crash(tmp_path):
+    import os
+
+    env = {
+        **os.environ,
+        "XDG_CACHE_HOME": str(tmp_path / "cache"),
+        "DISPLAY": "",
+        "__EGL_VENDOR_LIBRARY_FILENAMES": str(tmp_path / "no-such-vendor.json"),
+    }
+    res = run("demo", "-o", str(tmp_path / "x.png"), env=env)
+    assert res.returncode == 2
+    assert "no working OpenGL" in res.stderr and "apt-get install libegl1" in res.stderr
+    assert not (tmp_path / "x.png").exists()
+    assert not list((tmp_path / "cache").rglob("*.vtp"))  # nothing baked
