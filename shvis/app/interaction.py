@@ -91,6 +91,8 @@ class Interaction:
         return index
 
     def _object_moved(self, obj, event) -> None:
-        for ctrl in self.window.view.meshes:
+        for index, ctrl in enumerate(self.window.view.meshes):
             ctrl.follow_actor(render=False)
+            self.window.model.meshes[index].rotation = ctrl.rotation
+        self.window.model.events.light.emit()  # sparsity panel, status, render
         self.window.view.on_selection()

@@ -37,6 +37,7 @@ class MeshEntry:
     name: str
     baked: pv.PolyData
     source: str | None = None
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))  # object -> world
 
     @property
     def lmax(self) -> int:
@@ -168,6 +169,17 @@ class SceneModel:
             raise ValueError(f"no mesh {index}; the scene has {len(self.meshes)}")
         self.selected, self.picked_vertex = index, vertex
         self.events.selection.emit()
+
+    def set_mesh_rotation(self, index: int, R: np.ndarray) -> None:
+        """Record that mesh ``index`` was turned by ``R`` (its light follows)."""
+        self.meshes[index].rotation = np.asarray(R, dtype=np.float64)
+        self.events.light.emit()
+
+    def light_rotation(self) -> np.ndarray:
+        """The rotation the selected mesh's light goes through: ``R_obj^T R_env``."""
+        entry = self.selected_mesh()
+        r_obj = entry.rotation if entry is not None else np.eye(3)
+        return r_obj.T @ self.env_rotation()
 
     def selected_mesh(self) -> MeshEntry | None:
         """The selected mesh, if any."""

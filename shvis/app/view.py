@@ -114,6 +114,8 @@ class SceneView:
                     **self._display_kwargs(),
                 )
             )
+            if not np.allclose(entry.rotation, np.eye(3)):
+                self.meshes[-1].set_rotation(entry.rotation, render=False)
         if first and self.model.meshes:
             set_view(self.plotter, self.model.meshes[0].baked, "iso")
         self.on_selection()

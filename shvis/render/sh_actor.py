@@ -246,6 +246,11 @@ class SHMeshController:
 
     # ------------------------------------------------------------------ state
     @property
+    def rotation(self) -> np.ndarray:
+        """The object's rotation (object -> world), as the light was last rotated for."""
+        return self._rotation.copy()
+
+    @property
     def vertex_uniforms(self):
         """VTK's custom vertex uniforms of this actor (for inspection and tests)."""
         return self.actor.GetShaderProperty().GetVertexCustomUniforms()

@@ -155,8 +155,14 @@ def test_environment_trackball_mode_turns_the_environment(window, qtbot):
 
 def test_moving_an_object_turns_its_light(window, qtbot):
     ctrl = window.view.meshes[0]
-    before = np.array(ctrl.vertex_uniforms.GetUniformfv if False else ctrl._light_world)
-    ctrl.actor.RotateY(90.0)  # what the trackball-actor style does
+    world_light = ctrl._light_world.copy()
+    window.flush_panels()
+    assert window.panels["Rotation sparsity"].label.text().startswith("non-zero 25 of")
+    ctrl.actor.RotateY(90.0)  # what the trackball-actor style does on a drag
     window.interaction._object_moved(None, None)
-    np.testing.assert_allclose(ctrl._rotation[:, 0], [0, 0, -1], atol=1e-9)
-    np.testing.assert_allclose(ctrl._light_world, before)  # the world light is unchanged
+    np.testing.assert_allclose(ctrl.rotation[:, 0], [0, 0, -1], atol=1e-9)
+    np.testing.assert_allclose(window.model.meshes[0].rotation, ctrl.rotation)
+    np.testing.assert_allclose(ctrl._light_world, world_light)  # the world light stays
+    window.flush_panels()  # the sparsity panel shows R_obj^T R_env now
+    assert not window.panels["Rotation sparsity"].label.text().startswith("non-zero 25 of")
+    ctrl.actor.SetOrientation(0.0, 0.0, 0.0)

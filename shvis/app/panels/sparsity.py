@@ -11,7 +11,11 @@ from shvis.sh import rotation_matrix
 
 
 class SparsityPanel(PlotPanel):
-    """The dense SH rotation matrix as an image; only the band blocks are non-zero."""
+    """The dense SH rotation matrix as an image; only the band blocks are non-zero.
+
+    It shows ``R_obj^T R_env``, the rotation the selected object's light goes through, so
+    it changes while the environment or the selected object turns.
+    """
 
     title = "Rotation sparsity"
 
@@ -19,13 +23,14 @@ class SparsityPanel(PlotPanel):
         super().__init__(model, parent)
         self.label = QLabel()
         self.layout().addWidget(self.label)
-        self.listen("light")
+        self.listen("light", "selection")
         self.refresh()
 
     def refresh(self) -> None:
         """Redraw from the model."""
         lmax = self.model.lmax
-        dense = np.abs(rotation_matrix(self.model.env_rotation(), lmax))
+        # the rotation the selected object's light goes through: R_obj^T R_env
+        dense = np.abs(rotation_matrix(self.model.light_rotation(), lmax))
         n = dense.shape[0]
         self.figure.clear()
         ax = self.figure.add_subplot(111)
