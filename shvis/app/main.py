@@ -13,6 +13,8 @@ import sys
 from pathlib import Path
 
 DEMO_SCREENSHOT = Path("out") / "demo" / "workbench.png"
+#: The demo bake: enough bands for a visible sun shadow, enough rays for a quiet ground.
+DEMO_BAKE = {"lmax": 6, "mode": "shadowed", "rays": 256, "scheme": "fibonacci"}
 
 
 def needs_virtual_display() -> bool:
@@ -47,10 +49,11 @@ def run_workbench(
     from shvis.lighting.report import load_environment
 
     app = QApplication.instance() or QApplication(sys.argv[:1])
-    model = SceneModel(lmax=4)
+    model = SceneModel(lmax=DEMO_BAKE["lmax"] if demo else 4)
     model.set_environment(load_environment(env or "sky"))
-    if demo:
-        model.set_display(exposure=-3.0)
+    if demo:  # the sun behind the blob, so its shadow falls towards the camera
+        model.set_display(exposure=-3.5)
+        model.set_env_angles(160.0, 0.0, 0.0)
     settings = None
     if screenshot is not None:  # a reproducible picture: the default layout, no history
         import tempfile
@@ -79,7 +82,7 @@ def run_workbench(
     window.bake_finished.connect(maybe_finish)
     if demo:
         pending["n"] += 1
-        window.start_bake(demo_scene(), "demo", {"lmax": 4, "mode": "shadowed", "rays": 128})
+        window.start_bake(demo_scene(), "demo", dict(DEMO_BAKE))
     for path in meshes:
         if window.open_mesh(path) is not None:
             pending["n"] += 1

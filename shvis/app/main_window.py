@@ -72,6 +72,7 @@ class MainWindow(QMainWindow):
         self.interaction = Interaction(self)
         for name in ("light", "display", "meshes"):
             getattr(self.model.events, name).connect(self._sync_controls)
+        self._sync_controls()
         self._restore()
 
     # ------------------------------------------------------------------ layout
@@ -132,6 +133,7 @@ class MainWindow(QMainWindow):
         self.exposure_box.setRange(-20, 20)
         self.exposure_box.setSingleStep(0.5)
         self.exposure_box.setValue(self.model.display.exposure)
+        self.exposure_box.setDecimals(2)
         self.exposure_box.valueChanged.connect(lambda v: self.model.set_display(exposure=v))
         self.gamma_box = QDoubleSpinBox()
         self.gamma_box.setRange(0.0, 4.0)
@@ -237,6 +239,11 @@ class MainWindow(QMainWindow):
         self.mode_box.blockSignals(True)
         self.mode_box.setCurrentText(self.model.display.mode)
         self.mode_box.blockSignals(False)
+        yaw, pitch, _ = self.model.env_angles
+        for slider, value in ((self.yaw, yaw), (self.pitch, pitch)):
+            slider.blockSignals(True)
+            slider.setValue(int(round(value)))
+            slider.blockSignals(False)
 
     def update_status(self) -> None:
         """Frame time, vertices, coefficients and the current error estimate."""

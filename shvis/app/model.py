@@ -69,6 +69,7 @@ class SceneModel:
     meshes: list[MeshEntry] = field(default_factory=list)
     selected: int | None = None
     picked_vertex: int | None = None  # a vertex of the selected mesh (its bake rays)
+    highlighted: bool = False  # draw the selection's bounding box (after a pick)
 
     def __post_init__(self) -> None:
         self.events = SceneEvents()
@@ -149,7 +150,8 @@ class SceneModel:
     def add_mesh(self, entry: MeshEntry) -> None:
         """Add a baked mesh; the live lmax drops to what it was baked with if needed."""
         self.meshes.append(entry)
-        self.selected = len(self.meshes) - 1
+        self.selected = len(self.meshes) - 1  # panels show it; no box until picked
+        self.highlighted = False
         if self.lmax > self.max_lmax:
             self.lmax = self.max_lmax
             self.events.light.emit()
@@ -168,6 +170,7 @@ class SceneModel:
         if index is not None and not 0 <= index < len(self.meshes):
             raise ValueError(f"no mesh {index}; the scene has {len(self.meshes)}")
         self.selected, self.picked_vertex = index, vertex
+        self.highlighted = index is not None
         self.events.selection.emit()
 
     def set_mesh_rotation(self, index: int, R: np.ndarray) -> None:

@@ -126,7 +126,7 @@ class SceneView:
             self.plotter.remove_actor(self._outline)
             self._outline = None
         index = self.model.selected
-        if index is not None and index < len(self.meshes):
+        if self.model.highlighted and index is not None and index < len(self.meshes):
             box = pv.Box(self.meshes[index].actor.GetBounds()).outline()
             self._outline = self.plotter.add_mesh(
                 box, color="yellow", line_width=2, reset_camera=False, pickable=False

@@ -47,6 +47,7 @@ def window(workbench, qtbot, tmp_path, monkeypatch, small_baked):
     model = win.model
     model.meshes.clear()
     model.selected = None
+    model.highlighted = False
     model.lmax = 4
     model.env_angles = (0.0, 0.0, 0.0)
     model.display = type(model.display)(exposure=-3.0)
