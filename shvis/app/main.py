@@ -50,7 +50,11 @@ def run_workbench(
 
     app = QApplication.instance() or QApplication(sys.argv[:1])
     model = SceneModel(lmax=DEMO_BAKE["lmax"] if demo else 4)
-    model.set_environment(load_environment(env or "sky"))
+    try:
+        model.set_environment(load_environment(env or "sky"))
+    except (ValueError, OSError) as exc:
+        print(f"shvis: cannot open environment: {exc}", file=sys.stderr)
+        return 2
     if demo:  # the sun behind the blob, so its shadow falls towards the camera
         model.set_display(exposure=-3.5)
         model.set_env_angles(160.0, 0.0, 0.0)
@@ -62,7 +66,7 @@ def run_workbench(
 
         scratch = tempfile.mkdtemp(prefix="shvis-settings-")
         settings = QSettings(str(Path(scratch) / "workbench.ini"), QSettings.IniFormat)
-    window = MainWindow(model, settings=settings)
+    window = MainWindow(model, settings=settings, batch=screenshot is not None)
     window.show()
     pending = {"n": 0}
     status = {"code": 0}
@@ -91,4 +95,4 @@ def run_workbench(
     if screenshot is not None and pending["n"] == 0:
         QTimer.singleShot(300, finish)
     app.exec_()
-    return status["code"]
+    return 2 if status["code"] or window.errors else 0

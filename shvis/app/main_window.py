@@ -7,6 +7,7 @@ bakes go to the cache folder, never next to the user's files.
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from PyQt5.QtCore import QSettings, Qt, QTimer, pyqtSignal
@@ -53,8 +54,15 @@ class MainWindow(QMainWindow):
 
     bake_finished = pyqtSignal()
 
-    def __init__(self, model: SceneModel | None = None, settings: QSettings | None = None) -> None:
+    def __init__(
+        self,
+        model: SceneModel | None = None,
+        settings: QSettings | None = None,
+        batch: bool = False,
+    ) -> None:
         super().__init__()
+        self.batch = batch  # screenshot runs: errors go to stderr, no modal dialogs
+        self.errors: list[str] = []
         self.setWindowTitle("shvis -- spherical-harmonics lighting workbench")
         self.resize(1500, 950)
         self.setAcceptDrops(True)
@@ -261,7 +269,11 @@ class MainWindow(QMainWindow):
 
     # ------------------------------------------------------------------ files
     def show_error(self, title: str, message: str) -> None:
-        """A modal error dialog; the scene is left as it was."""
+        """A modal error dialog (stderr in batch runs); the scene is left as it was."""
+        self.errors.append(f"{title}: {message}")
+        if self.batch:
+            print(f"shvis: {title}: {message}", file=sys.stderr)
+            return
         QMessageBox.critical(self, title, message)
 
     def open_mesh_dialog(self) -> None:
