@@ -1,4 +1,5 @@
-"""Basis lobes panel: every Y_lm up to the current lmax (thesis figure 2) and the light's lobe.
+"""Basis lobes panel: every Y_lm up to the current lmax (thesis figure 2) and the light's lobe
+(top right: the luminance of the current, rotated environment reconstructed at lmax).
 
 Choosing a lobe in the list shows that coefficient alone in the main view (display mode
 ``coeff:<i>``); "all" goes back to the full shading.
@@ -89,10 +90,18 @@ class LobesPanel(Panel):
             light = self.model.light() @ LUMINANCE
             env_lobe = lobe_mesh(light, resolution=32)
             env_lobe.points *= 1.2 / max(np.abs(env_lobe.points).max(), 1e-12)
-            self._env_actor = add_lobe(p, env_lobe, offset=(-(drawn + 2) * 1.1, 0.0, 0.0))
+            # top right: the pyramid's upper rows leave that corner free
+            self._env_actor = add_lobe(p, env_lobe, offset=(max(drawn, 2) * 1.1, 0.0, -0.3))
         if reset:
             p.reset_camera()
         p.render()
+
+    def resizeEvent(self, event) -> None:
+        """Refit the lobes to the new aspect ratio."""
+        super().resizeEvent(event)
+        if getattr(self, "_drawn", None) is not None:
+            self.plotter.reset_camera()
+            self.plotter.render()
 
     def closeEvent(self, event) -> None:
         """Stop jobs, save the layout, release panels and plotters."""
