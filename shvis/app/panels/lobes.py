@@ -1,5 +1,7 @@
-"""Basis lobes panel: every Y_lm up to the current lmax (thesis figure 2) and the light's lobe
-(top right: the luminance of the current, rotated environment reconstructed at lmax).
+"""Basis lobes panel: every Y_lm up to the current lmax (thesis figure 2), and the light.
+
+The light's lobe (top right) is the luminance of the current, rotated environment
+reconstructed at lmax.
 
 Choosing a lobe in the list shows that coefficient alone in the main view (display mode
 ``coeff:<i>``); "all" goes back to the full shading.
