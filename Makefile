@@ -19,15 +19,15 @@ demo: system-deps $(STAMP)
 	$(VENV)/bin/shvis demo
 
 test: system-deps $(STAMP)
-	$(VENV)/bin/ruff check shvis tests
+	$(VENV)/bin/ruff check shvis tests examples
 	$(PY) -m pytest
 
 bench: system-deps $(STAMP)
 	$(VENV)/bin/shvis bench all
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check shvis tests
-	$(VENV)/bin/ruff format --check shvis tests
+	$(VENV)/bin/ruff check shvis tests examples
+	$(VENV)/bin/ruff format --check shvis tests examples
 
 clean:
 	rm -rf $(VENV) out build dist *.egg-info

@@ -10,8 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shvis.bake import bake
-from shvis.bake import generate
+from shvis.bake import bake, generate
 from shvis.lighting import synthetic
 from shvis.render.scene import build_scene, save_screenshot
 
