@@ -73,10 +73,21 @@ def _env_convert(args: argparse.Namespace) -> None:
     )
 
 
+def _progress_bar(desc: str, total: int | None = None):
+    """A tqdm bar (with ETA; silent when not a terminal) and a bake progress callback."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, unit="vtx", unit_scale=True, desc=desc, disable=None)
+
+    def progress(done: int, all_vertices: int) -> None:
+        bar.total = all_vertices
+        bar.update(done - bar.n)
+
+    return bar, progress
+
+
 def _bake(args: argparse.Namespace) -> None:
     import time
-
-    from tqdm import tqdm
 
     from shvis.bake import bake_cached, load_mesh
     from shvis.bake.mesh_io import report_of
@@ -88,12 +99,7 @@ def _bake(args: argparse.Namespace) -> None:
         + ("" if report.is_closed else f", open ({report.boundary_edges} boundary edges)")
     )
     output = args.output or Path(args.mesh).with_suffix(".baked.vtp").name
-    bar = tqdm(
-        total=mesh.n_points, unit="vtx", unit_scale=True, desc=f"bake {args.mode}", disable=None
-    )
-
-    def progress(done: int, total: int) -> None:
-        bar.update(done - bar.n)
+    bar, progress = _progress_bar(f"bake {args.mode}", mesh.n_points)
 
     start = time.perf_counter()
     try:
@@ -119,15 +125,10 @@ def _bake(args: argparse.Namespace) -> None:
 
 
 def _render(args: argparse.Namespace) -> None:
-    from tqdm import tqdm
 
     from shvis.render.scene import render_file
 
-    bar = tqdm(unit="vtx", unit_scale=True, desc="bake", disable=None)
-
-    def progress(done: int, total: int) -> None:
-        bar.total = total
-        bar.update(done - bar.n)
+    bar, progress = _progress_bar("bake")
 
     try:
         path = render_file(
@@ -175,18 +176,31 @@ def _bench(args: argparse.Namespace) -> None:
             print(f"wrote {path}")
 
 
+def _add_screenshot_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--screenshot",
+        type=Path,
+        default=None,
+        help="save the whole window once baked and rendered, then exit",
+    )
+
+
+def _add_layout_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--layout",
+        choices=LAYOUT_CHOICES,
+        default=None,
+        help="override the layout detected from the image's shape",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``shvis`` with all sub-commands."""
     parser = argparse.ArgumentParser(prog="shvis", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
 
     demo = sub.add_parser("demo", help="the workbench on the built-in demo scene")
-    demo.add_argument(
-        "--screenshot",
-        type=Path,
-        default=None,
-        help="save the whole window once baked and rendered, then exit",
-    )
+    _add_screenshot_option(demo)
     demo.add_argument(
         "--lobes",
         type=Path,
@@ -199,12 +213,7 @@ def build_parser() -> argparse.ArgumentParser:
     view = sub.add_parser("view", help="the workbench with your meshes and environment")
     view.add_argument("meshes", nargs="*", help="mesh files to open (baked on opening)")
     view.add_argument("--env", default=None, help="EXR/.hdr environment (default: sky)")
-    view.add_argument(
-        "--screenshot",
-        type=Path,
-        default=None,
-        help="save the whole window once baked and rendered, then exit",
-    )
+    _add_screenshot_option(view)
     view.set_defaults(func=_view)
 
     env = sub.add_parser("env", help="inspect and convert HDR environments")
@@ -213,12 +222,7 @@ def build_parser() -> argparse.ArgumentParser:
     info.add_argument("file", help="EXR or .hdr file, or 'sky' for the built-in sun and sky")
     info.add_argument("--lmax", type=int, default=4, help="bands to report (default: 4)")
     info.add_argument("--up", choices=("y", "z"), default="y", help="the file's up axis")
-    info.add_argument(
-        "--layout",
-        choices=LAYOUT_CHOICES,
-        default=None,
-        help="override the layout detected from the shape",
-    )
+    _add_layout_option(info)
     info.add_argument("--json", action="store_true", help="print JSON instead of text")
     info.set_defaults(func=_env_info)
     convert = env_sub.add_parser("convert", help="lat-long <-> cube map, written as EXR")
@@ -237,12 +241,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="vcross",
         help="layout of the written cube map (default: %(default)s)",
     )
-    convert.add_argument(
-        "--layout",
-        choices=LAYOUT_CHOICES,
-        default=None,
-        help="override the input layout detected from the shape",
-    )
+    _add_layout_option(convert)
     convert.set_defaults(func=_env_convert)
 
     bake = sub.add_parser("bake", help="per-vertex SH transfer, AO and bent normals (Embree)")
