@@ -19,7 +19,11 @@ from shvis.bench.common import best_time, new_figure, save_figure, write_json
 from shvis.sh import eval_basis, gauss_legendre, project, rotate, rotation_blocks
 from shvis.sh.basis import _sphericart, eval_basis_factorial
 from shvis.sh.conventions import band_and_order, index, n_coeffs
-from shvis.sh.euler import axis_rotation, rotation_blocks_from_euler_angles
+from shvis.sh.euler import (
+    axis_rotation,
+    rotation_blocks_from_euler_angles,
+    rotation_blocks_quadrature,
+)
 from shvis.sh.sampling import SPHERE_SCHEMES, random_rotation, sample_sphere
 
 
@@ -175,7 +179,7 @@ def bench_failures(quick: bool) -> dict:
         exact = axis_rotation("z", 0.9) @ axis_rotation("y", beta) @ axis_rotation("z", -0.4)
         u, _, vt = np.linalg.svd(exact + rng.normal(scale=1e-13, size=(3, 3)))
         R = u @ vt
-        truth = _quadrature_blocks(R, 6)
+        truth = rotation_blocks_quadrature(R, 6)
         euler_err.append(
             max(
                 np.abs(a - b).max()
@@ -192,13 +196,6 @@ def bench_failures(quick: bool) -> dict:
         "ivanic_ruedenberg_error": ir_err,
         "rotation_noise": 1e-13,
     }
-
-
-def _quadrature_blocks(R: np.ndarray, lmax: int) -> list[np.ndarray]:
-    dirs, w = gauss_legendre(lmax)
-    Y = eval_basis(dirs, lmax)
-    dense = Y.T @ (w[:, None] * eval_basis(dirs @ R, lmax))
-    return [dense[l * l : (l + 1) ** 2, l * l : (l + 1) ** 2] for l in range(lmax + 1)]
 
 
 def _charts(results: dict, out_dir: Path) -> list[Path]:

@@ -25,6 +25,7 @@ from shvis.lighting.report import load_environment
 from shvis.render.offscreen import ensure_opengl, offscreen_plotter
 from shvis.render.sh_actor import SHMeshController, add_sh_mesh, parse_mode
 from shvis.render.skybox import Skybox
+from shvis.sh.conventions import lmax_of
 from shvis.sh.euler import axis_rotation
 
 VIEWS = {
@@ -104,8 +105,6 @@ def build_scene(
         raise ValueError(f"unknown view {view!r}; choose one of {', '.join(VIEWS)}")
     plotter = plotter or offscreen_plotter(size)
     plotter.set_background(background)
-    from shvis.sh.conventions import lmax_of
-
     light_lmax = lmax if lmax is not None else lmax_of(baked.point_data["sh_transfer"].shape[1])
     light = env.project(light_lmax)
     sky = Skybox(plotter, env, exposure, operator, gamma) if skybox else None

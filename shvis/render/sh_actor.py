@@ -21,8 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pyvista as pv
-from vtkmodules.util.numpy_support import numpy_to_vtk
-from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkImageData
+from vtkmodules.vtkCommonDataModel import vtkDataObject
 from vtkmodules.vtkRenderingCore import vtkActor, vtkTexture
 from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLPolyDataMapper
 
@@ -36,6 +35,7 @@ from shvis.render.shaders import (
     texture_inputs,
     tonemap_library,
 )
+from shvis.render.textures import float_texture
 from shvis.sh import rotate, rotation_blocks
 from shvis.sh.conventions import check_coeffs, check_rotation, lmax_of
 
@@ -101,15 +101,7 @@ def coefficient_texture(slots: np.ndarray) -> vtkTexture:
         raise ValueError(f"{len(texels)} texels exceed a 16384 x {TEXTURE_WIDTH} texture")
     data = np.zeros((height * TEXTURE_WIDTH, 4), dtype=np.float32)
     data[: len(texels)] = texels
-    image = vtkImageData()
-    image.SetDimensions(TEXTURE_WIDTH, height, 1)
-    image.GetPointData().SetScalars(numpy_to_vtk(data, deep=True))
-    texture = vtkTexture()
-    texture.SetInputData(image)
-    texture.SetColorModeToDirectScalars()
-    texture.InterpolateOff()
-    texture.MipmapOff()
-    return texture
+    return float_texture(data.reshape(height, TEXTURE_WIDTH, 4))
 
 
 class SHMeshController:

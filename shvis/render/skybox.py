@@ -10,32 +10,20 @@ from __future__ import annotations
 
 import numpy as np
 import pyvista as pv
-from vtkmodules.util.numpy_support import numpy_to_vtk
-from vtkmodules.vtkCommonDataModel import vtkImageData
 from vtkmodules.vtkRenderingCore import vtkActor, vtkTexture
 from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLPolyDataMapper
 
 from shvis.lighting import Environment
 from shvis.lighting.tonemap import OPERATOR_IDS
 from shvis.render.shaders import render_shader, tonemap_library
+from shvis.render.textures import float_texture
 from shvis.sh.conventions import check_rotation
 
 
 def latlong_texture(env: Environment, width: int | None = None) -> vtkTexture:
     """A linear float RGB texture of the lat-long map (rows flipped: VTK is bottom-up)."""
     lat = env if env.kind == "latlong" else env.to_latlong(width)
-    rgb = np.ascontiguousarray(lat.data[::-1], dtype=np.float32)
-    h, w, _ = rgb.shape
-    image = vtkImageData()
-    image.SetDimensions(w, h, 1)
-    image.GetPointData().SetScalars(numpy_to_vtk(rgb.reshape(-1, 3), deep=True))
-    texture = vtkTexture()
-    texture.SetInputData(image)
-    texture.SetColorModeToDirectScalars()
-    texture.InterpolateOn()
-    texture.MipmapOff()
-    texture.RepeatOn()
-    return texture
+    return float_texture(lat.data[::-1], interpolate=True, repeat=True)
 
 
 class Skybox:

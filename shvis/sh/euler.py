@@ -65,20 +65,26 @@ def z_rotation_block(l: int, angle: float) -> np.ndarray:
     return block
 
 
-@functools.lru_cache(maxsize=8)
-def _x90_blocks(lmax: int) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
-    """Blocks of ``Rx(+90)`` and ``Rx(-90)`` by exact quadrature of ``Y_j(R^T w)``."""
+def rotation_blocks_quadrature(R: np.ndarray, lmax: int) -> list[np.ndarray]:
+    """Blocks of ``R`` by exact Gauss-Legendre quadrature (a test and benchmark oracle).
+
+    Column j holds the coefficients of ``Y_j(R^T w)``; independent of both the recursion
+    and the Euler angles.
+    """
     dirs, weights = gauss_legendre(lmax)
     basis = eval_basis(dirs, lmax)
-    out = []
-    for angle in (np.pi / 2, -np.pi / 2):
-        R = axis_rotation("x", angle)
-        turned = eval_basis(dirs @ R, lmax)  # row k: Y(R^T d_k)
-        dense = basis.T @ (weights[:, None] * turned)
-        out.append(
-            tuple(dense[l * l : (l + 1) ** 2, l * l : (l + 1) ** 2].copy() for l in range(lmax + 1))
-        )
-    return out[0], out[1]
+    turned = eval_basis(dirs @ check_rotation(R), lmax)  # row k: Y(R^T d_k)
+    dense = basis.T @ (weights[:, None] * turned)
+    return [dense[l * l : (l + 1) ** 2, l * l : (l + 1) ** 2].copy() for l in range(lmax + 1)]
+
+
+@functools.lru_cache(maxsize=8)
+def _x90_blocks(lmax: int) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
+    """Blocks of ``Rx(+90)`` and ``Rx(-90)``, by quadrature, cached per lmax."""
+    return tuple(
+        tuple(rotation_blocks_quadrature(axis_rotation("x", angle), lmax))
+        for angle in (np.pi / 2, -np.pi / 2)
+    )
 
 
 def rotation_blocks_euler(alpha: float, beta: float, gamma: float, lmax: int) -> list[np.ndarray]:

@@ -16,16 +16,11 @@ from shvis.sh.euler import (
     axis_rotation,
     rotation_blocks_euler,
     rotation_blocks_from_euler_angles,
+    rotation_blocks_quadrature,
 )
 from shvis.sh.sampling import random_rotation
 
-
-def quadrature_blocks(R, lmax):
-    """Truth by exact quadrature: column j = coefficients of Y_j(R^T w)."""
-    dirs, w = gauss_legendre(lmax)
-    Y = eval_basis(dirs, lmax)
-    dense = Y.T @ (w[:, None] * eval_basis(dirs @ R, lmax))
-    return [dense[l * l : (l + 1) ** 2, l * l : (l + 1) ** 2] for l in range(lmax + 1)]
+quadrature_blocks = rotation_blocks_quadrature  # the truth: exact quadrature
 
 
 def max_block_diff(a, b):

@@ -1,0 +1,28 @@
+"""Float textures for the shaders: linear values passed to GLSL as they are."""
+
+from __future__ import annotations
+
+import numpy as np
+from vtkmodules.util.numpy_support import numpy_to_vtk
+from vtkmodules.vtkCommonDataModel import vtkImageData
+from vtkmodules.vtkRenderingCore import vtkTexture
+
+
+def float_texture(rows: np.ndarray, interpolate: bool = False, repeat: bool = False) -> vtkTexture:
+    """A float32 texture of an (H, W, C) array, row 0 at the texture's bottom (v = 0).
+
+    ``SetColorModeToDirectScalars`` keeps the values unmapped (HDR above 1 included); no
+    mipmaps. ``interpolate`` picks linear filtering, ``repeat`` wrapping in u and v.
+    """
+    data = np.ascontiguousarray(rows, dtype=np.float32)
+    h, w, c = data.shape
+    image = vtkImageData()
+    image.SetDimensions(w, h, 1)
+    image.GetPointData().SetScalars(numpy_to_vtk(data.reshape(-1, c), deep=True))
+    texture = vtkTexture()
+    texture.SetInputData(image)
+    texture.SetColorModeToDirectScalars()
+    texture.SetInterpolate(interpolate)
+    texture.SetRepeat(repeat)
+    texture.MipmapOff()
+    return texture
