@@ -1,18 +1,28 @@
 // sh_vertex_impl.glsl -- the per-vertex dot product and tonemap of the SH vertex shader.
 //
 // Replaces VTK::Color::Impl of VTK's polydata vertex shader (the tag is kept first).
-// Colour is tonemapped per vertex and interpolated, as VTK colours vertex scalars.
+// Slots: T in 0 .. n-1, AO in n, the bent normal in n+1 .. n+3. The colour is tonemapped
+// per vertex and interpolated, as VTK colours vertex scalars; the AO mode shows AO itself
+// as the display value.
 //VTK::Color::Impl
   float shvisT[${n_slots}];
 ${gather}
-  vec3 shvisRadiance = vec3(0.0);
-  for (int i = 0; i < ${n_coeffs}; ++i)
-  {
-    float t = shvisT[i] * shvisMask[i];
-    shvisRadiance += t * vec3(shvisLight[3 * i], shvisLight[3 * i + 1], shvisLight[3 * i + 2]);
-  }
   float shvisAo = max(shvisT[${n_coeffs}], 0.0);
+  vec3 shvisRadiance = vec3(0.0);
+  if (shvisKind == 2)
+  {
+    vec3 shvisBent = vec3(shvisT[${n_coeffs} + 1], shvisT[${n_coeffs} + 2], shvisT[${n_coeffs} + 3]);
+    float shvisLen = length(shvisBent);
+    if (shvisLen > 0.5) { shvisRadiance = shvisBentRadiance(shvisBent / shvisLen); }
+  }
+  else
+  {
+    for (int i = 0; i < ${n_coeffs}; ++i) { shvisRadiance += shvisT[i] * shvisLightAt(i); }
+  }
   float shvisAoFactor = shvisAoExponent > 0.0 ? pow(shvisAo, shvisAoExponent) : 1.0;
-  vec3 shvisExitant = shvisAoOnly > 0.5 ? vec3(shvisAo)
-                                        : shvisScale * shvisAlbedo * shvisRadiance * shvisAoFactor;
-  shvisColorVSOutput = vec4(shvisTonemap(shvisExitant, shvisExposure, shvisOperator, shvisGamma), 1.0);
+  vec3 shvisExitant = shvisScale * shvisAlbedo * shvisRadiance * shvisAoFactor;
+  vec3 shvisDisplay = shvisKind == 1
+    ? vec3(min(shvisAo, 1.0))
+    : shvisTonemap(shvisExitant, shvisExposure, shvisOperator, shvisGamma, shvisResponse,
+                   shvisResponseTex);
+  shvisColorVSOutput = vec4(shvisDisplay, 1.0);

@@ -1,11 +1,14 @@
 // tonemap.glsl -- linear HDR radiance to display values, shared by the SH object shader
 // and the skybox. Same formulas as shvis/lighting/tonemap.py (tested against it).
 //
-// Inserted as a library (no VTK:: tag of its own) by shvis.render.shaders.
-// Uniforms (declared by the including shader through VTK's custom uniforms):
-//   float u_exposure   exposure in stops (x * 2^stops)
-//   int   u_operator   0 linear (clamp), 1 Reinhard x/(1+x), 2 filmic (Narkowicz ACES fit)
-//   float u_gamma      <= 0: sRGB encoding; > 0: power law x^(1/gamma)
+// Inserted as a library (no VTK:: tag of its own) by shvis.render.shaders, which fills
+// the LUT constants from shvis.lighting.tonemap. Arguments (uniforms of the includer):
+//   exposureStops  exposure in stops (x * 2^stops)
+//   op             0 linear (clamp), 1 Reinhard x/(1+x), 2 filmic (Narkowicz ACES fit)
+//   gammaValue     <= 0: sRGB encoding; > 0: power law x^(1/gamma)
+//   response       1: the camera response LUT replaces operator and encoding
+//   lut            ${lut_size} x 1 float RGB texture: entry i holds the curve's display
+//                  value at log2 x = ${lut_lo} + i (${lut_hi} - ${lut_lo}) / (${lut_size} - 1)
 
 vec3 shvisToneCurve(vec3 x, int op)
 {
@@ -26,7 +29,27 @@ vec3 shvisEncode(vec3 y, float gammaValue)
   return mix(hi, lo, vec3(lessThanEqual(y, vec3(0.0031308))));
 }
 
-vec3 shvisTonemap(vec3 radiance, float exposureStops, int op, float gammaValue)
+float shvisLutChannel(sampler2D lut, float t, int channel)
 {
-  return shvisEncode(shvisToneCurve(radiance * exp2(exposureStops), op), gammaValue);
+  int i0 = int(floor(t));
+  int i1 = min(i0 + 1, ${lut_size} - 1);
+  float v0 = texelFetch(lut, ivec2(i0, 0), 0)[channel];
+  float v1 = texelFetch(lut, ivec2(i1, 0), 0)[channel];
+  return mix(v0, v1, t - float(i0));
+}
+
+vec3 shvisResponseCurve(vec3 x, sampler2D lut)
+{
+  vec3 t = (log2(max(x, vec3(1e-30))) - ${lut_lo}) / (${lut_hi} - ${lut_lo});
+  t = clamp(t, 0.0, 1.0) * float(${lut_size} - 1);
+  return vec3(shvisLutChannel(lut, t.r, 0), shvisLutChannel(lut, t.g, 1),
+              shvisLutChannel(lut, t.b, 2));
+}
+
+vec3 shvisTonemap(vec3 radiance, float exposureStops, int op, float gammaValue, int response,
+                  sampler2D lut)
+{
+  vec3 x = radiance * exp2(exposureStops);
+  if (response == 1) { return shvisResponseCurve(x, lut); }
+  return shvisEncode(shvisToneCurve(x, op), gammaValue);
 }

@@ -11,8 +11,18 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from shvis.bake.display import DISPLAY_MODES
+from shvis.bake.settings import MODES as BAKE_MODES
+from shvis.bake.settings import SCHEMES
+from shvis.lighting.tonemap import OPERATORS, SRGB
+
 LAYOUT_CHOICES = ("latlong", "hcross", "vcross", "vstrip", "hstrip")
 BENCH_SUITES = ("sh", "env", "bake", "render", "app")
+VIEW_CHOICES = ("+x", "-x", "+y", "-y", "+z", "-z", "iso")
+
+#: Options whose values may start with "-" (``--view -x``, ``--rotate-env -30,0,0``);
+#: argparse would take those values for options of their own.
+DASH_VALUE_OPTIONS = ("--view", "--rotate-env", "--exposure", "--gamma")
 
 
 class UserError(Exception):
@@ -139,8 +149,12 @@ def _render(args: argparse.Namespace) -> None:
             mode=args.mode,
             rays=args.rays,
             bake_mode=args.bake_mode,
+            scheme=args.scheme,
             rotate_env=args.rotate_env,
             exposure=args.exposure,
+            operator=args.operator,
+            gamma=args.gamma,
+            response=args.response,
             view=args.view,
             size=args.size,
             skybox=not args.no_skybox,
@@ -156,6 +170,18 @@ def _triple(text: str) -> tuple[float, float, float]:
     if len(parts) != 3:
         raise argparse.ArgumentTypeError(f"expected yaw,pitch,roll in degrees, got {text!r}")
     return tuple(float(p) for p in parts)  # type: ignore[return-value]
+
+
+def _gamma(text: str) -> float | str:
+    if text.lower() == SRGB:
+        return SRGB
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected 'srgb' or a number > 0, got {text!r}")
+    return value
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -254,11 +280,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="baked .vtp (default: MESH.baked.vtp in the current folder)",
     )
     bake.add_argument("--lmax", type=int, default=4, help="highest band (default: 4)")
-    bake.add_argument(
-        "--mode", choices=("unshadowed", "shadowed", "interreflected"), default="shadowed"
-    )
+    bake.add_argument("--mode", choices=BAKE_MODES, default="shadowed")
     bake.add_argument("--rays", type=int, default=256, help="rays per vertex (default: 256)")
-    bake.add_argument("--scheme", choices=("stratified", "fibonacci"), default="stratified")
+    bake.add_argument("--scheme", choices=SCHEMES, default="stratified")
     bake.add_argument("--seed", type=int, default=0)
     bake.add_argument("--threads", type=int, default=None, help="default: all cores")
     bake.set_defaults(func=_bake)
@@ -271,12 +295,11 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument(
         "--mode",
         default="sh_ao",
-        help="sh_ao (default), sh, ao, band:<l>, coeff:<i>, cpu_reference",
+        help=f"display mode: {', '.join(DISPLAY_MODES)} (default: %(default)s)",
     )
     render.add_argument("--rays", type=int, default=256, help="rays per vertex when baking")
-    render.add_argument(
-        "--bake-mode", choices=("unshadowed", "shadowed", "interreflected"), default="shadowed"
-    )
+    render.add_argument("--bake-mode", choices=BAKE_MODES, default="shadowed")
+    render.add_argument("--scheme", choices=SCHEMES, default="stratified", help="ray pattern")
     render.add_argument(
         "--rotate-env",
         type=_triple,
@@ -285,9 +308,20 @@ def build_parser() -> argparse.ArgumentParser:
         help="degrees: Ry(yaw) Rx(pitch) Rz(roll)",
     )
     render.add_argument("--exposure", type=float, default=0.0, help="stops (EV)")
+    render.add_argument("--operator", choices=OPERATORS, default="reinhard", help="tone curve")
     render.add_argument(
-        "--view", choices=("+x", "-x", "+y", "-y", "+z", "-z", "iso"), default="iso"
+        "--gamma",
+        type=_gamma,
+        default=SRGB,
+        help="display encoding: srgb (default) or a power, e.g. 2.2",
     )
+    render.add_argument(
+        "--response",
+        default=None,
+        metavar="FILE.m",
+        help="HDR Shop camera response curve; replaces --operator and --gamma",
+    )
+    render.add_argument("--view", choices=VIEW_CHOICES, default="iso")
     render.add_argument("--size", type=_size, default=(800, 600), metavar="WxH")
     render.add_argument("--no-skybox", action="store_true", help="plain background")
     render.set_defaults(func=_render)
@@ -309,9 +343,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def join_dash_values(argv: Sequence[str]) -> list[str]:
+    """``--view -x`` -> ``--view=-x`` for :data:`DASH_VALUE_OPTIONS` (argparse refuses the
+    first spelling: a value starting with "-" looks like an option to it).
+    """
+    out: list[str] = []
+    items = list(argv)
+    i = 0
+    while i < len(items):
+        if items[i] in DASH_VALUE_OPTIONS and i + 1 < len(items):
+            out.append(f"{items[i]}={items[i + 1]}")
+            i += 2
+        else:
+            out.append(items[i])
+            i += 1
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``shvis``; returns the exit status."""
-    args = build_parser().parse_args(argv)
+    args = build_parser().parse_args(join_dash_values(sys.argv[1:] if argv is None else argv))
     try:
         status = args.func(args)
     except (UserError, ValueError, FileNotFoundError, OSError, RuntimeError) as exc:

@@ -14,40 +14,49 @@ from PyQt5.QtWidgets import (
     QSpinBox,
 )
 
-from shvis.bake import MODES
+from shvis.bake.settings import MODES, SCHEMES, BakeSettings
+
+#: The highest lmax the dialog offers (the bake itself refuses what does not fit).
+DIALOG_MAX_LMAX = 20
 
 
 class BakeSettingsDialog(QDialog):
-    """Mode, lmax and rays for a bake."""
+    """Mode, lmax, rays and ray pattern for a bake."""
 
-    def __init__(self, lmax: int = 4, mode: str = "shadowed", rays: int = 128, parent=None) -> None:
+    def __init__(self, settings: BakeSettings | None = None, parent=None) -> None:
         super().__init__(parent)
+        settings = settings or BakeSettings()
         self.setWindowTitle("Bake transfer")
         form = QFormLayout(self)
         self.mode = QComboBox()
         self.mode.addItems(MODES)
-        self.mode.setCurrentText(mode)
+        self.mode.setCurrentText(settings.mode)
         self.lmax = QSpinBox()
-        self.lmax.setRange(0, 14)
-        self.lmax.setValue(lmax)
+        self.lmax.setRange(0, DIALOG_MAX_LMAX)
+        self.lmax.setValue(settings.lmax)
         self.rays = QSpinBox()
         self.rays.setRange(1, 65536)
-        self.rays.setValue(rays)
+        self.rays.setValue(settings.rays)
+        self.scheme = QComboBox()
+        self.scheme.addItems(SCHEMES)
+        self.scheme.setCurrentText(settings.scheme)
         form.addRow("mode", self.mode)
         form.addRow("lmax", self.lmax)
         form.addRow("rays per vertex", self.rays)
+        form.addRow("ray pattern", self.scheme)
         buttons = QDialogButtonBox(QDialogButtonBox.Ok | QDialogButtonBox.Cancel)
         buttons.accepted.connect(self.accept)
         buttons.rejected.connect(self.reject)
         form.addRow(buttons)
 
-    def settings(self) -> dict:
-        """The chosen settings as :func:`shvis.bake.bake` keyword arguments."""
-        return {
-            "mode": self.mode.currentText(),
-            "lmax": self.lmax.value(),
-            "rays": self.rays.value(),
-        }
+    def settings(self) -> BakeSettings:
+        """The chosen settings (checked)."""
+        return BakeSettings(
+            lmax=self.lmax.value(),
+            mode=self.mode.currentText(),
+            rays=self.rays.value(),
+            scheme=self.scheme.currentText(),
+        ).validate()
 
 
 class BakeProgressDialog(QProgressDialog):

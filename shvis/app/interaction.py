@@ -18,16 +18,20 @@ from vtkmodules.vtkInteractionStyle import (
 )
 from vtkmodules.vtkRenderingCore import vtkPointPicker, vtkPropPicker
 
+from shvis.app.model import SceneModel
+from shvis.app.view import SceneView
+
 MODES = ("camera", "environment", "object")
 DEGREES_PER_PIXEL = 0.5
 
 
 class Interaction:
-    """Installs the mouse mode on a plotter and reports picks and drags to the window."""
+    """Installs the mouse mode on the view's plotter; picks and drags go to the model."""
 
-    def __init__(self, window) -> None:
-        self.window = window
-        self.iren = window.plotter.iren.interactor
+    def __init__(self, model: SceneModel, view: SceneView) -> None:
+        self.model = model
+        self.view = view
+        self.iren = view.plotter.iren.interactor
         self.mode = "camera"
         self._press = None
         self._last = None
@@ -64,8 +68,8 @@ class Interaction:
         x, y = self.iren.GetEventPosition()
         dx, dy = x - self._last[0], y - self._last[1]
         self._last = (x, y)
-        yaw, pitch, roll = self.window.model.env_angles
-        self.window.set_env_angles(
+        yaw, pitch, roll = self.model.env_angles
+        self.model.set_env_angles(
             yaw + DEGREES_PER_PIXEL * dx,
             max(-90.0, min(90.0, pitch - DEGREES_PER_PIXEL * dy)),
             roll,
@@ -73,26 +77,25 @@ class Interaction:
 
     def pick(self, x: int, y: int) -> int | None:
         """Select the mesh under display position (x, y) and its nearest vertex."""
-        renderer = self.window.plotter.renderer
+        renderer = self.view.plotter.renderer
         picker = vtkPropPicker()
         picker.Pick(x, y, 0, renderer)
         actor = picker.GetActor()
-        actors = [ctrl.actor for ctrl in self.window.view.meshes]
-        if actor is None or actor not in actors:
-            self.window.model.set_selected(None)
+        index = next((i for i, ctrl in enumerate(self.view.meshes) if actor in ctrl.actors()), None)
+        if actor is None or index is None:
+            self.model.set_selected(None)
             return None
-        index = actors.index(actor)
         points = vtkPointPicker()
         points.PickFromListOn()
         points.AddPickList(actor)
         points.Pick(x, y, 0, renderer)
         vertex = points.GetPointId()
-        self.window.model.set_selected(index, vertex if vertex >= 0 else None)
+        self.model.set_selected(index, vertex if vertex >= 0 else None)
         return index
 
     def _object_moved(self, obj, event) -> None:
-        for index, ctrl in enumerate(self.window.view.meshes):
+        for index, ctrl in enumerate(self.view.meshes):
             ctrl.follow_actor(render=False)
-            self.window.model.meshes[index].rotation = ctrl.rotation
-        self.window.model.events.light.emit()  # sparsity panel, status, render
-        self.window.view.on_selection()
+            if not (ctrl.rotation == self.model.meshes[index].rotation).all():
+                self.model.set_mesh_rotation(index, ctrl.rotation)  # panels, light, render
+        self.view.on_selection()

@@ -49,7 +49,10 @@ def run_workbench(
     from shvis.lighting.report import load_environment
 
     app = QApplication.instance() or QApplication(sys.argv[:1])
-    model = SceneModel(lmax=DEMO_BAKE["lmax"] if demo else 4)
+    from shvis.bake.display import DisplayState
+    from shvis.bake.settings import BakeSettings
+
+    model = SceneModel(display=DisplayState(lmax=DEMO_BAKE["lmax"] if demo else 4))
     try:
         model.set_environment(load_environment(env or "sky"))
     except (ValueError, OSError) as exc:
@@ -86,7 +89,7 @@ def run_workbench(
     window.bake_finished.connect(maybe_finish)
     if demo:
         pending["n"] += 1
-        window.start_bake(demo_scene(), "demo", dict(DEMO_BAKE))
+        window.start_bake(demo_scene(), "demo", BakeSettings(**DEMO_BAKE))
     for path in meshes:
         if window.open_mesh(path) is not None:
             pending["n"] += 1

@@ -39,14 +39,18 @@ from shvis.app.panels.sparsity import SparsityPanel
 from shvis.app.panels.spectrum import SpectrumPanel
 from shvis.app.view import SceneView
 from shvis.bake import load_mesh
+from shvis.bake.cache import cache_path
+from shvis.bake.display import AUTO, PLAIN_MODES
 from shvis.bake.mesh_io import MESH_SUFFIXES
+from shvis.bake.settings import BakeSettings
 from shvis.lighting import Environment
 from shvis.lighting.hdr_io import HDR_SUFFIXES
-from shvis.lighting.tonemap import OPERATORS
-from shvis.render.scene import cache_dir
+from shvis.lighting.tonemap import OPERATORS, SRGB, CameraResponse
 
-MODES = ["sh_ao", "sh", "ao", "cpu_reference", "band:0", "band:1", "band:2"]
 MAX_RECENT = 8
+#: Gamma box value standing for sRGB, AO^k box value standing for "auto".
+GAMMA_SRGB_VALUE = 0.0
+AO_AUTO_VALUE = -1.0
 
 
 class MainWindow(QMainWindow):
@@ -64,7 +68,7 @@ class MainWindow(QMainWindow):
         self.batch = batch  # screenshot runs: errors go to stderr, no modal dialogs
         self.errors: list[str] = []
         self.setWindowTitle("shvis -- spherical-harmonics lighting workbench")
-        self.resize(1500, 950)
+        self._fit_screen(1500, 950)
         self.setAcceptDrops(True)
         self.model = model or SceneModel()
         self.settings = settings or QSettings("shvis", "workbench")
@@ -77,13 +81,22 @@ class MainWindow(QMainWindow):
         self._build_toolbar()
         self._build_menus()
         self._build_status()
-        self.interaction = Interaction(self)
-        for name in ("light", "display", "meshes"):
+        self.interaction = Interaction(self.model, self.view)
+        for name in ("light", "display", "meshes", "environment"):
             getattr(self.model.events, name).connect(self._sync_controls)
         self._sync_controls()
         self._restore()
 
     # ------------------------------------------------------------------ layout
+    def _fit_screen(self, width: int, height: int) -> None:
+        """Open at ``width x height``, or 90 % of the screen's free area if smaller."""
+        screen = self.screen() if hasattr(self, "screen") else None
+        if screen is not None:
+            free = screen.availableGeometry()
+            width = min(width, int(0.9 * free.width()))
+            height = min(height, int(0.9 * free.height()))
+        self.resize(width, height)
+
     def _build_panels(self) -> None:
         right, bottom = Qt.RightDockWidgetArea, Qt.BottomDockWidgetArea
         layout = [
@@ -134,50 +147,48 @@ class MainWindow(QMainWindow):
         bar = self.addToolBar("Lighting")
         bar.setObjectName("LightingToolbar")
         self.lmax_box = QSpinBox()
-        self.lmax_box.setRange(0, self.model.max_lmax)
-        self.lmax_box.setValue(self.model.lmax)
-        self.lmax_box.valueChanged.connect(self.model.set_lmax)
+        self.lmax_box.valueChanged.connect(lambda v: self._change(lmax=v))
         self.exposure_box = QDoubleSpinBox()
         self.exposure_box.setRange(-20, 20)
         self.exposure_box.setSingleStep(0.5)
-        self.exposure_box.setValue(self.model.display.exposure)
         self.exposure_box.setDecimals(2)
-        self.exposure_box.valueChanged.connect(lambda v: self.model.set_display(exposure=v))
+        self.exposure_box.valueChanged.connect(lambda v: self._change(exposure=v))
         self.gamma_box = QDoubleSpinBox()
-        self.gamma_box.setRange(0.0, 4.0)
+        self.gamma_box.setRange(GAMMA_SRGB_VALUE, 4.0)
         self.gamma_box.setSingleStep(0.1)
         self.gamma_box.setSpecialValueText("sRGB")
         self.gamma_box.valueChanged.connect(
-            lambda v: self.model.set_display(gamma=v if v > 0 else None)
+            lambda v: self._change(gamma=SRGB if v <= GAMMA_SRGB_VALUE else v)
         )
         self.operator_box = QComboBox()
         self.operator_box.addItems(OPERATORS)
-        self.operator_box.setCurrentText(self.model.display.operator)
-        self.operator_box.currentTextChanged.connect(lambda t: self.model.set_display(operator=t))
+        self.operator_box.currentTextChanged.connect(lambda t: self._change(operator=t))
         self.mode_box = QComboBox()
         self.mode_box.setEditable(True)
-        self.mode_box.addItems(MODES)
-        self.mode_box.activated.connect(lambda _: self._set_mode(self.mode_box.currentText()))
+        self.mode_box.activated.connect(lambda _: self._change(mode=self.mode_box.currentText()))
+        self.mode_box.lineEdit().returnPressed.connect(
+            lambda: self._change(mode=self.mode_box.currentText())
+        )
         self.scale_box = QDoubleSpinBox()
         self.scale_box.setRange(0.0, 100.0)
         self.scale_box.setSingleStep(0.1)
-        self.scale_box.setValue(1.0)
-        self.scale_box.valueChanged.connect(lambda v: self.model.set_display(sh_scale=v))
+        self.scale_box.valueChanged.connect(lambda v: self._change(sh_scale=v))
         self.ao_box = QDoubleSpinBox()
-        self.ao_box.setRange(-1.0, 8.0)
+        self.ao_box.setRange(AO_AUTO_VALUE, 8.0)
         self.ao_box.setSpecialValueText("auto")
-        self.ao_box.setValue(-1.0)
         self.ao_box.valueChanged.connect(
-            lambda v: self.model.set_display(ao_exponent=v if v >= 0 else None)
+            lambda v: self._change(ao_exponent=AUTO if v <= AO_AUTO_VALUE else v)
         )
         self.yaw = QSlider(Qt.Horizontal)
         self.yaw.setRange(-180, 180)
         self.pitch = QSlider(Qt.Horizontal)
         self.pitch.setRange(-90, 90)
         for s in (self.yaw, self.pitch):
-            s.setFixedWidth(140)
+            s.setFixedWidth(120)
             s.valueChanged.connect(
-                lambda _: self.model.set_env_angles(self.yaw.value(), self.pitch.value(), 0.0)
+                lambda _: self.model.set_env_angles(
+                    self.yaw.value(), self.pitch.value(), self.model.env_angles[2]
+                )
             )
         for label, widget in (
             ("lmax", self.lmax_box),
@@ -197,6 +208,8 @@ class MainWindow(QMainWindow):
         file_menu = self.menuBar().addMenu("&File")
         self._action(file_menu, "Open &mesh...", self.open_mesh_dialog, "Ctrl+O")
         self._action(file_menu, "Open &environment...", self.open_env_dialog, "Ctrl+E")
+        self._action(file_menu, "Load camera &response curve (.m)...", self.open_response_dialog)
+        self._action(file_menu, "Clear response curve", lambda: self._change(response=None))
         self.recent_menu = file_menu.addMenu("Recent files")
         self._action(file_menu, "Save window &screenshot...", self.screenshot_dialog)
         file_menu.addSeparator()
@@ -224,34 +237,68 @@ class MainWindow(QMainWindow):
         self.timer.start(500)
 
     # ------------------------------------------------------------------ state -> widgets
-    def set_env_angles(self, yaw: float, pitch: float, roll: float = 0.0) -> None:
-        """Turn the environment and keep the sliders in step (mouse trackball mode)."""
-        for slider, value in ((self.yaw, yaw), (self.pitch, pitch)):
-            slider.blockSignals(True)
-            slider.setValue(int(round(value)))
-            slider.blockSignals(False)
-        self.model.set_env_angles(yaw, pitch, roll)
-
-    def _set_mode(self, mode: str) -> None:
+    def _change(self, **changes) -> bool:
+        """Ask the model for a display change; a refusal opens a dialog, nothing changes."""
         try:
-            self.model.set_display(mode=mode)
+            self.model.set_display(**changes)
         except ValueError as exc:
-            self.show_error("Display mode", str(exc))
+            self.show_error("Display", str(exc))
+            self._sync_controls()
+            return False
+        return True
 
     def _sync_controls(self) -> None:
-        for widget, value in ((self.lmax_box, self.model.lmax),):
-            widget.blockSignals(True)
-            widget.setRange(0, self.model.max_lmax)
-            widget.setValue(value)
-            widget.blockSignals(False)
-        self.mode_box.blockSignals(True)
-        self.mode_box.setCurrentText(self.model.display.mode)
-        self.mode_box.blockSignals(False)
+        """Every toolbar control shows the model's value (whoever changed it)."""
+        d = self.model.display
+        modes = [*PLAIN_MODES, *(f"band:{band}" for band in range(d.lmax + 1))]
+        if d.mode not in modes:
+            modes.append(d.mode)
+        values = (
+            (self.lmax_box, d.lmax),
+            (self.exposure_box, d.exposure),
+            (self.gamma_box, GAMMA_SRGB_VALUE if d.gamma == SRGB else d.gamma),
+            (self.scale_box, d.sh_scale),
+            (self.ao_box, AO_AUTO_VALUE if d.ao_exponent == AUTO else d.ao_exponent),
+        )
         yaw, pitch, _ = self.model.env_angles
-        for slider, value in ((self.yaw, yaw), (self.pitch, pitch)):
-            slider.blockSignals(True)
-            slider.setValue(int(round(value)))
-            slider.blockSignals(False)
+        for widget in (
+            self.lmax_box,
+            self.exposure_box,
+            self.gamma_box,
+            self.scale_box,
+            self.ao_box,
+            self.operator_box,
+            self.mode_box,
+            self.yaw,
+            self.pitch,
+        ):
+            widget.blockSignals(True)
+        try:
+            self.lmax_box.setRange(0, self.model.max_lmax)
+            for widget, value in values:
+                widget.setValue(value)
+            self.operator_box.setCurrentText(d.operator)
+            self.operator_box.setEnabled(d.response is None)
+            self.gamma_box.setEnabled(d.response is None)
+            if [self.mode_box.itemText(i) for i in range(self.mode_box.count())] != modes:
+                self.mode_box.clear()
+                self.mode_box.addItems(modes)
+            self.mode_box.setCurrentText(d.mode)
+            self.yaw.setValue(int(round(yaw)))
+            self.pitch.setValue(int(round(pitch)))
+        finally:
+            for widget in (
+                self.lmax_box,
+                self.exposure_box,
+                self.gamma_box,
+                self.scale_box,
+                self.ao_box,
+                self.operator_box,
+                self.mode_box,
+                self.yaw,
+                self.pitch,
+            ):
+                widget.blockSignals(False)
 
     def update_status(self) -> None:
         """Frame time, vertices, coefficients and the current error estimate."""
@@ -292,6 +339,23 @@ class MainWindow(QMainWindow):
         if path:
             self.open_environment(path)
 
+    def open_response_dialog(self) -> None:
+        """Ask for an HDR Shop camera response curve (.m) and tonemap with it."""
+        path, _ = QFileDialog.getOpenFileName(
+            self, "Load camera response curve", "", "Response curves (*.m);;All files (*)"
+        )
+        if path:
+            self.open_response(path)
+
+    def open_response(self, path: str) -> bool:
+        """Tonemap objects and sky with the curve in ``path``; a bad file changes nothing."""
+        try:
+            curve = CameraResponse.load(path)
+        except (ValueError, OSError) as exc:
+            self.show_error("Cannot open response curve", str(exc))
+            return False
+        return self._change(response=curve)
+
     def open_environment(self, path: str) -> bool:
         """Load an EXR/.hdr; on failure show the error and keep the current environment."""
         try:
@@ -303,7 +367,7 @@ class MainWindow(QMainWindow):
         self._remember(path)
         return True
 
-    def open_mesh(self, path: str, settings: dict | None = None) -> BakeJob | None:
+    def open_mesh(self, path: str, settings: BakeSettings | None = None) -> BakeJob | None:
         """Load a mesh and bake it off the GUI thread; it joins the scene when done."""
         try:
             mesh = load_mesh(path)
@@ -314,27 +378,34 @@ class MainWindow(QMainWindow):
         return self.start_bake(mesh, Path(path).stem, settings, source=path)
 
     def start_bake(
-        self, mesh, name: str, settings: dict | None = None, source=None, replace: int | None = None
+        self,
+        mesh,
+        name: str,
+        settings: BakeSettings | None = None,
+        source=None,
+        replace: int | None = None,
     ) -> BakeJob:
         """Bake ``mesh`` in a :class:`BakeJob` with a progress dialog."""
-        settings = settings or {"lmax": self.model.lmax, "mode": "shadowed", "rays": 128}
+        from dataclasses import asdict
+
         from shvis.bake.transfer import mesh_hash
 
-        key = mesh_hash(mesh)[:16]
-        path = (
-            cache_dir() / f"{name}-{key}-l{settings['lmax']}-{settings['mode']}-"
-            f"{settings['rays']}.vtp"
-        )
-        job = BakeJob(mesh, path, settings, self)
+        settings = (settings or BakeSettings(lmax=self.model.lmax, rays=128)).validate()
+        path = cache_path(name, mesh_hash(mesh), settings)
+        job = BakeJob(mesh, path, asdict(settings), self)
         dialog = BakeProgressDialog(job, name, self)
 
         def done(baked) -> None:
-            entry = MeshEntry(name, baked, source)
-            if replace is None:
-                self.model.add_mesh(entry)
-            else:
-                self.model.replace_mesh(replace, entry)
-            self.bake_finished.emit()
+            try:
+                entry = MeshEntry(name, baked, source)
+                if replace is None:
+                    self.model.add_mesh(entry)
+                else:
+                    self.model.replace_mesh(replace, entry)
+            except Exception as exc:  # the model is as it was; say why
+                self.show_error("Cannot show the bake", f"{name}: {exc}")
+            finally:
+                self.bake_finished.emit()
 
         job.succeeded.connect(done)
         job.failed.connect(lambda msg: self.show_error("Bake failed", msg))
@@ -353,7 +424,7 @@ class MainWindow(QMainWindow):
         if entry is None:
             self.show_error("Bake", "no mesh selected: open one first")
             return None
-        dialog = BakeSettingsDialog(lmax=self.model.lmax, parent=self)
+        dialog = BakeSettingsDialog(BakeSettings(lmax=self.model.lmax, rays=128), parent=self)
         if dialog.exec_() != BakeSettingsDialog.Accepted:
             return None
         return self.start_bake(

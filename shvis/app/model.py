@@ -7,17 +7,22 @@ angles in degrees (``R_env = Ry(yaw) Rx(pitch) Rz(roll)``).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 import pyvista as pv
 from psygnal import Signal, SignalGroup
 
+from shvis.bake.display import DisplayState, mode_fits
+from shvis.bake.settings import transfer_lmax
 from shvis.lighting import Environment
 from shvis.lighting.bands import LmaxChoice, choose_lmax
-from shvis.lighting.tonemap import OPERATORS
-from shvis.render.sh_actor import parse_mode
-from shvis.sh.conventions import lmax_of
+from shvis.sh import rotate
+from shvis.sh.euler import euler_yaw_pitch_roll
+
+#: The live lmax when no mesh bounds it.
+DEFAULT_MAX_LMAX = 10
 
 
 class SceneEvents(SignalGroup):
@@ -25,7 +30,7 @@ class SceneEvents(SignalGroup):
 
     environment = Signal()  # a new environment (and so new light)
     light = Signal()  # the light coefficients changed (rotation, lmax)
-    display = Signal()  # exposure, gamma, operator, mode, scale, AO strength
+    display = Signal()  # any DisplayState field (lmax also emits ``light``)
     meshes = Signal()  # a mesh was added, replaced or removed
     selection = Signal()
 
@@ -39,23 +44,14 @@ class MeshEntry:
     source: str | None = None
     rotation: np.ndarray = field(default_factory=lambda: np.eye(3))  # object -> world
 
+    def __post_init__(self) -> None:
+        transfer_lmax(self.baked)  # an (N, n) transfer, or ValueError before it joins
+        self.rotation = np.asarray(self.rotation, dtype=np.float64)
+
     @property
     def lmax(self) -> int:
         """Band limit of the bake."""
-        return lmax_of(self.baked.point_data["sh_transfer"].shape[1])
-
-
-@dataclass
-class Display:
-    """Display settings shared by every SH mesh and the skybox."""
-
-    mode: str = "sh_ao"
-    exposure: float = 0.0
-    gamma: float | None = None
-    operator: str = "reinhard"
-    sh_scale: float = 1.0
-    ao_exponent: float | None = None  # None: 1 for unshadowed bakes, 0 otherwise
-    bent_normals: bool = False  # glyphs of the bent normals in the main view
+        return transfer_lmax(self.baked)
 
 
 @dataclass
@@ -63,9 +59,8 @@ class SceneModel:
     """Everything the workbench shows."""
 
     environment: Environment | None = None
-    lmax: int = 4
     env_angles: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    display: Display = field(default_factory=Display)
+    display: DisplayState = field(default_factory=DisplayState)
     meshes: list[MeshEntry] = field(default_factory=list)
     selected: int | None = None
     picked_vertex: int | None = None  # a vertex of the selected mesh (its bake rays)
@@ -78,14 +73,17 @@ class SceneModel:
 
     # ------------------------------------------------------------------ queries
     @property
+    def lmax(self) -> int:
+        """Bands shown (``display.lmax``)."""
+        return self.display.lmax
+
+    @property
     def max_lmax(self) -> int:
         """The largest lmax every mesh was baked with (the live lmax cannot exceed it)."""
-        return min((m.lmax for m in self.meshes), default=10)
+        return _max_lmax(self.meshes)
 
     def env_rotation(self) -> np.ndarray:
         """``R_env`` from the yaw, pitch, roll angles (degrees)."""
-        from shvis.render.scene import euler_yaw_pitch_roll
-
         return euler_yaw_pitch_roll(*self.env_angles)
 
     def oriented_environment(self) -> Environment:
@@ -101,8 +99,6 @@ class SceneModel:
         key = (id(self.environment), self.lmax)
         if key not in self._light_cache:
             self._light_cache = {key: self.environment.project(self.lmax)}
-        from shvis.sh import rotate
-
         return rotate(self._light_cache[key], self.env_rotation())
 
     def band_choice(self) -> LmaxChoice:
@@ -112,58 +108,103 @@ class SceneModel:
         return self._choice
 
     # ------------------------------------------------------------------ changes
+    def _transaction(self, undo: Callable[[], None], *emits: Signal) -> None:
+        """Emit ``emits``; if an observer fails, ``undo``, emit again and re-raise."""
+        try:
+            for signal in emits:
+                signal.emit()
+        except Exception:
+            undo()
+            for signal in emits:
+                signal.emit()
+            raise
+
     def set_environment(self, env: Environment) -> None:
         """Replace the environment (light, spectrum and sky follow)."""
+        old = (self.environment, self._light_cache, self._choice)
+
+        def undo() -> None:
+            self.environment, self._light_cache, self._choice = old
+
         self.environment = env
         self._light_cache = {}
         self._choice = None
-        self.events.environment.emit()
-        self.events.light.emit()
+        self._transaction(undo, self.events.environment, self.events.light)
 
     def set_lmax(self, lmax: int) -> None:
         """Bands used for shading, clamped to ``[0, max_lmax]``."""
-        lmax = int(np.clip(lmax, 0, self.max_lmax))
-        if lmax != self.lmax:
-            self.lmax = lmax
-            if not _mode_fits(self.display.mode, lmax):
-                self.display.mode = "sh_ao"
-                self.events.display.emit()
-            self.events.light.emit()
+        self.set_display(lmax=int(np.clip(lmax, 0, self.max_lmax)))
 
     def set_env_angles(self, yaw: float, pitch: float, roll: float) -> None:
         """Environment rotation in degrees."""
+        old = self.env_angles
         self.env_angles = (float(yaw), float(pitch), float(roll))
-        self.events.light.emit()
+        self._transaction(lambda: setattr(self, "env_angles", old), self.events.light)
 
     def set_display(self, **changes) -> None:
-        """Change display fields (``mode``, ``exposure``, ``gamma``, ``operator``, ...)."""
-        for key, value in changes.items():
-            if not hasattr(self.display, key):
-                raise ValueError(f"unknown display setting {key!r}")
-            if key == "mode":
-                parse_mode(value, self.lmax)
-            if key == "operator" and value not in OPERATORS:
-                raise ValueError(f"unknown tonemap operator {value!r}")
-            setattr(self.display, key, value)
-        self.events.display.emit()
+        """Change :class:`~shvis.bake.display.DisplayState` fields; bad values raise first.
+
+        ``lmax`` is clamped to what every mesh holds (ValueError above it); a band or
+        coefficient mode that no longer exists at a lower lmax falls back to ``sh_ao``.
+        """
+        if "lmax" in changes:
+            lmax = int(changes["lmax"])
+            if not 0 <= lmax <= self.max_lmax:
+                raise ValueError(f"lmax must be in [0, {self.max_lmax}] here, got {lmax}")
+            mode = changes.get("mode", self.display.mode)
+            if not mode_fits(mode, lmax) and "mode" not in changes:
+                changes["mode"] = "sh_ao"
+        new = self.display.replace(**changes)
+        if new == self.display:
+            return
+        old = self.display
+        self.display = new
+        emits = [self.events.display]
+        if new.lmax != old.lmax:
+            emits.append(self.events.light)
+        self._transaction(lambda: setattr(self, "display", old), *emits)
+
+    def _set_meshes(self, meshes: list[MeshEntry], selected: int | None) -> None:
+        """Swap the mesh list (lmax lowered to what it holds) as one transaction."""
+        old = (self.meshes, self.selected, self.highlighted, self.display, self.picked_vertex)
+
+        def undo() -> None:
+            (self.meshes, self.selected, self.highlighted, self.display, self.picked_vertex) = old
+
+        limit = _max_lmax(meshes)
+        display = self.display
+        if display.lmax > limit:
+            mode = display.mode if mode_fits(display.mode, limit) else "sh_ao"
+            display = display.replace(lmax=limit, mode=mode)
+        self.meshes, self.selected, self.highlighted = meshes, selected, False
+        self.picked_vertex = None
+        emits = [self.events.meshes]
+        if display != self.display:
+            self.display = display
+            emits = [self.events.display, self.events.light, *emits]
+        self._transaction(undo, *emits)
 
     def add_mesh(self, entry: MeshEntry) -> None:
-        """Add a baked mesh; the live lmax drops to what it was baked with if needed."""
-        self.meshes.append(entry)
-        self.selected = len(self.meshes) - 1  # panels show it; no box until picked
-        self.highlighted = False
-        if self.lmax > self.max_lmax:
-            self.lmax = self.max_lmax
-            self.events.light.emit()
-        self.events.meshes.emit()
+        """Add a baked mesh (selected; no box until picked); lmax drops to its bake's."""
+        self._set_meshes([*self.meshes, entry], len(self.meshes))
 
     def replace_mesh(self, index: int, entry: MeshEntry) -> None:
         """Swap a mesh for a re-baked version."""
-        self.meshes[index] = entry
-        if self.lmax > self.max_lmax:
-            self.lmax = self.max_lmax
-            self.events.light.emit()
-        self.events.meshes.emit()
+        self._check_index(index)
+        meshes = list(self.meshes)
+        entry.rotation = meshes[index].rotation
+        meshes[index] = entry
+        self._set_meshes(meshes, index)
+
+    def remove_mesh(self, index: int) -> None:
+        """Take a mesh out of the scene."""
+        self._check_index(index)
+        meshes = [m for i, m in enumerate(self.meshes) if i != index]
+        self._set_meshes(meshes, (len(meshes) - 1) if meshes else None)
+
+    def _check_index(self, index: int) -> None:
+        if not 0 <= index < len(self.meshes):
+            raise ValueError(f"no mesh {index}; the scene has {len(self.meshes)}")
 
     def set_selected(self, index: int | None, vertex: int | None = None) -> None:
         """Select a mesh (by index, None: nothing) and optionally one of its vertices."""
@@ -175,8 +216,11 @@ class SceneModel:
 
     def set_mesh_rotation(self, index: int, R: np.ndarray) -> None:
         """Record that mesh ``index`` was turned by ``R`` (its light follows)."""
-        self.meshes[index].rotation = np.asarray(R, dtype=np.float64)
-        self.events.light.emit()
+        self._check_index(index)
+        entry = self.meshes[index]
+        old = entry.rotation
+        entry.rotation = np.asarray(R, dtype=np.float64)
+        self._transaction(lambda: setattr(entry, "rotation", old), self.events.light)
 
     def light_rotation(self) -> np.ndarray:
         """The rotation the selected mesh's light goes through: ``R_obj^T R_env``."""
@@ -191,9 +235,5 @@ class SceneModel:
         return self.meshes[self.selected]
 
 
-def _mode_fits(mode: str, lmax: int) -> bool:
-    try:
-        parse_mode(mode, lmax)
-    except ValueError:
-        return False
-    return True
+def _max_lmax(meshes: list[MeshEntry]) -> int:
+    return min((m.lmax for m in meshes), default=DEFAULT_MAX_LMAX)

@@ -7,7 +7,7 @@ import pyvista as pv
 
 from shvis.app.model import SceneModel
 from shvis.render.scene import set_view
-from shvis.render.sh_actor import SHMeshController, add_sh_mesh
+from shvis.render.sh_actor import SHMeshController
 from shvis.render.skybox import Skybox
 
 
@@ -38,40 +38,22 @@ class SceneView:
         for name, slot in self._slots.items():
             getattr(self.model.events, name).disconnect(slot)
 
-    def _display_kwargs(self) -> dict:
-        d = self.model.display
-        return {
-            "mode": d.mode,
-            "exposure": d.exposure,
-            "operator": d.operator,
-            "gamma": d.gamma,
-            "sh_scale": d.sh_scale,
-        }
-
     def on_environment(self) -> None:
         """Rebuild the skybox for the new environment."""
         if self.skybox is not None:
             self.plotter.remove_actor(self.skybox.actor)
             self.skybox = None
         if self.model.environment is not None:
-            d = self.model.display
             self.skybox = Skybox(
-                self.plotter, self.model.oriented_environment(), d.exposure, d.operator, d.gamma
+                self.plotter, self.model.oriented_environment(), self.model.display
             )
 
     def on_light(self) -> None:
-        """Upload the rotated light to every mesh (rebuild when lmax changed)."""
-        if self.model.environment is None:
+        """Push the rotated light (and the display state with it) to every mesh."""
+        if self.model.environment is None or len(self.meshes) != len(self.model.meshes):
+            self.on_meshes()
             return
-        if any(
-            ctrl.lmax != min(self.model.lmax, entry.lmax)
-            for ctrl, entry in zip(self.meshes, self.model.meshes, strict=False)
-        ):
-            self.on_meshes()  # a different lmax needs other shaders
-            return
-        light = self.model.light()
-        for ctrl in self.meshes:
-            ctrl.set_light(light, render=False)
+        self._push()
         if self.skybox is not None:
             self.skybox.set_orientation(
                 self.model.env_rotation() @ self.model.environment.orientation
@@ -79,43 +61,43 @@ class SceneView:
         self.plotter.render()
 
     def on_display(self) -> None:
-        """Push display settings to the meshes and the skybox."""
-        d = self.model.display
-        for ctrl in self.meshes:
-            ctrl.set_display(
-                render=False,
-                **self._display_kwargs(),
-                ao_exponent=d.ao_exponent if d.ao_exponent is not None else None,
-            )
+        """Apply the display state, whole, to the meshes and the skybox."""
+        if len(self.meshes) != len(self.model.meshes):
+            self.on_meshes()
+            return
+        self._push()
         if self.skybox is not None:
-            self.skybox.set_display(d.exposure, d.operator, d.gamma)
+            self.skybox.set_display(self.model.display)
         self._update_glyphs()
         self.plotter.render()
 
-    def on_meshes(self) -> None:
-        """Rebuild the SH actors for the model's meshes."""
-        first = not self.meshes
-        for ctrl in self.meshes:
-            self.plotter.remove_actor(ctrl.actor)
-            if ctrl._cpu_actor is not None:
-                self.plotter.remove_actor(ctrl._cpu_actor)
-        self.meshes = []
+    def _push(self) -> None:
         if self.model.environment is None:
             return
         light = self.model.light()
-        for entry in self.model.meshes:
-            lmax = min(self.model.lmax, entry.lmax)
-            self.meshes.append(
-                add_sh_mesh(
-                    self.plotter,
-                    entry.baked,
-                    light[: (lmax + 1) ** 2],
-                    lmax=lmax,
-                    **self._display_kwargs(),
-                )
+        for ctrl, entry in zip(self.meshes, self.model.meshes, strict=True):
+            ctrl.update(
+                state=self.model.display, light=light, rotation=entry.rotation, render=False
             )
-            if not np.allclose(entry.rotation, np.eye(3)):
-                self.meshes[-1].set_rotation(entry.rotation, render=False)
+
+    def on_meshes(self) -> None:
+        """Rebuild the SH actors for the model's meshes (all built before any is swapped)."""
+        first = not self.meshes
+        built: list[SHMeshController] = []
+        if self.model.environment is not None:
+            light = self.model.light()
+            try:
+                for entry in self.model.meshes:
+                    ctrl = SHMeshController(self.plotter, entry.baked, light, self.model.display)
+                    ctrl.set_rotation(entry.rotation, render=False)
+                    built.append(ctrl)
+            except Exception:
+                for ctrl in built:
+                    ctrl.remove()
+                raise
+        for ctrl in self.meshes:
+            ctrl.remove()
+        self.meshes = built
         if first and self.model.meshes:
             set_view(self.plotter, self.model.meshes[0].baked, "iso")
         self.on_selection()

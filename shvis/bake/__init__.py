@@ -5,11 +5,13 @@ Nothing here touches OpenGL (pyvista's core and VTK's I/O only).
 
 from shvis.bake.cache import bake_cached, load_baked, save_baked
 from shvis.bake.mesh_io import MeshWarning, load_mesh, prepare_mesh
+from shvis.bake.settings import MODES, SCHEMES, BakeSettings, settings_of, transfer_of
 from shvis.bake.shade import shade
-from shvis.bake.transfer import MODES, BakeCancelled, BakeSettings, bake
+from shvis.bake.transfer import BakeCancelled, bake
 
 __all__ = [
     "MODES",
+    "SCHEMES",
     "BakeCancelled",
     "BakeSettings",
     "MeshWarning",
@@ -19,5 +21,7 @@ __all__ = [
     "load_mesh",
     "prepare_mesh",
     "save_baked",
+    "settings_of",
     "shade",
+    "transfer_of",
 ]

@@ -6,13 +6,29 @@ The bake settings and the SHA-256 of the source mesh travel in the field data
 
 from __future__ import annotations
 
-from dataclasses import asdict, fields
+import os
+from dataclasses import asdict
 from pathlib import Path
 
 import pyvista as pv
 
-from shvis.bake.transfer import BakeSettings, bake, mesh_hash
+from shvis.bake.settings import BakeSettings, settings_of
+from shvis.bake.transfer import bake, mesh_hash
 from shvis.io_utils import atomic_path
+
+
+def cache_dir() -> Path:
+    """Where automatic bakes go: ``$XDG_CACHE_HOME/shvis/bakes`` (never beside the input)."""
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "shvis" / "bakes"
+
+
+def cache_path(name: str, key: str, settings: BakeSettings) -> Path:
+    """The cache file of a bake of mesh ``name`` (``key``: a hash naming its source)."""
+    s = settings
+    return cache_dir() / (
+        f"{name}-{key[:16]}-l{s.lmax}-{s.mode.replace('+', '_')}-{s.scheme}-{s.rays}-s{s.seed}.vtp"
+    )
 
 
 def save_baked(mesh: pv.PolyData, path: Path | str) -> Path:
@@ -25,19 +41,6 @@ def save_baked(mesh: pv.PolyData, path: Path | str) -> Path:
     with atomic_path(path) as tmp:
         mesh.save(str(tmp), binary=True)
     return path
-
-
-def settings_of(mesh: pv.PolyData) -> BakeSettings | None:
-    """The :class:`BakeSettings` stored in a baked mesh, or None if it has none."""
-    fd = mesh.field_data
-    try:
-        values = {
-            f.name: type(getattr(BakeSettings(), f.name))(fd[f"bake_{f.name}"][0])
-            for f in fields(BakeSettings)
-        }
-    except (KeyError, IndexError, ValueError):
-        return None
-    return BakeSettings(**values)
 
 
 def load_baked(path: Path | str) -> pv.PolyData:

@@ -1,8 +1,9 @@
-"""CPU reference shading: the per-vertex dot product the GPU shader computes.
+"""CPU reference shading: what the GPU shader computes, in numpy.
 
-``c = albedo * (T . L) * AO^k`` per vertex and channel, with ``k = 1`` for unshadowed
-transfer modulated by ambient occlusion (the thesis' combination) and ``k = 0`` when T is
-already shadowed (visibility is inside T; multiplying again would count it twice).
+:func:`shade` is the PRT dot product ``c = albedo (T . L) AO^k`` per vertex and channel;
+:func:`shade_display` evaluates every display mode of :mod:`shvis.bake.display` and
+:func:`display_colors` tonemaps it to the 8-bit colours the ``cpu_reference`` actor draws.
+All light coefficients here are in the mesh's own (object) frame.
 """
 
 from __future__ import annotations
@@ -12,17 +13,20 @@ import warnings
 import numpy as np
 import pyvista as pv
 
+from shvis.bake.display import DisplayState, auto_ao_exponent, coefficient_mask
+from shvis.bake.settings import bake_mode_of, transfer_of
+from shvis.lighting.tonemap import to_uint8, tonemap
 from shvis.sh.conventions import check_coeffs, lmax_of
+from shvis.sh.zonal import clamped_cosine_zh, rotate_zonal
 
 
 class LmaxWarning(UserWarning):
     """Transfer and light had different band limits; the longer was truncated."""
 
 
-def default_ao_exponent(mesh: pv.PolyData) -> float:
-    """1 for unshadowed bakes (AO modulates), 0 for shadowed/interreflected ones."""
-    mode = str(mesh.field_data["bake_mode"][0]) if "bake_mode" in mesh.field_data else "shadowed"
-    return 1.0 if mode == "unshadowed" else 0.0
+def default_ao_exponent(mesh: pv.PolyData, mode: str = "sh_ao") -> float:
+    """``ao_exponent="auto"`` for ``mode`` on this bake (see :mod:`shvis.bake.display`)."""
+    return auto_ao_exponent(mode, bake_mode_of(mesh))
 
 
 def shade(
@@ -32,14 +36,13 @@ def shade(
     ao_exponent: float | None = None,
     lmax: int | None = None,
 ) -> np.ndarray:
-    """Exitant radiance (N, 3) float64 of every vertex under world-frame light (n^2, 3).
+    """Exitant radiance (N, 3) float64 of every vertex under object-frame light (n^2, 3).
 
-    ``albedo`` is a scalar or RGB triple; ``lmax`` (default: the smaller of the two band
-    limits) truncates both transfer and light. Mismatched band limits warn once.
+    ``albedo`` is a scalar or RGB triple; ``ao_exponent`` defaults to the ``sh_ao`` mode's
+    automatic value for this bake; ``lmax`` (default: the smaller of the two band limits)
+    truncates both transfer and light. Mismatched band limits warn once.
     """
-    if "sh_transfer" not in mesh.point_data:
-        raise ValueError("mesh has no 'sh_transfer': bake it first (shvis.bake.bake)")
-    transfer = np.asarray(mesh.point_data["sh_transfer"], dtype=np.float64)
+    transfer = transfer_of(mesh).astype(np.float64)
     light = check_coeffs(light)
     lt, ll = lmax_of(transfer.shape[1]), lmax_of(light.shape[0])
     use = min(lt, ll) if lmax is None else lmax
@@ -55,3 +58,55 @@ def shade(
     if k:
         radiance *= np.asarray(mesh.point_data["ao"], dtype=np.float64)[:, None] ** k
     return radiance * np.broadcast_to(np.asarray(albedo, dtype=np.float64), (3,))
+
+
+def bent_transfer(bent: np.ndarray, lmax: int) -> np.ndarray:
+    """Unshadowed transfer (N, n) along the bent normals: the clamped cosine about each.
+
+    ``T_lm(b) = (1/pi) sqrt(4 pi / (2l+1)) z_l Y_lm(b)``; zero rows stay zero.
+    """
+    bent = np.asarray(bent, dtype=np.float64)
+    out = np.zeros((len(bent), (lmax + 1) ** 2))
+    ok = np.linalg.norm(bent, axis=1) > 0.5
+    if ok.any():
+        out[ok] = rotate_zonal(clamped_cosine_zh(lmax), bent[ok]) / np.pi
+    return out
+
+
+def shade_display(mesh: pv.PolyData, light: np.ndarray, state: DisplayState) -> np.ndarray:
+    """Linear radiance (N, 3) a display mode shows (``ao``: the AO grey), object-frame light.
+
+    ``state`` is resolved for this mesh first (``"auto"`` AO exponent, lmax capped at the
+    bake's); the formulas are those of :mod:`shvis.bake.display`.
+    """
+    state = state.resolved(bake_mode_of(mesh), lmax_of(transfer_of(mesh).shape[1]))
+    light = check_coeffs(light)
+    n = (state.lmax + 1) ** 2
+    if light.shape[0] < n:
+        raise ValueError(f"light has {light.shape[0]} coefficients, lmax {state.lmax} needs {n}")
+    parsed = state.parsed
+    ao = np.clip(np.asarray(mesh.point_data["ao"], dtype=np.float64), 0.0, None)
+    if parsed.kind == "ao":
+        return np.repeat(ao[:, None], 3, axis=1)
+    local = light[:n] * coefficient_mask(parsed, state.lmax)[:, None]
+    if parsed.kind == "bent":
+        transfer = bent_transfer(np.asarray(mesh.point_data["bent_normal"]), state.lmax)
+    else:
+        transfer = transfer_of(mesh)[:, :n].astype(np.float64)
+    radiance = transfer @ local
+    k = state.ao_factor_exponent()
+    if k:
+        radiance *= ao[:, None] ** k
+    return state.sh_scale * radiance * np.asarray(state.albedo)
+
+
+def display_colors(mesh: pv.PolyData, light: np.ndarray, state: DisplayState) -> np.ndarray:
+    """8-bit sRGB (or gamma / response-encoded) colours (N, 3) of :func:`shade_display`.
+
+    The ``ao`` mode shows AO directly as the display value; every other mode goes through
+    the tonemap of ``state``.
+    """
+    radiance = shade_display(mesh, light, state)
+    if state.parsed.kind == "ao":
+        return to_uint8(radiance)
+    return to_uint8(tonemap(radiance, state.exposure, state.operator, state.gamma, state.response))

@@ -1,6 +1,6 @@
 """Per-vertex SH transfer, ambient occlusion and bent normals (thesis 1.3.1, 2.3.2).
 
-Conventions (DESIGN.md section 3), with ``V`` the visibility and ``n`` the vertex normal:
+Conventions (``docs/conventions.md``), with ``V`` the visibility and ``n`` the vertex normal:
 
 * ``T_i = (1/pi) int V(w) max(0, n . w) Y_i(w) dw`` -- exitant radiance of albedo ``rho``
   under light ``L`` is ``rho sum_i L_i T_i``;
@@ -10,6 +10,8 @@ Conventions (DESIGN.md section 3), with ``V`` the visibility and ``n`` the verte
 Modes:
 
 ``"unshadowed"``  closed form, no rays: ``T = rotate_zonal(clamped_cosine_zh) / pi`` at n.
+``"unshadowed+ao"`` that closed form, and AO and bent normals from the rays below (no
+                  basis evaluated per ray): the thesis' unshadowed SH times AO.
 ``"shadowed"``    cosine-distributed rays (stratified or spherical-Fibonacci pattern,
                   turned by a random angle about each normal); with density ``cos / pi``
                   the estimators are ``T_i = (1/N) sum_k V_k Y_i(w_k)``,
@@ -34,20 +36,17 @@ import os
 import threading
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import pyvista as pv
 
 from shvis.bake.embree import RayScene
+from shvis.bake.settings import BakeSettings, settings_of
 from shvis.sh import n_coeffs
 from shvis.sh.basis import eval_basis_trusted
-from shvis.sh.conventions import check_lmax
 from shvis.sh.sampling import sample_cosine_hemisphere
 from shvis.sh.zonal import clamped_cosine_zh, rotate_zonal
-
-MODES = ("unshadowed", "shadowed", "interreflected")
-SCHEMES = ("stratified", "fibonacci")
 
 #: Bytes of basis values one worker holds at a time (sets the vertex chunk size).
 CHUNK_BYTES = 48 << 20
@@ -58,40 +57,6 @@ CancelFn = Callable[[], bool]
 
 class BakeCancelled(Exception):
     """Raised by :func:`bake` when its ``cancel`` callback returned True."""
-
-
-@dataclass(frozen=True)
-class BakeSettings:
-    """Everything that determines a bake's result (stored in the output's field data)."""
-
-    lmax: int = 4
-    mode: str = "shadowed"
-    rays: int = 256
-    seed: int = 0
-    scheme: str = "stratified"
-    offset: float = 1e-4
-    bounces: int = 1
-    albedo: float = 0.8
-
-    def validate(self) -> BakeSettings:
-        """Return self, or raise ``ValueError`` saying which setting is wrong."""
-        check_lmax(self.lmax)
-        if self.mode not in MODES:
-            raise ValueError(f"mode must be one of {', '.join(MODES)}, got {self.mode!r}")
-        if self.scheme not in SCHEMES:
-            raise ValueError(f"scheme must be one of {', '.join(SCHEMES)}, got {self.scheme!r}")
-        if self.mode != "unshadowed" and not 1 <= self.rays <= 1 << 20:
-            raise ValueError(f"rays must be in [1, 1048576], got {self.rays}")
-        if not 0 < self.offset < 0.1:
-            raise ValueError(
-                f"offset must be in (0, 0.1) of the bounding-box diagonal, got {self.offset}"
-            )
-        if self.mode == "interreflected" and not (1 <= self.bounces <= 8 and 0 <= self.albedo < 1):
-            raise ValueError(
-                f"interreflection needs 1..8 bounces and albedo in [0, 1), got "
-                f"{self.bounces} and {self.albedo}"
-            )
-        return self
 
 
 def mesh_hash(mesh: pv.PolyData) -> str:
@@ -141,7 +106,8 @@ def bake(
     pyvista.PolyData with point data ``sh_transfer`` (N, (lmax+1)^2) float32, ``ao`` (N,)
     float32, ``bent_normal`` (N, 3) float32 and field data ``bake_*`` describing the bake.
     """
-    settings = BakeSettings(lmax, mode, rays, seed, scheme, offset, bounces, albedo).validate()
+    settings = BakeSettings(lmax, mode, rays, seed, scheme, offset, bounces, albedo)
+    settings.validate(mesh.n_points)
     if "Normals" not in mesh.point_data:
         raise ValueError("mesh has no point 'Normals': load it with shvis.bake.load_mesh")
     points = np.asarray(mesh.points, dtype=np.float64)
@@ -153,6 +119,8 @@ def bake(
             progress(len(points), len(points))
     else:
         transfer, ao, bent = _traced(points, normals, faces, settings, threads, progress, cancel)
+        if settings.mode == "unshadowed+ao":
+            transfer = _unshadowed(normals, settings.lmax)[0]
     out = mesh.copy(deep=True)
     out.point_data["sh_transfer"] = transfer.astype(np.float32)
     out.point_data["ao"] = ao.astype(np.float32)
@@ -181,46 +149,107 @@ def tangent_frames(normals: np.ndarray, angles: np.ndarray) -> tuple[np.ndarray,
     return c * t + s * b, -s * t + c * b
 
 
+def twist_angles(seed: int, vertices: np.ndarray) -> np.ndarray:
+    """Angles in [0, 2 pi) per vertex id: splitmix64 of ``(seed, id)``, uniform, stateless."""
+    with np.errstate(over="ignore"):
+        z = np.asarray(vertices, dtype=np.uint64) + np.uint64(1)
+        z = z * np.uint64(0x9E3779B97F4A7C15) + np.uint64(seed & 0xFFFFFFFF) * np.uint64(
+            0xD1B54A32D192ED03
+        )
+        z ^= z >> np.uint64(30)
+        z *= np.uint64(0xBF58476D1CE4E5B9)
+        z ^= z >> np.uint64(27)
+        z *= np.uint64(0x94D049BB133111EB)
+        z ^= z >> np.uint64(31)
+    return (z >> np.uint64(11)).astype(np.float64) * (2.0 * np.pi / 2.0**53)
+
+
 def chunk_size(n_rays: int, n_c: int) -> int:
     """Vertices per work item: bounded by ``CHUNK_BYTES`` of basis values."""
     return int(np.clip(CHUNK_BYTES // (n_rays * n_c * 8), 8, 4096))
 
 
+@dataclass
+class RayPlan:
+    """The rays of a bake: the one place they are made (bake, GUI picking, benchmarks).
+
+    Vertex ``v`` traces the cosine pattern of ``settings.scheme`` turned about its normal
+    by the angle :func:`twist_angles` ``(seed, v)`` -- a hash of the vertex id, so the rays
+    do not depend on how vertices are chunked or on the thread count. Origins sit
+    ``offset * diag`` off the surface along the normal.
+    """
+
+    points: np.ndarray  # (N, 3) float64
+    normals: np.ndarray  # (N, 3) float64, unit (or zero: dead vertices)
+    settings: BakeSettings
+    pattern: np.ndarray = field(init=False)  # (R, 3) float32, cosine-distributed about +Z
+    chunk: int = field(init=False)
+    diag: float = field(init=False)
+
+    def __post_init__(self) -> None:
+        pattern, _ = sample_cosine_hemisphere(
+            self.settings.scheme, self.settings.rays, seed=self.settings.seed
+        )
+        self.pattern = pattern.astype(np.float32)
+        self.chunk = chunk_size(len(pattern), n_coeffs(self.settings.lmax))
+        ptp = self.points.max(axis=0) - self.points.min(axis=0) if len(self.points) else 0.0
+        self.diag = float(np.linalg.norm(ptp)) or 1.0
+
+    @classmethod
+    def of_mesh(cls, mesh: pv.PolyData, settings: BakeSettings) -> RayPlan:
+        """The plan of ``mesh`` (points and point ``Normals``) under ``settings``."""
+        return cls(
+            np.asarray(mesh.points, dtype=np.float64),
+            np.asarray(mesh.point_data["Normals"], dtype=np.float64),
+            settings,
+        )
+
+    @property
+    def n_rays(self) -> int:
+        """Rays per vertex."""
+        return len(self.pattern)
+
+    def starts(self) -> list[int]:
+        """First vertex of every chunk."""
+        return list(range(0, len(self.points), self.chunk))
+
+    def rays(self, start: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Chunk ``start``'s ``(vertex ids (C,), origins (C, 3), dirs (C, R, 3))``, float32."""
+        idx = np.arange(start, min(start + self.chunk, len(self.points)))
+        n = self.normals[idx]
+        t, b = tangent_frames(n, twist_angles(self.settings.seed, idx))
+        frames = np.stack([t, b, n], axis=1).astype(np.float32)  # (C, 3, 3): rows t, b, n
+        dirs = np.matmul(self.pattern[None], frames)  # (C, R, 3) float32, unit to ~1e-7
+        origins = (self.points[idx] + self.settings.offset * self.diag * n).astype(np.float32)
+        return idx, origins, dirs
+
+
 def vertex_rays(mesh: pv.PolyData, vertex: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The rays a bake cast from one vertex, re-traced: ``(dirs, blocked, bent_normal)``.
 
-    Uses the settings stored in the baked mesh's field data and the same per-chunk random
-    rotation, so the directions are exactly those of the bake (for the GUI's picking).
+    Uses the settings stored in the baked mesh's field data and its :class:`RayPlan`, so
+    the directions are exactly those of the bake (for the GUI's picking).
     """
-    from shvis.bake.cache import settings_of
-
     settings = settings_of(mesh)
-    if settings is None or settings.mode == "unshadowed":
+    if settings is None or not settings.traced:
         raise ValueError("this mesh was not baked with rays (unshadowed or no bake settings)")
-    points = np.asarray(mesh.points, dtype=np.float64)
-    normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
-    pattern, _ = sample_cosine_hemisphere(settings.scheme, settings.rays, seed=settings.seed)
-    chunk = chunk_size(len(pattern), n_coeffs(settings.lmax))
-    start = (vertex // chunk) * chunk
-    count = min(start + chunk, len(points)) - start
-    angles = np.random.default_rng([settings.seed, start]).uniform(0.0, 2.0 * np.pi, count)
-    n = normals[vertex][None]
-    t, b = tangent_frames(n, angles[vertex - start : vertex - start + 1])
-    frame = np.stack([t[0], b[0], n[0]]).astype(np.float32)
-    dirs = pattern.astype(np.float32) @ frame
-    diag = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0))) or 1.0
-    origin = (points[vertex] + settings.offset * diag * normals[vertex]).astype(np.float32)
-    scene = RayScene(points, np.asarray(mesh.regular_faces))
+    if not 0 <= vertex < mesh.n_points:
+        raise ValueError(f"vertex {vertex} is not in [0, {mesh.n_points})")
+    plan = RayPlan.of_mesh(mesh, settings)
+    start = (vertex // plan.chunk) * plan.chunk
+    idx, origins, dirs = plan.rays(start)
+    k = vertex - start
+    scene = RayScene(plan.points, np.asarray(mesh.regular_faces))
     try:
-        blocked = scene.occluded(np.repeat(origin[None], len(dirs), axis=0), dirs)
+        blocked = scene.occluded(np.repeat(origins[k : k + 1], plan.n_rays, axis=0), dirs[k])
     finally:
         scene.close()
-    return dirs.astype(np.float64), blocked, np.asarray(mesh.point_data["bent_normal"][vertex])
+    return dirs[k].astype(np.float64), blocked, np.asarray(mesh.point_data["bent_normal"][vertex])
 
 
 @dataclass
 class _Chunk:
-    transfer: np.ndarray
+    transfer: np.ndarray | None
     ao: np.ndarray
     bent: np.ndarray
     hits: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
@@ -228,25 +257,16 @@ class _Chunk:
 
 def _traced(points, normals, faces, settings: BakeSettings, threads, progress, cancel):
     scene = RayScene(points, faces)
-    diag = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0))) or 1.0
-    pattern, _ = sample_cosine_hemisphere(settings.scheme, settings.rays, seed=settings.seed)
-    n_rays = len(pattern)
-    n_c = n_coeffs(settings.lmax)
-    chunk = chunk_size(n_rays, n_c)
-    starts = list(range(0, len(points), chunk))
+    plan = RayPlan(points, normals, settings)
+    n_rays = plan.n_rays
+    starts = plan.starts()
     want_hits = settings.mode == "interreflected"
-
-    pattern32 = pattern.astype(np.float32)
+    want_basis = settings.mode != "unshadowed+ao"
 
     def work(start: int) -> tuple[int, _Chunk]:
-        idx = np.arange(start, min(start + chunk, len(points)))
-        rng = np.random.default_rng([settings.seed, start])
+        idx, start_at, dirs = plan.rays(start)
         n = normals[idx]
-        t, b = tangent_frames(n, rng.uniform(0.0, 2.0 * np.pi, len(idx)))
-        frames = np.stack([t, b, n], axis=1).astype(np.float32)  # (C, 3, 3): rows t, b, n
-        dirs = np.matmul(pattern32[None], frames)  # (C, R, 3) float32, unit to ~1e-7
         flat = dirs.reshape(-1, 3)
-        start_at = (points[idx] + settings.offset * diag * n).astype(np.float32)
         origins = np.repeat(start_at, n_rays, axis=0)
         hits = None
         if want_hits:
@@ -267,22 +287,25 @@ def _traced(points, normals, faces, settings: BakeSettings, threads, progress, c
         else:
             blocked = scene.occluded(origins, flat)
         visible = (~blocked).reshape(len(idx), n_rays).astype(np.float32)
-        values, signs = eval_basis_trusted(flat, settings.lmax)
-        values = values.reshape(len(idx), n_rays, n_c)
-        transfer = np.matmul(visible[:, None, :], values)[:, 0, :] * (signs / n_rays)
+        dead = np.linalg.norm(n, axis=1) < 0.5
+        transfer = None
+        if want_basis:
+            values, signs = eval_basis_trusted(flat, settings.lmax)
+            values = values.reshape(len(idx), n_rays, -1)
+            transfer = np.matmul(visible[:, None, :], values)[:, 0, :] * (signs / n_rays)
+            transfer[dead] = 0.0
         ao = visible.mean(axis=1, dtype=np.float64)
         bent = np.matmul(visible[:, None, :], dirs)[:, 0, :].astype(np.float64)
         norm = np.linalg.norm(bent, axis=1)
         bent = np.where(norm[:, None] > 1e-12, bent / np.maximum(norm, 1e-300)[:, None], n)
-        dead = np.linalg.norm(n, axis=1) < 0.5
-        transfer[dead], ao[dead], bent[dead] = 0.0, 0.0, 0.0
+        ao[dead], bent[dead] = 0.0, 0.0
         return start, _Chunk(transfer, ao, bent, hits)
 
     try:
-        results = _run_chunks(work, starts, threads, len(points), chunk, progress, cancel)
+        results = _run_chunks(work, starts, threads, len(points), plan.chunk, progress, cancel)
     finally:
         scene.close()  # now, in this thread -- not whenever a traceback lets go of it
-    transfer = np.concatenate([results[s].transfer for s in starts])
+    transfer = np.concatenate([results[s].transfer for s in starts]) if want_basis else None
     ao = np.concatenate([results[s].ao for s in starts])
     bent = np.concatenate([results[s].bent for s in starts])
     if want_hits:

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from shvis.bake.display import DisplayState
 from shvis.bench.common import new_figure, save_figure, write_json
 
 STEPS = 12
@@ -43,7 +44,7 @@ def _measure(quick: bool) -> dict:
     out = {}
     for name, mesh in scenes.items():
         baked = bake(mesh, 4, "unshadowed")
-        model = SceneModel(lmax=4)
+        model = SceneModel(display=DisplayState(lmax=4))
         model.set_environment(env)
         settings = QSettings(
             str(Path(os.environ.get("TMPDIR", "/tmp")) / "shvis-bench.ini"), QSettings.IniFormat

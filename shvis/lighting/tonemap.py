@@ -20,6 +20,14 @@ import numpy as np
 OPERATORS = ("linear", "reinhard", "filmic")
 OPERATOR_IDS = {name: i for i, name in enumerate(OPERATORS)}  # as the shader's uniform
 
+#: The display encoding that is not a power law.
+SRGB = "srgb"
+
+#: Response curves go to the GPU as a LUT of this many entries over ``log2 x`` in this
+#: range (exposed radiance; below it the curve's darkest value, above its brightest).
+RESPONSE_LUT_SIZE = 1024
+RESPONSE_LOG2_RANGE = (-12.0, 8.0)
+
 
 def expose(rgb: np.ndarray, stops: float = 0.0) -> np.ndarray:
     """Scale linear radiance by ``2^stops``."""
@@ -46,7 +54,7 @@ def srgb_encode(x: np.ndarray) -> np.ndarray:
 
 def gamma_encode(x: np.ndarray, gamma: float = 2.2) -> np.ndarray:
     """Power-law encoding ``x^(1/gamma)``."""
-    if not gamma > 0:
+    if isinstance(gamma, str) or gamma is None or not gamma > 0:
         raise ValueError(f"gamma must be > 0, got {gamma}")
     return np.power(np.clip(np.asarray(x, dtype=np.float64), 0.0, 1.0), 1.0 / gamma)
 
@@ -55,19 +63,19 @@ def tonemap(
     rgb: np.ndarray,
     exposure: float = 0.0,
     operator: str = "reinhard",
-    gamma: float | None = None,
+    gamma: float | str = SRGB,
     response: CameraResponse | None = None,
 ) -> np.ndarray:
     """Display values in [0, 1] of linear radiance (any shape, channels last).
 
-    ``gamma=None`` encodes with sRGB; a number uses a pure power law. A ``response``
-    curve, when given, replaces the operator and the encoding.
+    ``gamma="srgb"`` encodes with the sRGB curve; a number uses a pure power law. A
+    ``response`` curve, when given, replaces the operator and the encoding.
     """
     x = expose(rgb, exposure)
     if response is not None:
         return response.apply(x)
     y = apply_operator(x, operator)
-    return srgb_encode(y) if gamma is None else gamma_encode(y, gamma)
+    return srgb_encode(y) if gamma == SRGB else gamma_encode(y, gamma)
 
 
 def to_uint8(display: np.ndarray) -> np.ndarray:
@@ -75,16 +83,18 @@ def to_uint8(display: np.ndarray) -> np.ndarray:
     return np.floor(np.clip(display, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class CameraResponse:
     """A camera response curve: ``log_exposure[z, c]`` is ``g(z) = ln(E dt)`` per channel.
 
     ``g`` is Debevec & Malik's (1997) response for pixel values ``z = 0 .. K-1`` (K = 256 in
     HDR Shop's curves); :meth:`apply` inverts it as a 1-D LUT: radiance ``x`` maps to the
-    pixel value ``z`` with ``g(z) = ln x``, divided by ``K - 1``.
+    pixel value ``z`` with ``g(z) = ln x``, divided by ``K - 1``. Two curves are equal only
+    when they are the same object; ``name`` says where one came from.
     """
 
     log_exposure: np.ndarray
+    name: str = ""
 
     def __post_init__(self) -> None:
         g = self.log_exposure
@@ -104,8 +114,12 @@ class CameraResponse:
             out[..., c] = np.interp(logx[..., c], self.log_exposure[:, c], z) / (k - 1)
         return out
 
-    def lut(self, size: int = 1024, log2_range: tuple[float, float] = (-12.0, 8.0)) -> np.ndarray:
-        """The curve sampled as a (size, 3) LUT over ``log2 x`` in ``log2_range`` (for GLSL)."""
+    def lut(
+        self, size: int = RESPONSE_LUT_SIZE, log2_range: tuple[float, float] = RESPONSE_LOG2_RANGE
+    ) -> np.ndarray:
+        """The curve sampled as a (size, 3) LUT, entry ``i`` at ``log2 x = lo + i (hi - lo) /
+        (size - 1)`` (for GLSL, which interpolates linearly between entries).
+        """
         x = 2.0 ** np.linspace(*log2_range, size)
         return self.apply(np.repeat(x[:, None], 3, axis=1))
 
@@ -142,7 +156,7 @@ class CameraResponse:
         if g.shape[1] == 1:
             g = np.repeat(g, 3, axis=1)
         try:
-            return cls(g)
+            return cls(g, name=path.name)
         except ValueError as exc:
             raise ValueError(f"{path}: {exc}") from exc
 

@@ -58,9 +58,19 @@ def add_lobe(plotter: pv.Plotter, lobe: pv.PolyData, offset=(0.0, 0.0, 0.0)):
     )
 
 
+#: Bands a basis picture holds: (lmax+1)^2 lobes, 121 at lmax 10 (each a 48-step mesh,
+#: about a second of work per band at the top).
+MAX_PICTURE_LMAX = 10
+
+
 def basis_pyramid(plotter: pv.Plotter, lmax: int = 4, spacing: float = 1.1) -> None:
     """Every ``Y_lm`` up to ``lmax``: band ``l`` in row ``l`` (top: 0), order ``m`` in column m."""
     check_lmax(lmax)
+    if lmax > MAX_PICTURE_LMAX:
+        raise ValueError(
+            f"lmax {lmax} would draw {(lmax + 1) ** 2} lobes; a basis picture holds at most "
+            f"lmax {MAX_PICTURE_LMAX} ({(MAX_PICTURE_LMAX + 1) ** 2} lobes)"
+        )
     for l in range(lmax + 1):
         for m in range(-l, l + 1):
             lobe = basis_lobe(l, m, resolution=48)
@@ -84,6 +94,8 @@ def save_basis_picture(path: Path, lmax: int = 4, size: tuple[int, int] = (1200,
     from shvis.io_utils import atomic_path
     from shvis.render.offscreen import offscreen_plotter
 
+    if lmax > MAX_PICTURE_LMAX:
+        basis_pyramid(None, lmax)  # refuses before a plotter is made
     plotter = offscreen_plotter(size)
     try:
         plotter.set_background("white")

@@ -7,10 +7,11 @@ import os
 import subprocess
 import sys
 
-#: VTK picks its render window class from this variable; EGL needs no X display.
-os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+import pyvista as pv
 
-import pyvista as pv  # noqa: E402 - the variable above must be set first
+#: VTK picks its render window class from this variable when a window is made; EGL needs
+#: no X display. Set by :func:`offscreen_plotter` only, never on import.
+WINDOW_VARIABLE = "VTK_DEFAULT_OPENGL_WINDOW"
 
 GL_HELP = (
     "shvis renders offscreen through EGL (Mesa llvmpipe works without a GPU). "
@@ -57,6 +58,7 @@ def offscreen_plotter(size: tuple[int, int] = (800, 600), multisamples: int = 0)
     Raises ``RuntimeError`` naming the missing piece when no OpenGL context can be made.
     """
     ensure_opengl()
+    os.environ.setdefault(WINDOW_VARIABLE, "vtkEGLRenderWindow")
     try:
         plotter = pv.Plotter(off_screen=True, window_size=list(size))
         plotter.ren_win.SetMultiSamples(multisamples)

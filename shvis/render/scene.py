@@ -9,7 +9,6 @@ for the +y/-y views (up = -Z / +Z). Environment rotations given as ``yaw,pitch,r
 from __future__ import annotations
 
 import hashlib
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,16 +16,19 @@ import numpy as np
 import pyvista as pv
 
 from shvis.bake import bake_cached, load_mesh
-from shvis.bake.cache import load_baked
+from shvis.bake.cache import cache_path, load_baked
+from shvis.bake.display import DisplayState, parse_mode
 from shvis.bake.generate import demo_scene
+from shvis.bake.settings import BakeSettings, settings_of, transfer_lmax
 from shvis.io_utils import atomic_path
 from shvis.lighting import Environment
 from shvis.lighting.report import load_environment
+from shvis.lighting.tonemap import CameraResponse
+from shvis.render.gl import gl_limits, render_checked
 from shvis.render.offscreen import ensure_opengl, offscreen_plotter
-from shvis.render.sh_actor import SHMeshController, add_sh_mesh, parse_mode
+from shvis.render.sh_actor import SHMeshController, add_sh_mesh, check_gpu_fit
 from shvis.render.skybox import Skybox
-from shvis.sh.conventions import lmax_of
-from shvis.sh.euler import axis_rotation
+from shvis.sh.euler import euler_yaw_pitch_roll
 
 VIEWS = {
     "+x": ((1, 0, 0), (0, 1, 0)),
@@ -41,26 +43,12 @@ VIEWS = {
 DEMO = "demo"
 
 
-def euler_yaw_pitch_roll(yaw: float, pitch: float, roll: float) -> np.ndarray:
-    """``Ry(yaw) Rx(pitch) Rz(roll)`` from degrees (Y-up yaw)."""
-    return (
-        axis_rotation("y", np.radians(yaw))
-        @ axis_rotation("x", np.radians(pitch))
-        @ axis_rotation("z", np.radians(roll))
-    )
-
-
-def cache_dir() -> Path:
-    """Where automatic bakes go: ``$XDG_CACHE_HOME/shvis/bakes`` (never beside the input)."""
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "shvis" / "bakes"
-
-
-def baked_mesh(spec: str, lmax: int, mode: str, rays: int, progress=None) -> pv.PolyData:
+def baked_mesh(spec: str, settings: BakeSettings, progress=None, check=None) -> pv.PolyData:
     """A baked mesh from ``spec``.
 
-    ``spec`` is a baked ``.vtp``, any mesh file (baked into :func:`cache_dir`, reused when
-    it matches), or ``"demo"`` for the built-in scene.
+    ``spec`` is a baked ``.vtp`` (used as it is), any mesh file (baked into the cache
+    folder, reused when it matches), or ``"demo"`` for the built-in scene. ``check`` is
+    called with the mesh's vertex count before any bake starts (to refuse early).
     """
     if spec == DEMO and not Path(spec).exists():
         mesh, name = demo_scene(), "demo"
@@ -72,9 +60,22 @@ def baked_mesh(spec: str, lmax: int, mode: str, rays: int, progress=None) -> pv.
             except ValueError:
                 pass  # a plain .vtp mesh: bake it like any other
         mesh, name = load_mesh(path), path.stem
+    settings.validate(mesh.n_points)
+    if check is not None:
+        check(mesh.n_points)
     key = hashlib.sha256(f"{Path(spec).resolve() if spec != DEMO else DEMO}".encode()).hexdigest()
-    out = cache_dir() / f"{name}-{key[:12]}-l{lmax}-{mode}-{rays}.vtp"
-    return bake_cached(mesh, out, lmax=lmax, mode=mode, rays=rays, progress=progress)[0]
+    out = cache_path(name, key, settings)
+    baked, _ = bake_cached(
+        mesh,
+        out,
+        lmax=settings.lmax,
+        mode=settings.mode,
+        rays=settings.rays,
+        scheme=settings.scheme,
+        seed=settings.seed,
+        progress=progress,
+    )
+    return baked
 
 
 @dataclass
@@ -90,34 +91,25 @@ def build_scene(
     baked: pv.PolyData,
     env: Environment,
     lmax: int | None = None,
-    mode: str = "sh_ao",
-    exposure: float = 0.0,
-    operator: str = "reinhard",
-    gamma: float | None = None,
     size: tuple[int, int] = (800, 600),
     view: str = "iso",
     skybox: bool = True,
     background=(0.1, 0.1, 0.12),
     plotter: pv.Plotter | None = None,
+    **display,
 ) -> Scene:
-    """An offscreen plotter with the SH mesh lit by ``env`` (and its skybox)."""
+    """An offscreen plotter with the SH mesh lit by ``env`` (and its skybox).
+
+    ``display``: :class:`~shvis.bake.display.DisplayState` fields (mode, exposure, ...).
+    """
     if view not in VIEWS:
         raise ValueError(f"unknown view {view!r}; choose one of {', '.join(VIEWS)}")
     plotter = plotter or offscreen_plotter(size)
     plotter.set_background(background)
-    light_lmax = lmax if lmax is not None else lmax_of(baked.point_data["sh_transfer"].shape[1])
+    light_lmax = lmax if lmax is not None else transfer_lmax(baked)
     light = env.project(light_lmax)
-    sky = Skybox(plotter, env, exposure, operator, gamma) if skybox else None
-    controller = add_sh_mesh(
-        plotter,
-        baked,
-        light,
-        lmax=lmax,
-        mode=mode,
-        exposure=exposure,
-        operator=operator,
-        gamma=gamma,
-    )
+    controller = add_sh_mesh(plotter, baked, light, lmax=lmax, **display)
+    sky = Skybox(plotter, env, controller.state) if skybox else None
     set_view(plotter, baked, view)
     return Scene(plotter, controller, sky)
 
@@ -136,7 +128,7 @@ def set_view(plotter: pv.Plotter, mesh: pv.PolyData, view: str) -> None:
 def save_screenshot(plotter: pv.Plotter, path: Path | str) -> Path:
     """Render and write a PNG atomically; returns the path."""
     path = Path(path)
-    plotter.render()  # pyvista renders on its own only before the first screenshot
+    render_checked(plotter)  # a shader that did not compile raises here, before any file
     with atomic_path(path) as tmp:
         plotter.screenshot(str(tmp))
     return path
@@ -150,31 +142,55 @@ def render_file(
     mode: str = "sh_ao",
     rays: int = 256,
     bake_mode: str = "shadowed",
+    scheme: str = "stratified",
     rotate_env=(0.0, 0.0, 0.0),
     exposure: float = 0.0,
+    operator: str = "reinhard",
+    gamma: float | str = "srgb",
+    response: str | None = None,
     view: str = "iso",
     size=(800, 600),
     skybox: bool = True,
     progress=None,
 ) -> Path:
-    """The whole ``shvis render`` job; returns the PNG written."""
-    parse_mode(mode, lmax)  # fail on a bad mode, or on a machine without GL, before baking
-    ensure_opengl()
+    """The whole ``shvis render`` job; returns the PNG written.
+
+    Everything that can be refused is refused before baking or rendering: the mode, the
+    view, the bake's size, and lmax against what this machine's OpenGL context can hold.
+    """
+    curve = CameraResponse.load(response) if response is not None else None
+    state = DisplayState(
+        lmax=lmax, mode=mode, exposure=exposure, operator=operator, gamma=gamma, response=curve
+    )
     if view not in VIEWS:
         raise ValueError(f"unknown view {view!r}; choose one of {', '.join(VIEWS)}")
+    ensure_opengl()
     environment = load_environment(env).rotated(euler_yaw_pitch_roll(*rotate_env))
-    baked = baked_mesh(mesh, lmax, bake_mode, rays, progress=progress)
-    scene = build_scene(
-        baked,
-        environment,
-        lmax=lmax,
-        mode=mode,
-        exposure=exposure,
-        size=size,
-        view=view,
-        skybox=skybox,
-    )
+    plotter = offscreen_plotter(size)
     try:
+        limits = gl_limits(plotter)
+        settings = BakeSettings(lmax=lmax, mode=bake_mode, rays=rays, scheme=scheme)
+        baked = baked_mesh(
+            mesh,
+            settings,
+            progress=progress,
+            check=lambda n_points: check_gpu_fit(lmax, n_points, limits, "auto"),
+        )
+        stored = settings_of(baked)
+        use = min(lmax, transfer_lmax(baked))
+        check_gpu_fit(use, baked.n_points, limits, "auto")
+        if stored is not None and use < lmax:
+            raise ValueError(f"{mesh}: the bake holds lmax {transfer_lmax(baked)}, not {lmax}")
+        parse_mode(mode, use)
+        scene = build_scene(
+            baked,
+            environment,
+            lmax=use,
+            view=view,
+            skybox=skybox,
+            plotter=plotter,
+            **{k: getattr(state, k) for k in ("mode", "exposure", "operator", "gamma", "response")},
+        )
         return save_screenshot(scene.plotter, output)
     finally:
-        scene.plotter.close()
+        plotter.close()

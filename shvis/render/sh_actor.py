@@ -1,12 +1,15 @@
 """SH-lit actors: baked transfer as vertex attributes, the dot product in GLSL.
 
 :func:`add_sh_mesh` builds a ``vtkOpenGLPolyDataMapper`` (PyVista's ``add_mesh`` mapper
-cannot map vertex attributes), maps the transfer vector plus AO as vec4 point-data
-arrays ``shvis_c<k>`` (one array per vec4 chunk: a single 16-component array read as a
-``mat4`` renders garbage silently), adds the shader replacements of ``shaders/`` and
-returns an :class:`SHMeshController`. Every per-frame quantity is a uniform: changing the
-light, rotation, mode, exposure, gamma, operator, scale, AO strength or albedo re-renders
-(``plotter.render()``, a no-op before the first render) without recompiling the program.
+cannot map vertex attributes), maps the transfer vector, AO and the bent normal as vec4
+point-data arrays ``shvis_c<k>`` (one array per vec4 chunk: a single 16-component array
+read as a ``mat4`` renders garbage silently) or a float texture above lmax 6, adds the
+shader replacements of ``shaders/`` and returns an :class:`SHMeshController`.
+
+The controller shows one :class:`~shvis.bake.display.DisplayState`, applied whole by
+:meth:`SHMeshController.update`; every field except ``lmax`` is a uniform (no recompile).
+An lmax change builds the program for the new coefficient count and then applies the
+same state, so nothing else changes with it.
 
 Frames: the transfer lives in the mesh's object frame. With the object turned by
 ``R_obj`` (the actor's orientation) the light it needs is ``L' = rotate(L, R_obj^T)``
@@ -17,7 +20,6 @@ the environment's orientation).
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
 
 import numpy as np
 import pyvista as pv
@@ -25,8 +27,11 @@ from vtkmodules.vtkCommonDataModel import vtkDataObject
 from vtkmodules.vtkRenderingCore import vtkActor, vtkTexture
 from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLPolyDataMapper
 
-from shvis.bake.shade import default_ao_exponent
-from shvis.lighting.tonemap import OPERATOR_IDS
+from shvis.bake.display import KIND_IDS, DisplayState, coefficient_mask
+from shvis.bake.settings import bake_mode_of, transfer_of
+from shvis.bake.shade import display_colors
+from shvis.lighting.tonemap import OPERATOR_IDS, RESPONSE_LUT_SIZE, SRGB, CameraResponse
+from shvis.render.gl import GLLimits, gl_limits
 from shvis.render.shaders import (
     attribute_gather,
     attribute_inputs,
@@ -38,205 +43,176 @@ from shvis.render.shaders import (
 from shvis.render.textures import float_texture
 from shvis.sh import rotate, rotation_blocks
 from shvis.sh.conventions import check_coeffs, check_rotation, lmax_of
-
-#: vec4 attributes beside position and normal (GL_MAX_VERTEX_ATTRIBS is 16 on llvmpipe).
-MAX_ATTRIBUTE_CHUNKS = 14
-
-#: Row length of the coefficient texture (GL_MAX_TEXTURE_SIZE is 16384 here).
-TEXTURE_WIDTH = 8192
+from shvis.sh.zonal import clamped_cosine_zh
 
 PATHS = ("auto", "attributes", "texture")
 
-DISPLAY_MODES = ("sh_ao", "sh", "ao", "band:<l>", "coeff:<i>", "cpu_reference")
+#: Slots per vertex beside the n transfer coefficients: AO and the bent normal (3).
+EXTRA_SLOTS = 4
+
+#: Vertex uniform components kept free for VTK's own uniforms (matrices, ids, ...).
+RESERVED_UNIFORM_COMPONENTS = 256
+
+#: Row length of the coefficient texture (at most the context's texture size).
+TEXTURE_WIDTH = 8192
 
 
 class SHWarning(UserWarning):
     """A requested band limit was clamped to what the bake or the light provides."""
 
 
-@dataclass(frozen=True)
-class ParsedMode:
-    """A display mode split into its kind and argument."""
-
-    kind: str
-    arg: int | None = None
+def n_chunks_for(lmax: int) -> int:
+    """vec4 chunks per vertex: the transfer, AO and bent normal."""
+    return -(-((lmax + 1) ** 2 + EXTRA_SLOTS) // 4)
 
 
-def parse_mode(mode: str, lmax: int) -> ParsedMode:
-    """``"sh_ao"``, ``"sh"``, ``"ao"``, ``"band:<l>"``, ``"coeff:<i>"``, ``"cpu_reference"``."""
-    if mode in ("sh_ao", "sh", "ao", "cpu_reference"):
-        return ParsedMode(mode)
-    kind, _, arg = mode.partition(":")
-    if kind in ("band", "coeff") and arg.isdigit():
-        value = int(arg)
-        limit = lmax if kind == "band" else (lmax + 1) ** 2 - 1
-        if value > limit:
-            raise ValueError(f"display mode {mode!r}: {kind} must be <= {limit} at lmax {lmax}")
-        return ParsedMode(kind, value)
-    raise ValueError(f"unknown display mode {mode!r}; choose one of {', '.join(DISPLAY_MODES)}")
-
-
-def coefficient_mask(mode: ParsedMode, lmax: int) -> np.ndarray:
-    """Per-coefficient 1/0 mask selecting what a mode shows."""
+def uniform_components(lmax: int) -> int:
+    """Vertex uniform components the SH program needs at ``lmax`` (light + band weights)."""
     n = (lmax + 1) ** 2
-    mask = np.ones(n)
-    if mode.kind == "band":
-        mask[:] = 0.0
-        mask[mode.arg**2 : (mode.arg + 1) ** 2] = 1.0
-    elif mode.kind == "coeff":
-        mask[:] = 0.0
-        mask[mode.arg] = 1.0
-    return mask
+    return 3 * n + (lmax + 1) + RESERVED_UNIFORM_COMPONENTS
 
 
-def coefficient_texture(slots: np.ndarray) -> vtkTexture:
-    """A float RGBA texture of per-vertex vec4 chunks, row-wrapped at ``TEXTURE_WIDTH``.
+def max_gpu_lmax(limits: GLLimits) -> int:
+    """The largest lmax whose uniforms fit ``limits``."""
+    lmax = 0
+    while uniform_components(lmax + 1) <= limits.vertex_uniform_components:
+        lmax += 1
+    return lmax
+
+
+def check_gpu_fit(lmax: int, n_points: int, limits: GLLimits, path: str) -> str:
+    """The path (``"attributes"`` or ``"texture"``) lmax takes, or ``ValueError`` saying why
+    this context cannot show it (with the estimate and the limit).
+    """
+    if path not in PATHS:
+        raise ValueError(f"path must be one of {', '.join(PATHS)}, got {path!r}")
+    n = (lmax + 1) ** 2
+    need = uniform_components(lmax)
+    if need > limits.vertex_uniform_components:
+        raise ValueError(
+            f"lmax {lmax} needs {n} coefficients per vertex and {need} vertex uniform "
+            f"components; this OpenGL context has {limits.vertex_uniform_components} "
+            f"(lmax <= {max_gpu_lmax(limits)} here)"
+        )
+    chunks = n_chunks_for(lmax)
+    max_attr = limits.vertex_attribs - 2  # position and normal
+    if path == "auto":
+        path = "attributes" if chunks <= max_attr else "texture"
+    if path == "attributes" and chunks > max_attr:
+        raise ValueError(
+            f"lmax {lmax} needs {chunks} vec4 attributes; at most {max_attr} fit "
+            f"(lmax <= 6 with {limits.vertex_attribs} attributes): use path='texture'"
+        )
+    if path == "texture":
+        width = min(TEXTURE_WIDTH, limits.texture_size)
+        rows = -(-n_points * chunks // width)
+        if rows > limits.texture_size:
+            raise ValueError(
+                f"lmax {lmax} on {n_points} vertices needs {n_points * chunks} texels; a "
+                f"{width} x {limits.texture_size} texture holds {width * limits.texture_size}"
+            )
+    return path
+
+
+def coefficient_texture(slots: np.ndarray, width: int = TEXTURE_WIDTH) -> vtkTexture:
+    """A float RGBA texture of per-vertex vec4 chunks, row-wrapped at ``width``.
 
     Texel ``v * k_chunks + k`` holds chunk ``k`` of vertex ``v``; no interpolation, no
     mipmaps, scalars passed as they are (``SetColorModeToDirectScalars``).
     """
     texels = slots.reshape(-1, 4)
-    height = -(-len(texels) // TEXTURE_WIDTH)
-    if height > 16384:
-        raise ValueError(f"{len(texels)} texels exceed a 16384 x {TEXTURE_WIDTH} texture")
-    data = np.zeros((height * TEXTURE_WIDTH, 4), dtype=np.float32)
+    height = -(-len(texels) // width)
+    data = np.zeros((height * width, 4), dtype=np.float32)
     data[: len(texels)] = texels
-    return float_texture(data.reshape(height, TEXTURE_WIDTH, 4))
+    return float_texture(data.reshape(height, width, 4))
+
+
+def response_lut_rows(response: CameraResponse | None) -> np.ndarray:
+    """The (1, RESPONSE_LUT_SIZE, 3) rows of the response LUT texture (zeros: none)."""
+    if response is None:
+        return np.zeros((1, RESPONSE_LUT_SIZE, 3), dtype=np.float32)
+    return response.lut()[None].astype(np.float32)
+
+
+def tonemap_uniforms(uniforms, state: DisplayState) -> None:
+    """Set the tonemap uniforms of ``shaders/tonemap.glsl`` for ``state``."""
+    uniforms.SetUniformf("shvisExposure", state.exposure)
+    uniforms.SetUniformi("shvisOperator", OPERATOR_IDS[state.operator])
+    uniforms.SetUniformf("shvisGamma", -1.0 if state.gamma == SRGB else float(state.gamma))
+    uniforms.SetUniformi("shvisResponse", 0 if state.response is None else 1)
+
+
+class ResponseTexture:
+    """The response LUT as a texture whose data changes without a recompile."""
+
+    def __init__(self) -> None:
+        self.texture = float_texture(response_lut_rows(None))
+        self._shown: CameraResponse | None = None
+
+    def show(self, response: CameraResponse | None) -> None:
+        """Upload ``response``'s LUT (only when it is another curve)."""
+        if response is self._shown:
+            return
+        fresh = float_texture(response_lut_rows(response))
+        self.texture.SetInputData(fresh.GetInput())
+        self.texture.Modified()
+        self._shown = response
 
 
 class SHMeshController:
-    """The handle of one SH-lit mesh in a plotter: set light, rotation and display state."""
+    """The handle of one SH-lit mesh in a plotter: light, rotation and display state."""
 
     def __init__(
         self,
         plotter: pv.Plotter,
         baked: pv.PolyData,
         light: np.ndarray,
-        lmax: int | None = None,
-        mode: str = "sh_ao",
-        exposure: float = 0.0,
-        operator: str = "reinhard",
-        gamma: float | None = None,
-        sh_scale: float = 1.0,
-        ao_exponent: float | None = None,
-        albedo=(1.0, 1.0, 1.0),
+        state: DisplayState | None = None,
         path: str = "auto",
     ) -> None:
-        if "sh_transfer" not in baked.point_data:
-            raise ValueError(
-                "mesh has no 'sh_transfer': bake it first (`shvis bake MESH` or "
-                "shvis.bake.bake) -- render needs per-vertex transfer"
-            )
+        transfer = transfer_of(baked)
         self.plotter = plotter
         self.baked = baked
-        light = check_coeffs(light)
-        baked_lmax = lmax_of(baked.point_data["sh_transfer"].shape[1])
-        light_lmax = lmax_of(light.shape[0])
-        limit = min(baked_lmax, light_lmax)
-        if lmax is None:
-            lmax = limit
-            if baked_lmax != light_lmax:
-                warnings.warn(
-                    f"bake has lmax {baked_lmax}, light lmax {light_lmax}: using {limit}",
-                    SHWarning,
-                    stacklevel=2,
-                )
-        elif lmax > limit:
-            warnings.warn(
-                f"lmax {lmax} clamped to {limit} (bake {baked_lmax}, light {light_lmax})",
-                SHWarning,
-                stacklevel=2,
-            )
-            lmax = limit
-        self.lmax = lmax
-        self.n = (lmax + 1) ** 2
-        n_slots = self.n + 1  # + AO
-        self.n_chunks = -(-n_slots // 4)
-        if path not in PATHS:
-            raise ValueError(f"path must be one of {', '.join(PATHS)}, got {path!r}")
-        if path == "auto":
-            path = "attributes" if self.n_chunks <= MAX_ATTRIBUTE_CHUNKS else "texture"
-        if path == "attributes" and self.n_chunks > MAX_ATTRIBUTE_CHUNKS:
-            raise ValueError(
-                f"lmax {lmax} needs {self.n_chunks} vec4 attributes; at most "
-                f"{MAX_ATTRIBUTE_CHUNKS} fit (lmax <= 6): use path='texture'"
-            )
-        self.path = path
-        self._light_world = light[: self.n].astype(np.float64)
+        self.bake_mode = bake_mode_of(baked)
+        self.baked_lmax = lmax_of(transfer.shape[1])
+        self.path_request = path
+        self._light_world = check_coeffs(light).astype(np.float64)
         self._rotation = np.eye(3)
-        self._dirty_light = True
-        self.actor, self.mapper = self._build()
+        self.limits = gl_limits(plotter)
+        self.response = ResponseTexture()
+        state = state or DisplayState(lmax=min(self.baked_lmax, self.light_lmax))
+        self.state = state
+        self.shown = self._resolve(state)
+        self.actor = None
         self._cpu_actor = None
-        # every uniform must exist before the first render builds the program: VTK
-        # declares custom uniforms only when it compiles (QtInteractor renders on add)
-        self.set_display(
-            mode=mode,
-            exposure=exposure,
-            operator=operator,
-            gamma=gamma,
-            sh_scale=sh_scale,
-            ao_exponent=default_ao_exponent(baked) if ao_exponent is None else ao_exponent,
-            albedo=albedo,
-        )
-        plotter.add_actor(self.actor, reset_camera=False, name=None)
+        self._install(self.shown.lmax)
 
-    # ------------------------------------------------------------------ construction
-    def _build(self):
-        t = np.asarray(self.baked.point_data["sh_transfer"], dtype=np.float32)[:, : self.n]
-        ao = np.asarray(self.baked.point_data["ao"], dtype=np.float32)[:, None]
-        slots = np.zeros((self.baked.n_points, self.n_chunks * 4), dtype=np.float32)
-        slots[:, : self.n] = t
-        slots[:, self.n] = ao[:, 0]
-        poly = pv.PolyData(self.baked.points, self.baked.faces)
-        poly.point_data["Normals"] = np.asarray(self.baked.point_data["Normals"], np.float32)
-        mapper = vtkOpenGLPolyDataMapper()
-        mapper.SetInputData(poly)
-        mapper.ScalarVisibilityOff()
-        actor = vtkActor()
-        actor.SetMapper(mapper)
-        if self.path == "attributes":
-            for k in range(self.n_chunks):
-                poly.point_data[f"shvis_c{k}"] = np.ascontiguousarray(slots[:, 4 * k : 4 * k + 4])
-                mapper.MapDataArrayToVertexAttribute(
-                    f"shvisC{k}", f"shvis_c{k}", vtkDataObject.FIELD_ASSOCIATION_POINTS, -1
-                )
-            inputs, gather = attribute_inputs(self.n_chunks), attribute_gather(4 * self.n_chunks)
-        else:
-            poly.point_data["shvis_vertex_id"] = np.arange(poly.n_points, dtype=np.float32)
-            mapper.MapDataArrayToVertexAttribute(
-                "shvisVertexId", "shvis_vertex_id", vtkDataObject.FIELD_ASSOCIATION_POINTS, -1
-            )
-            self._texture = coefficient_texture(slots)
-            actor.GetProperty().SetTexture("shvisCoeffTex", self._texture)
-            inputs, gather = texture_inputs(), texture_gather(self.n_chunks, TEXTURE_WIDTH)
-        sp = actor.GetShaderProperty()
-        sp.AddVertexShaderReplacement(
-            "//VTK::Color::Dec",
-            True,
-            render_shader("sh_vertex_dec.glsl", inputs=inputs, tonemap=tonemap_library()),
-            False,
-        )
-        sp.AddVertexShaderReplacement(
-            "//VTK::Color::Impl",
-            True,
-            render_shader(
-                "sh_vertex_impl.glsl",
-                n_slots=str(4 * self.n_chunks),
-                n_coeffs=str(self.n),
-                gather=gather,
-            ),
-            False,
-        )
-        sp.AddFragmentShaderReplacement(
-            "//VTK::Color::Dec", True, render_shader("sh_fragment_dec.glsl"), False
-        )
-        sp.AddFragmentShaderReplacement(
-            "//VTK::Light::Impl", True, render_shader("sh_fragment_impl.glsl"), False
-        )
-        self._poly = poly
-        return actor, mapper
+    # ------------------------------------------------------------------ queries
+    @property
+    def light_lmax(self) -> int:
+        """Band limit of the light coefficients held."""
+        return lmax_of(self._light_world.shape[0])
 
-    # ------------------------------------------------------------------ state
+    @property
+    def max_lmax(self) -> int:
+        """The largest lmax this mesh can show: bake and light both hold it."""
+        return min(self.baked_lmax, self.light_lmax)
+
+    @property
+    def lmax(self) -> int:
+        """Band limit of the program in use."""
+        return self._built_lmax
+
+    @property
+    def n(self) -> int:
+        """Coefficients shown."""
+        return (self.lmax + 1) ** 2
+
+    @property
+    def mode(self) -> str:
+        """Display mode shown."""
+        return self.shown.mode
+
     @property
     def rotation(self) -> np.ndarray:
         """The object's rotation (object -> world), as the light was last rotated for."""
@@ -247,29 +223,66 @@ class SHMeshController:
         """VTK's custom vertex uniforms of this actor (for inspection and tests)."""
         return self.actor.GetShaderProperty().GetVertexCustomUniforms()
 
-    def set_light(self, light: np.ndarray, render: bool = True) -> None:
-        """New world-frame light coefficients (truncated to this actor's lmax)."""
-        light = check_coeffs(light)
-        if light.shape[0] < self.n:
-            raise ValueError(f"light has {light.shape[0]} coefficients, this mesh shows {self.n}")
-        self._light_world = light[: self.n].astype(np.float64)
-        self._dirty_light = True
-        self.upload_light()
+    @property
+    def cpu_actor(self):
+        """The ``cpu_reference`` actor (None until that mode was shown)."""
+        return self._cpu_actor
+
+    def actors(self) -> list:
+        """Every VTK actor of this mesh in the plotter."""
+        return [a for a in (self.actor, self._cpu_actor) if a is not None]
+
+    def local_light(self) -> np.ndarray:
+        """Light in the object frame at the shown lmax: ``rotate(L, R_obj^T)`` (n, 3)."""
+        blocks = rotation_blocks(self._rotation.T, self.lmax)
+        return rotate(self._light_world[: self.n], None, blocks=blocks)
+
+    def cpu_colors(self) -> np.ndarray:
+        """Per-vertex ``sh_ao`` colours (N, 3) uint8 of the CPU reference, current inputs."""
+        return display_colors(self.baked, self.local_light(), self.shown.replace(mode="sh_ao"))
+
+    # ------------------------------------------------------------------ changes
+    def update(
+        self,
+        state: DisplayState | None = None,
+        light: np.ndarray | None = None,
+        rotation: np.ndarray | None = None,
+        render: bool = True,
+    ) -> None:
+        """Show ``state`` with ``light`` (world frame) and object ``rotation``; None keeps.
+
+        Everything is checked before anything changes: on an error the mesh shows what it
+        showed before.
+        """
+        new_light = self._light_world if light is None else check_coeffs(light).astype(float)
+        new_rotation = self._rotation if rotation is None else check_rotation(rotation)
+        new_state = self.state if state is None else state
+        shown = self._resolve(new_state, lmax_of(new_light.shape[0]))
+        if shown.lmax != self.lmax:
+            check_gpu_fit(shown.lmax, self.baked.n_points, self.limits, self.path_request)
+        self._light_world, self._rotation = new_light, new_rotation
+        self.state, self.shown = new_state, shown
+        if shown.lmax != self.lmax:
+            self._install(shown.lmax)
+        self._place()
+        self._apply_uniforms()
         if render:
             self.plotter.render()
 
+    def set_display(self, render: bool = True, **changes) -> None:
+        """Change display fields (see :class:`~shvis.bake.display.DisplayState`)."""
+        self.update(state=self.state.replace(**changes), render=render)
+
+    def set_light(self, light: np.ndarray, render: bool = True) -> None:
+        """New world-frame light coefficients (n^2, 3)."""
+        light = check_coeffs(light)
+        if light.shape[0] < self.n:
+            raise ValueError(f"light has {light.shape[0]} coefficients, this mesh shows {self.n}")
+        self.update(light=light, render=render)
+
     def set_rotation(self, R: np.ndarray, render: bool = True) -> None:
         """Turn the object by ``R`` (about its origin); the light follows as ``R^T``."""
-        self._rotation = check_rotation(R)
-        m = np.eye(4)
-        m[:3, :3] = self._rotation
-        self.actor.SetUserMatrix(pv.vtkmatrix_from_array(m))
-        if self._cpu_actor is not None:
-            self._cpu_actor.SetUserMatrix(self.actor.GetUserMatrix())
-        self._dirty_light = True
-        self.upload_light()
-        if render:
-            self.plotter.render()
+        self.update(rotation=R, render=render)
 
     def follow_actor(self, render: bool = True) -> None:
         """Light the object for the rotation in the actor's own matrix.
@@ -279,100 +292,129 @@ class SHMeshController:
         """
         m = pv.array_from_vtkmatrix(self.actor.GetMatrix())[:3, :3]
         u, _, vt = np.linalg.svd(m)  # drop scale; nearest rotation
-        self._rotation = u @ vt
-        self._dirty_light = True
-        self.upload_light()
+        r = u @ vt
+        self._rotation = r if np.linalg.det(r) > 0 else u @ np.diag([1, 1, -1]) @ vt
+        self._apply_uniforms()
         if render:
             self.plotter.render()
 
-    def upload_light(self) -> None:
-        """Rotate the light into the object frame and upload it, if anything changed.
+    def remove(self) -> None:
+        """Take this mesh's actors out of the plotter."""
+        for actor in self.actors():
+            self.plotter.remove_actor(actor)
+        self.actor = self._cpu_actor = None
 
-        This is the per-frame CPU work: the rotation blocks for ``R_obj^T`` and one
-        ``SetUniform1fv`` of ``3 n`` floats.
-        """
-        if not self._dirty_light:
-            return
-        blocks = rotation_blocks(self._rotation.T, self.lmax)
-        local = rotate(self._light_world, None, blocks=blocks)
-        self.vertex_uniforms.SetUniform1fv(
-            "shvisLight", 3 * self.n, local.astype(np.float32).ravel().tolist()
-        )
-        self._dirty_light = False
+    # ------------------------------------------------------------------ internals
+    def _resolve(self, state: DisplayState, light_lmax: int | None = None) -> DisplayState:
+        limit = min(self.baked_lmax, self.light_lmax if light_lmax is None else light_lmax)
+        if state.lmax > limit:
+            raise ValueError(
+                f"lmax {state.lmax} exceeds what this mesh can show: bake lmax "
+                f"{self.baked_lmax}, light lmax {light_lmax or self.light_lmax}"
+            )
+        return state.resolved(self.bake_mode, limit)
 
-    def set_display(
-        self,
-        mode: str | None = None,
-        exposure: float | None = None,
-        operator: str | None = None,
-        gamma: float | None = None,
-        sh_scale: float | None = None,
-        ao_exponent: float | None = None,
-        albedo=None,
-        *,
-        reset_gamma: bool = False,
-        render: bool = True,
-    ) -> None:
-        """Change display uniforms; ``None`` keeps a value (``reset_gamma`` -> sRGB)."""
-        u = self.vertex_uniforms
-        if mode is not None:
-            parsed = parse_mode(mode, self.lmax)
-            self.mode = mode
-            u.SetUniform1fv("shvisMask", self.n, coefficient_mask(parsed, self.lmax).tolist())
-            u.SetUniformf("shvisAoOnly", 1.0 if parsed.kind == "ao" else 0.0)
-            self._show_cpu(parsed.kind == "cpu_reference")
-        if exposure is not None:
-            self.exposure = float(exposure)
-            u.SetUniformf("shvisExposure", self.exposure)
-        if operator is not None:
-            if operator not in OPERATOR_IDS:
-                raise ValueError(
-                    f"unknown tonemap operator {operator!r}; choose one of "
-                    f"{', '.join(OPERATOR_IDS)}"
+    def _place(self) -> None:
+        m = np.eye(4)
+        m[:3, :3] = self._rotation
+        matrix = pv.vtkmatrix_from_array(m)
+        for actor in self.actors():
+            actor.SetUserMatrix(matrix)
+
+    def _install(self, lmax: int) -> None:
+        """Build the program for ``lmax`` and swap it in for the old actor."""
+        path = check_gpu_fit(lmax, self.baked.n_points, self.limits, self.path_request)
+        old = self.actor
+        actor = self._build(lmax, path)
+        self._built_lmax, self.path = lmax, path
+        self.actor = actor
+        if old is not None:
+            actor.SetPosition(old.GetPosition())
+            actor.SetOrientation(old.GetOrientation())
+            actor.SetVisibility(old.GetVisibility())
+            self.plotter.remove_actor(old)
+        self._place()
+        self._apply_uniforms()  # VTK declares custom uniforms only when it compiles
+        self.plotter.add_actor(actor, reset_camera=False, name=None)
+
+    def _build(self, lmax: int, path: str) -> vtkActor:
+        n = (lmax + 1) ** 2
+        chunks = n_chunks_for(lmax)
+        t = transfer_of(self.baked).astype(np.float32)[:, :n]
+        slots = np.zeros((self.baked.n_points, chunks * 4), dtype=np.float32)
+        slots[:, :n] = t
+        slots[:, n] = np.asarray(self.baked.point_data["ao"], dtype=np.float32)
+        slots[:, n + 1 : n + 4] = np.asarray(self.baked.point_data["bent_normal"], np.float32)
+        poly = pv.PolyData(self.baked.points, self.baked.faces)
+        poly.point_data["Normals"] = np.asarray(self.baked.point_data["Normals"], np.float32)
+        mapper = vtkOpenGLPolyDataMapper()
+        mapper.SetInputData(poly)
+        mapper.ScalarVisibilityOff()
+        actor = vtkActor()
+        actor.SetMapper(mapper)
+        if path == "attributes":
+            for k in range(chunks):
+                poly.point_data[f"shvis_c{k}"] = np.ascontiguousarray(slots[:, 4 * k : 4 * k + 4])
+                mapper.MapDataArrayToVertexAttribute(
+                    f"shvisC{k}", f"shvis_c{k}", vtkDataObject.FIELD_ASSOCIATION_POINTS, -1
                 )
-            self.operator = operator
-            u.SetUniformi("shvisOperator", OPERATOR_IDS[operator])
-        if gamma is not None or reset_gamma or not hasattr(self, "gamma"):
-            self.gamma = None if reset_gamma else gamma
-            u.SetUniformf("shvisGamma", float(self.gamma) if self.gamma else -1.0)
-        if sh_scale is not None:
-            u.SetUniformf("shvisScale", float(sh_scale))
-        if ao_exponent is not None:
-            self.ao_exponent = float(ao_exponent)
-            u.SetUniformf("shvisAoExponent", self.ao_exponent)
-        if albedo is not None:
-            self.albedo = np.broadcast_to(np.asarray(albedo, float), (3,)).copy()
-            u.SetUniform3f("shvisAlbedo", self.albedo.tolist())
-        self.upload_light()
-        if self._cpu_actor is not None and self._cpu_actor.GetVisibility():
-            self._refresh_cpu()
-        if render:
-            self.plotter.render()
-
-    # ------------------------------------------------------------------ CPU reference
-    def cpu_colors(self) -> np.ndarray:
-        """Per-vertex display colours (N, 3) uint8, computed on the CPU.
-
-        :func:`shvis.bake.shade` and the Python tonemap: the oracle of the shader path.
-        """
-        from shvis.bake.shade import shade
-        from shvis.lighting.tonemap import to_uint8, tonemap
-
-        blocks = rotation_blocks(self._rotation.T, self.lmax)
-        local = rotate(self._light_world, None, blocks=blocks)
-        rgb = shade(
-            self.baked, local, albedo=self.albedo, ao_exponent=self.ao_exponent, lmax=self.lmax
+            inputs, gather = attribute_inputs(chunks), attribute_gather(4 * chunks)
+        else:
+            width = min(TEXTURE_WIDTH, self.limits.texture_size)
+            poly.point_data["shvis_vertex_id"] = np.arange(poly.n_points, dtype=np.float32)
+            mapper.MapDataArrayToVertexAttribute(
+                "shvisVertexId", "shvis_vertex_id", vtkDataObject.FIELD_ASSOCIATION_POINTS, -1
+            )
+            self._texture = coefficient_texture(slots, width)
+            actor.GetProperty().SetTexture("shvisCoeffTex", self._texture)
+            inputs, gather = texture_inputs(), texture_gather(chunks, width)
+        actor.GetProperty().SetTexture("shvisResponseTex", self.response.texture)
+        sp = actor.GetShaderProperty()
+        sp.AddVertexShaderReplacement(
+            "//VTK::Color::Dec",
+            True,
+            render_shader(
+                "sh_vertex_dec.glsl", inputs=inputs, tonemap=tonemap_library(), lmax=str(lmax)
+            ),
+            False,
         )
-        return to_uint8(tonemap(rgb, self.exposure, self.operator, self.gamma))
+        sp.AddVertexShaderReplacement(
+            "//VTK::Color::Impl",
+            True,
+            render_shader(
+                "sh_vertex_impl.glsl", n_slots=str(4 * chunks), n_coeffs=str(n), gather=gather
+            ),
+            False,
+        )
+        sp.AddFragmentShaderReplacement(
+            "//VTK::Color::Dec", True, render_shader("sh_fragment_dec.glsl"), False
+        )
+        sp.AddFragmentShaderReplacement(
+            "//VTK::Light::Impl", True, render_shader("sh_fragment_impl.glsl"), False
+        )
+        self._poly = poly
+        return actor
+
+    def _apply_uniforms(self) -> None:
+        """Every uniform from the shown state, the light and the rotation."""
+        state, lmax = self.shown, self.lmax
+        parsed = state.parsed
+        u = self.vertex_uniforms
+        local = self.local_light() * coefficient_mask(parsed, lmax)[:, None]
+        u.SetUniform1fv("shvisLight", 3 * self.n, local.astype(np.float32).ravel().tolist())
+        u.SetUniform1fv("shvisZonal", lmax + 1, _bent_band_weights(lmax).tolist())
+        u.SetUniformi("shvisKind", KIND_IDS[parsed.shader_kind])
+        u.SetUniformf("shvisAoExponent", state.ao_factor_exponent())
+        u.SetUniformf("shvisScale", state.sh_scale)
+        u.SetUniform3f("shvisAlbedo", list(state.albedo))
+        tonemap_uniforms(u, state)
+        self.response.show(state.response)
+        self._show_cpu(parsed.kind == "cpu_reference")
 
     def _show_cpu(self, on: bool) -> None:
         if on and self._cpu_actor is None:
             mesh = pv.PolyData(self.baked.points, self.baked.faces)
-            mesh.point_data["shvis_rgb"] = (
-                self.cpu_colors()
-                if hasattr(self, "albedo")
-                else (np.zeros((self.baked.n_points, 3), np.uint8))
-            )
+            mesh.point_data["shvis_rgb"] = self.cpu_colors()
             self._cpu_mesh = mesh
             self._cpu_actor = self.plotter.add_mesh(
                 mesh,
@@ -382,23 +424,56 @@ class SHMeshController:
                 show_scalar_bar=False,
                 reset_camera=False,
             )
-            self._cpu_actor.SetUserMatrix(self.actor.GetUserMatrix())
+        elif on:
+            self._cpu_mesh.point_data["shvis_rgb"] = self.cpu_colors()
         if self._cpu_actor is not None:
+            self._cpu_actor.SetUserMatrix(self.actor.GetUserMatrix())
+            self._cpu_actor.SetPosition(self.actor.GetPosition())
+            self._cpu_actor.SetOrientation(self.actor.GetOrientation())
             self._cpu_actor.SetVisibility(on)
         self.actor.SetVisibility(not on)
 
-    def _refresh_cpu(self) -> None:
-        self._cpu_mesh.point_data["shvis_rgb"] = self.cpu_colors()
-        self._cpu_actor.SetUserMatrix(self.actor.GetUserMatrix())
+
+def _bent_band_weights(lmax: int) -> np.ndarray:
+    """``(1/pi) sqrt(4 pi / (2l+1)) z_l`` per band: the shader's ``shvisZonal``."""
+    zh = clamped_cosine_zh(lmax)
+    bands = np.arange(lmax + 1)
+    return np.sqrt(4 * np.pi / (2 * bands + 1)) * zh / np.pi
 
 
 def add_sh_mesh(
-    plotter: pv.Plotter, baked: pv.PolyData, light: np.ndarray, lmax: int | None = None, **display
+    plotter: pv.Plotter,
+    baked: pv.PolyData,
+    light: np.ndarray,
+    lmax: int | None = None,
+    path: str = "auto",
+    **display,
 ) -> SHMeshController:
     """Add a baked mesh lit by world-frame SH ``light`` (n^2, 3); returns its controller.
 
-    Keyword arguments: ``mode`` (see :data:`DISPLAY_MODES`), ``exposure`` (stops),
-    ``operator``, ``gamma`` (None: sRGB), ``sh_scale``, ``ao_exponent`` (default: 1 for
-    unshadowed bakes, 0 otherwise), ``albedo``.
+    ``lmax`` defaults to the smaller of the bake's and the light's band limits (with an
+    :class:`SHWarning` when they differ; a larger request is clamped with one). Other
+    keyword arguments are :class:`~shvis.bake.display.DisplayState` fields: ``mode``,
+    ``exposure`` (stops), ``operator``, ``gamma`` (``"srgb"`` or a power), ``response``,
+    ``sh_scale``, ``ao_exponent`` (``"auto"`` or a number), ``albedo``.
     """
-    return SHMeshController(plotter, baked, light, lmax=lmax, **display)
+    baked_lmax = lmax_of(transfer_of(baked).shape[1])
+    light_lmax = lmax_of(check_coeffs(light).shape[0])
+    limit = min(baked_lmax, light_lmax)
+    if lmax is None:
+        lmax = limit
+        if baked_lmax != light_lmax:
+            warnings.warn(
+                f"bake has lmax {baked_lmax}, light lmax {light_lmax}: using {limit}",
+                SHWarning,
+                stacklevel=2,
+            )
+    elif lmax > limit:
+        warnings.warn(
+            f"lmax {lmax} clamped to {limit} (bake {baked_lmax}, light {light_lmax})",
+            SHWarning,
+            stacklevel=2,
+        )
+        lmax = limit
+    state = DisplayState(lmax=lmax, **display)
+    return SHMeshController(plotter, baked, light, state, path=path)

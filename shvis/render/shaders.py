@@ -12,6 +12,8 @@ import importlib.resources
 import string
 from pathlib import Path
 
+from shvis.lighting.tonemap import RESPONSE_LOG2_RANGE, RESPONSE_LUT_SIZE
+
 _CHECKOUT = Path(__file__).resolve().parents[2] / "shaders"
 
 
@@ -51,8 +53,11 @@ def render_shader(name: str, **values: str) -> str:
 
 
 def tonemap_library() -> str:
-    """The shared tonemap functions (``shaders/tonemap.glsl``), header comments dropped."""
-    return strip_header(shader_source("tonemap.glsl"))
+    """The shared tonemap functions (``shaders/tonemap.glsl``) with the LUT constants."""
+    lo, hi = RESPONSE_LOG2_RANGE
+    return render_shader(
+        "tonemap.glsl", lut_size=str(RESPONSE_LUT_SIZE), lut_lo=f"({lo!r})", lut_hi=f"({hi!r})"
+    )
 
 
 def attribute_inputs(n_chunks: int) -> str:

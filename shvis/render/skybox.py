@@ -13,11 +13,18 @@ import pyvista as pv
 from vtkmodules.vtkRenderingCore import vtkActor, vtkTexture
 from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLPolyDataMapper
 
+from shvis.bake.display import DisplayState
 from shvis.lighting import Environment
-from shvis.lighting.tonemap import OPERATOR_IDS
+from shvis.render.sh_actor import ResponseTexture, tonemap_uniforms
 from shvis.render.shaders import render_shader, tonemap_library
 from shvis.render.textures import float_texture
 from shvis.sh.conventions import check_rotation
+
+#: Half-depth of the sky quad's bounds (see :class:`Skybox`).
+CULL_PROOF = 1e9
+
+#: ``vtkOpenGLVertexBufferObject::DISABLE_SHIFT_SCALE``: points reach the shader as given.
+DISABLE_SHIFT_SCALE = 0
 
 
 def latlong_texture(env: Environment, width: int | None = None) -> vtkTexture:
@@ -33,20 +40,32 @@ class Skybox:
         self,
         plotter: pv.Plotter,
         env: Environment,
-        exposure: float = 0.0,
-        operator: str = "reinhard",
-        gamma: float | None = None,
+        state: DisplayState | None = None,
     ) -> None:
         self.plotter = plotter
+        # the shader uses x, y only; z spans +-CULL_PROOF so that VTK's frustum culler,
+        # which judges props by their bounds, never drops the sky (UseBoundsOff keeps it
+        # out of reset_camera and the clipping range)
         quad = pv.PolyData(
-            np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float),
+            np.array(
+                [
+                    [-1, -1, -CULL_PROOF],
+                    [1, -1, CULL_PROOF],
+                    [1, 1, -CULL_PROOF],
+                    [-1, 1, CULL_PROOF],
+                ],
+                float,
+            ),
             np.array([4, 0, 1, 2, 3]),
         )
         mapper = vtkOpenGLPolyDataMapper()
+        mapper.SetVBOShiftScaleMethod(DISABLE_SHIFT_SCALE)  # vertexMC.xy must stay +-1
         mapper.SetInputData(quad)
         self.actor = vtkActor()
         self.actor.SetMapper(mapper)
         self.actor.SetTexture(latlong_texture(env))
+        self.response = ResponseTexture()
+        self.actor.GetProperty().SetTexture("shvisResponseTex", self.response.texture)
         self.actor.PickableOff()
         self.actor.UseBoundsOff()  # never part of reset_camera's bounds
         sp = self.actor.GetShaderProperty()
@@ -59,7 +78,7 @@ class Skybox:
         sp.SetFragmentShaderCode(render_shader("skybox_fs.glsl", tonemap=tonemap_library()))
         self._quad = quad
         self.set_orientation(env.orientation)  # uniforms first: see SHMeshController
-        self.set_display(exposure, operator, gamma)
+        self.set_display(state or DisplayState())
         plotter.add_actor(self.actor, reset_camera=False)
 
     def set_orientation(self, R: np.ndarray) -> None:
@@ -69,13 +88,7 @@ class Skybox:
         for name, column in zip(("shvisSkyX", "shvisSkyY", "shvisSkyZ"), R.T, strict=True):
             u.SetUniform3f(name, column.tolist())
 
-    def set_display(
-        self, exposure: float | None = None, operator: str | None = None, gamma: float | None = None
-    ) -> None:
-        """Exposure (stops), tonemap operator and gamma (None: sRGB), as the SH shader's."""
-        u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
-        if exposure is not None:
-            u.SetUniformf("shvisExposure", float(exposure))
-        if operator is not None:
-            u.SetUniformi("shvisOperator", OPERATOR_IDS[operator])
-        u.SetUniformf("shvisGamma", float(gamma) if gamma else -1.0)
+    def set_display(self, state: DisplayState) -> None:
+        """Exposure, operator, encoding and response curve of ``state``, as the meshes'."""
+        tonemap_uniforms(self.actor.GetShaderProperty().GetFragmentCustomUniforms(), state)
+        self.response.show(state.response)

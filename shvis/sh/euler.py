@@ -35,6 +35,15 @@ def axis_rotation(axis: str, angle: float) -> np.ndarray:
     raise ValueError(f"axis must be 'x', 'y' or 'z', got {axis!r}")
 
 
+def euler_yaw_pitch_roll(yaw: float, pitch: float, roll: float) -> np.ndarray:
+    """``Ry(yaw) Rx(pitch) Rz(roll)`` from degrees (Y-up yaw): the GUI's and CLI's angles."""
+    return (
+        axis_rotation("y", np.radians(yaw))
+        @ axis_rotation("x", np.radians(pitch))
+        @ axis_rotation("z", np.radians(roll))
+    )
+
+
 def euler_zyz(R: np.ndarray) -> tuple[float, float, float]:
     """Textbook ZYZ angles ``(alpha, beta, gamma)`` of ``R = Rz(a) Ry(b) Rz(g)``, radians.
 

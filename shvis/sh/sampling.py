@@ -40,9 +40,11 @@ GOLDEN_RATIO = (1.0 + np.sqrt(5.0)) / 2.0
 def unit_square(scheme: str, n: int, seed: int | None = None) -> np.ndarray:
     """Points ``(u, v)`` in [0, 1)^2 for a scheme: (n, 2) float64.
 
-    ``"uniform"``: i.i.d. uniform. ``"stratified"``: one jittered point per cell of a
-    ``k x k`` grid, ``k = round(sqrt(n))`` (so ``k^2`` points are returned, the thesis'
-    method). ``"fibonacci"``: ``((i + 1/2) / n, frac(i / golden ratio))``, shifted by a
+    ``"uniform"``: i.i.d. uniform. ``"stratified"``: one jittered point in each of ``n``
+    equal-area cells -- ``k = round(sqrt(n))`` rows in ``u``, row ``r`` holding ``c_r``
+    (``n // k`` or one more) columns and ``c_r / n`` of the height, so exactly ``n`` points
+    and every cell ``1 / n`` of the square (a ``k x k`` grid, the thesis' method, when
+    ``n = k^2``). ``"fibonacci"``: ``((i + 1/2) / n, frac(i / golden ratio))``, shifted by a
     random toroidal offset when ``seed`` is given. ``"hammersley"``: ``(i / n,
     radical_inverse_2(i))`` with the same optional offset.
     """
@@ -51,10 +53,7 @@ def unit_square(scheme: str, n: int, seed: int | None = None) -> np.ndarray:
     if scheme == "uniform":
         return rng.random((n, 2))
     if scheme == "stratified":
-        k = max(1, int(round(np.sqrt(n))))
-        i, j = np.meshgrid(np.arange(k), np.arange(k), indexing="ij")
-        cells = np.stack([i.ravel(), j.ravel()], axis=1).astype(float)
-        return (cells + rng.random(cells.shape)) / k
+        return _stratified(n, rng)
     i = np.arange(n, dtype=np.float64)
     if scheme == "fibonacci":
         pts = np.stack([(i + 0.5) / n, np.mod(i / GOLDEN_RATIO, 1.0)], axis=1)
@@ -67,6 +66,19 @@ def unit_square(scheme: str, n: int, seed: int | None = None) -> np.ndarray:
     if seed is not None:
         pts = np.mod(pts + rng.random(2), 1.0)  # Cranley-Patterson rotation
     return pts
+
+
+def _stratified(n: int, rng: np.random.Generator) -> np.ndarray:
+    """One jittered point per equal-area cell; rows of ``n // k`` or ``n // k + 1`` cells."""
+    k = max(1, int(round(np.sqrt(n))))
+    counts = np.full(k, n // k) + (np.arange(k) < n % k)
+    row = np.repeat(np.arange(k), counts)  # row of each point
+    col = np.arange(n) - np.repeat(np.cumsum(counts) - counts, counts)
+    top = np.repeat((np.cumsum(counts) - counts) / n, counts)  # u where the row starts
+    jitter = rng.random((n, 2))
+    u = top + jitter[:, 0] * counts[row] / n
+    v = (col + jitter[:, 1]) / counts[row]
+    return np.stack([u, v], axis=1)
 
 
 def radical_inverse_base2(i: np.ndarray) -> np.ndarray:
@@ -86,9 +98,8 @@ def sample_sphere(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Directions on the unit sphere with weights summing to 4 pi.
 
-    ``n`` is the requested count: ``"stratified"`` returns ``round(sqrt(n))^2`` points and
-    ``"gauss_legendre"`` the product rule of the smallest band limit with at least ``n``
-    points (``(lmax + 1) x (2 lmax + 2)``); the others exactly ``n``.
+    ``n`` is the count returned, except for ``"gauss_legendre"``: the product rule of the
+    smallest band limit with at least ``n`` points (``(lmax + 1) x (2 lmax + 2)``).
     """
     if scheme == "gauss_legendre":
         n = _check_count(n)

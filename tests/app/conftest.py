@@ -8,6 +8,7 @@ from shvis.app.main_window import MainWindow
 from shvis.app.model import MeshEntry, SceneModel
 from shvis.bake import bake
 from shvis.bake import generate as G
+from shvis.bake.display import DisplayState
 from shvis.lighting import synthetic as S
 
 
@@ -29,7 +30,7 @@ def workbench(qapp, tmp_path_factory):
     sip.setdestroyonexit(False)
     root = tmp_path_factory.mktemp("workbench")
     settings = QSettings(str(root / "settings.ini"), QSettings.IniFormat)
-    win = MainWindow(SceneModel(lmax=4), settings=settings)
+    win = MainWindow(SceneModel(display=DisplayState(lmax=4)), settings=settings)
     win.resize(1200, 800)
     win.show()
     yield win
@@ -48,18 +49,9 @@ def window(workbench, qtbot, tmp_path, monkeypatch, small_baked):
     model.meshes.clear()
     model.selected = None
     model.highlighted = False
-    model.lmax = 4
     model.env_angles = (0.0, 0.0, 0.0)
-    model.display = type(model.display)(exposure=-3.0)
-    for slider in (win.yaw, win.pitch):
-        slider.blockSignals(True)
-        slider.setValue(0)
-        slider.blockSignals(False)
-    win.exposure_box.blockSignals(True)
-    win.exposure_box.setValue(-3.0)
-    win.exposure_box.blockSignals(False)
+    model.display = DisplayState(exposure=-3.0)
     model.set_environment(S.sun_sky().to_environment(256))
-    model.set_display()
     model.add_mesh(MeshEntry("blob", small_baked))
     qtbot.waitExposed(win)
     yield win

@@ -17,6 +17,7 @@ from shvis.app.panels.ao import AOPanel
 from shvis.app.panels.samples import SamplesPanel
 from shvis.app.panels.sparsity import SparsityPanel
 from shvis.app.panels.spectrum import SpectrumPanel
+from shvis.bake.display import DisplayState
 from shvis.lighting import synthetic as S
 from tests.app.conftest import grab_array
 
@@ -28,7 +29,7 @@ MAX_CHANGED_FRACTION = 0.01
 
 @pytest.fixture(scope="module")
 def model(small_baked):
-    m = SceneModel(lmax=4)
+    m = SceneModel(display=DisplayState(lmax=4))
     m.set_environment(S.sun_sky().to_environment(256))
     m.add_mesh(MeshEntry("blob", small_baked))
     m.set_env_angles(30.0, 10.0, 0.0)

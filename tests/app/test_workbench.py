@@ -5,7 +5,9 @@ import pytest
 from vtkmodules.vtkCommonCore import reference
 
 from shvis.app.model import MeshEntry
+from shvis.bake import bake
 from shvis.bake import generate as G
+from shvis.bake.settings import BakeSettings
 from tests.app.conftest import grab_array
 
 PANELS = [
@@ -22,6 +24,12 @@ def uniform(ctrl, name):
     value = reference(0.0)
     assert ctrl.vertex_uniforms.GetUniformf(name, value)
     return float(value)
+
+
+def uniform_int(ctrl, name):
+    value = reference(0)
+    assert ctrl.vertex_uniforms.GetUniformi(name, value)
+    return int(value)
 
 
 def view_pixels(window):
@@ -52,7 +60,7 @@ def test_controls_update_uniforms_and_pixels(window, qtbot):
     window.mode_box.activated.emit(0)
     window.flush_panels()
     assert window.model.display.mode == "ao"
-    assert uniform(window.view.meshes[0], "shvisAoOnly") == 1.0
+    assert uniform_int(window.view.meshes[0], "shvisKind") == 1  # the AO grey
     assert window.panels["AO field"].ao_only.isChecked()
     window.model.set_selected(None)  # no yellow bounding box over the mesh
     ao = view_pixels(window)
@@ -100,7 +108,7 @@ def test_bake_cancel_changes_nothing_and_bake_to_the_end_updates_the_ao_panel(
 ):
     big = G.blob(150_000, seed=3)
     meshes_before = list(window.model.meshes)
-    job = window.start_bake(big, "big", {"lmax": 4, "mode": "shadowed", "rays": 512})
+    job = window.start_bake(big, "big", BakeSettings(lmax=4, mode="shadowed", rays=512))
     qtbot.waitUntil(lambda: job.isRunning(), timeout=5000)
     job.cancel()
     with qtbot.waitSignal(window.bake_finished, timeout=60_000):
@@ -111,18 +119,27 @@ def test_bake_cancel_changes_nothing_and_bake_to_the_end_updates_the_ao_panel(
     ao_panel = window.panels["AO field"]
     small = G.blob(2000, seed=5)
     with qtbot.waitSignal(window.bake_finished, timeout=60_000):
-        window.start_bake(small, "fresh", {"lmax": 2, "mode": "shadowed", "rays": 16})
+        window.start_bake(small, "fresh", BakeSettings(lmax=2, mode="shadowed", rays=16))
     assert window.model.meshes[-1].name == "fresh"
     window.flush_panels()
     assert "fresh" in ao_panel.figure.axes[0].get_title()
     assert len(list((tmp_path / "cache").rglob("*.vtp"))) == 1
 
 
-def test_several_meshes_and_lmax_limited_by_the_bake(window, small_baked):
+def test_several_meshes_and_lmax_limited_by_the_bake(window, small_baked, errors):
+    low = bake(G.blob(1500, seed=2), 2, "unshadowed")
     window.model.add_mesh(MeshEntry("second", small_baked))
     assert len(window.view.meshes) == 2
-    window.lmax_box.setValue(8)  # the bakes stop at 4
-    assert window.model.lmax == 4
+    window.model.add_mesh(MeshEntry("low", low))  # baked at lmax 2: the scene drops to 2
+    assert window.model.lmax == 2 and window.lmax_box.maximum() == 2
+    assert [c.lmax for c in window.view.meshes] == [2, 2, 2]
+    # the model refuses more than every bake holds, asked directly (not via the spin box)
+    with pytest.raises(ValueError, match=r"lmax must be in \[0, 2\]"):
+        window.model.set_display(lmax=4)
+    window.model.set_lmax(8)  # the clamping setter
+    assert window.model.lmax == 2
+    window.model.remove_mesh(2)
+    assert window.lmax_box.maximum() == 4 and len(window.view.meshes) == 2
 
 
 def test_click_picks_a_mesh_and_its_vertex_rays(window, qtbot):

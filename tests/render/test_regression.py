@@ -6,13 +6,14 @@ Regenerate after an intended change with ``pytest tests/render --reset_image_cac
 import numpy as np
 import pytest
 
+from shvis.bake.display import DisplayState
 from shvis.lighting import synthetic as S
 from shvis.render.lobes import add_lobe, basis_lobe
 from shvis.render.scene import set_view
 from shvis.render.sh_actor import add_sh_mesh
 from shvis.render.skybox import Skybox
 
-MODES = ["sh_ao", "sh", "ao", "band_1", "coeff_6", "cpu_reference"]
+MODES = ["sh_ao", "sh", "bent", "ao", "band_1", "coeff_6", "cpu_reference"]
 
 
 def test_lobe_y32(plotter, verify_image_cache):
@@ -23,7 +24,7 @@ def test_lobe_y32(plotter, verify_image_cache):
 
 def test_baked_blob_under_synthetic_sky(plotter, baked_blobs, verify_image_cache):
     env = S.sun_sky().to_environment(256)
-    Skybox(plotter, env, exposure=-3.0)
+    Skybox(plotter, env, DisplayState(exposure=-3.0))
     add_sh_mesh(plotter, baked_blobs[4], env.project(4), exposure=-3.0)
     set_view(plotter, baked_blobs[4], "iso")
     plotter.show()

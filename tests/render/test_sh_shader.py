@@ -8,10 +8,13 @@ from vtkmodules.util.vtkConstants import VTK_OBJECT
 
 from shvis.bake import bake, prepare_mesh
 from shvis.bake import generate as G
+from shvis.bake.display import DisplayState
+from shvis.bake.shade import display_colors
 from shvis.lighting import synthetic as S
-from shvis.lighting.tonemap import to_uint8, tonemap
+from shvis.lighting.tonemap import CameraResponse, to_uint8, tonemap
+from shvis.render.gl import GLLimits, ShaderError, render_checked
 from shvis.render.scene import set_view
-from shvis.render.sh_actor import SHWarning, add_sh_mesh
+from shvis.render.sh_actor import SHWarning, add_sh_mesh, check_gpu_fit, max_gpu_lmax
 from shvis.render.shaders import render_shader
 from shvis.render.skybox import Skybox
 from shvis.sh.euler import axis_rotation
@@ -35,6 +38,164 @@ def test_gpu_equals_cpu_reference(plotter, baked_blobs, lmax, path):
     mean, worst = image_diff(gpu, cpu)
     assert gpu.mean() > 10  # something is drawn
     assert mean <= 1.0 and worst <= 4
+
+
+def gamma_camera(gamma, k=256):
+    """A response curve g(z) = ln((z / (K-1))^gamma): a camera that encodes x^(1/gamma)."""
+    z = np.arange(1, k + 1) / k
+    return CameraResponse(np.repeat(gamma * np.log(z)[:, None], 3, axis=1), name="test")
+
+
+def cpu_shot(plotter, ctrl, state):
+    """The CPU reference of ``state`` drawn by plain VTK as vertex colours, GPU mesh hidden."""
+    mesh = pv.PolyData(ctrl.baked.points, ctrl.baked.faces)
+    mesh["rgb"] = display_colors(ctrl.baked, ctrl.local_light(), state)
+    actor = plotter.add_mesh(mesh, scalars="rgb", rgb=True, lighting=False, reset_camera=False)
+    actor.SetUserMatrix(ctrl.actor.GetUserMatrix())
+    ctrl.actor.SetVisibility(False)
+    img = shot(plotter)
+    plotter.remove_actor(actor)
+    ctrl.actor.SetVisibility(True)
+    return img
+
+
+@pytest.fixture(scope="module")
+def blob_bakes(blob_mesh):
+    return {
+        mode: bake(blob_mesh, 4, mode, 64, scheme="fibonacci")
+        for mode in ("unshadowed+ao", "shadowed")
+    }
+
+
+@pytest.mark.parametrize("bake_mode", ["unshadowed+ao", "shadowed"])
+@pytest.mark.parametrize("mode", ["sh", "sh_ao", "bent", "ao", "band:1", "coeff:2"])
+def test_every_gpu_mode_equals_its_cpu_formula(plotter, blob_bakes, bake_mode, mode):
+    """Each shader mode against numpy's evaluation of the same formula, after turning
+    the object and with a scale, an albedo and an AO exponent that are not 1."""
+    baked = blob_bakes[bake_mode]
+    light = SKY.to_environment(256).project(4)
+    ctrl = add_sh_mesh(plotter, baked, light, mode=mode, exposure=-3.0, sh_scale=1.7)
+    ctrl.set_display(albedo=(0.9, 0.6, 0.3))
+    ctrl.set_rotation(axis_rotation("y", 0.7) @ axis_rotation("x", -0.4))
+    set_view(plotter, baked, "iso")
+    gpu = shot(plotter)
+    cpu = cpu_shot(plotter, ctrl, ctrl.state)
+    mean, worst = image_diff(gpu, cpu)
+    assert gpu.mean() > 5  # something is drawn
+    assert mean <= 0.05 * 255 / 100 + 0.5 and worst <= 4
+
+
+def test_sh_and_sh_ao_differ_by_exactly_ao_for_unshadowed_plus_ao(blob_bakes):
+    baked = blob_bakes["unshadowed+ao"]
+    light = SKY.to_environment(256).project(4)
+    from shvis.bake.shade import shade_display
+
+    sh = shade_display(baked, light, DisplayState(mode="sh"))
+    sh_ao = shade_display(baked, light, DisplayState(mode="sh_ao"))
+    ao = np.asarray(baked["ao"], float)
+    assert ao.min() < 0.7  # the cavities are occluded: the two must differ there
+    np.testing.assert_allclose(sh_ao, sh * ao[:, None], rtol=1e-12, atol=1e-15)
+    squared = shade_display(baked, light, DisplayState(mode="sh_ao", ao_exponent=2.0))
+    np.testing.assert_allclose(squared, sh * ao[:, None] ** 2, rtol=1e-12, atol=1e-15)
+    shadowed = shade_display(blob_bakes["shadowed"], light, DisplayState(mode="sh_ao"))
+    plain = shade_display(blob_bakes["shadowed"], light, DisplayState(mode="sh"))
+    np.testing.assert_array_equal(shadowed, plain)  # auto: AO^0 on shadowed transfer
+
+
+def test_gpu_sh_and_sh_ao_pictures_differ_on_an_unshadowed_plus_ao_bake(plotter, blob_bakes):
+    baked = blob_bakes["unshadowed+ao"]
+    ctrl = add_sh_mesh(plotter, baked, SKY.to_environment(128).project(4), exposure=-3.0)
+    set_view(plotter, baked, "iso")
+    sh_ao = shot(plotter)
+    ctrl.set_display(mode="sh")
+    sh = shot(plotter)
+    differ = np.abs(sh.astype(int) - sh_ao.astype(int)).max(axis=2) > 8
+    assert differ.sum() > 200  # the cavities, where AO < 1
+    assert (sh.astype(int) >= sh_ao.astype(int) - 1).all()  # AO only darkens
+
+
+def test_cpu_reference_follows_light_rotation_and_scale(plotter, baked_blobs):
+    baked = baked_blobs[4]
+    env = SKY.to_environment(256)
+    ctrl = add_sh_mesh(plotter, baked, env.project(4), exposure=-4.0)
+    set_view(plotter, baked, "iso")
+    ctrl.set_display(mode="cpu_reference")
+    stale = shot(plotter)
+    # rotate the environment and the object, and scale: the reference must follow
+    ctrl.set_light(env.rotated(axis_rotation("y", 2.0)).project(4))
+    ctrl.set_rotation(axis_rotation("x", 0.6))
+    ctrl.set_display(sh_scale=1.6)
+    cpu = shot(plotter)
+    assert image_diff(cpu, stale)[0] > 1.0
+    ctrl.set_display(mode="sh_ao")
+    gpu = shot(plotter)
+    mean, worst = image_diff(gpu, cpu)
+    assert mean <= 0.5 and worst <= 4
+
+
+def test_response_curve_on_gpu_equals_python(plotter, baked_blobs, tmp_path):
+    # written in HDR Shop's format: one ln(E dt) per line for pixel values 0..255
+    curve = tmp_path / "camera.m"
+    k = 256
+    g = 2.2 * np.log(np.arange(1, k + 1) / k)
+    curve.write_text("% HDR Shop response\n" + "\n".join(f"{v:.8f}" for v in g) + "\n")
+    response = CameraResponse.load(curve)
+    baked = baked_blobs[4]
+    env = SKY.to_environment(256)
+    ctrl = add_sh_mesh(plotter, baked, env.project(4), exposure=-3.0, response=response)
+    set_view(plotter, baked, "iso")
+    gpu = shot(plotter)
+    cpu = cpu_shot(plotter, ctrl, ctrl.state)
+    assert image_diff(gpu, cpu)[1] <= 1 + 1  # one grey level, plus one for interpolation
+    # closed form: that camera is the power law x^(1/2.2) below 1
+    ctrl.set_display(response=None, gamma=2.2, operator="linear")
+    assert image_diff(gpu, shot(plotter))[1] <= 2
+    ctrl.set_display(gamma="srgb", operator="reinhard")
+    assert image_diff(gpu, shot(plotter))[0] > 1.0  # and it was applied: not the default
+    sky = Skybox(plotter, env, ctrl.state.replace(response=response))
+    ctrl.actor.SetVisibility(False)
+    plotter.camera_position = [(0, 0, 0), (0, 0.2, 1), (0, 1, 0)]
+    img = shot(plotter)
+    centre = np.array([[0.0, 0.2, 1.0]]) / np.hypot(1.0, 0.2)
+    expected = to_uint8(response.apply(env.radiance(centre) * 2.0**-3.0))[0]
+    got = img[img.shape[0] // 2, img.shape[1] // 2].astype(int)
+    assert np.abs(got - expected).max() <= 2
+    sky.set_display(ctrl.state)  # no curve: the sky's own tonemap again
+    assert np.abs(shot(plotter)[img.shape[0] // 2, img.shape[1] // 2].astype(int) - got).max() > 5
+
+
+def test_lmax_above_the_context_limit_is_refused_with_the_estimate(plotter):
+    limits = GLLimits(16384, 16384, 16, measured=True)
+    top = max_gpu_lmax(limits)
+    assert check_gpu_fit(top, 1000, limits, "auto") == "texture"
+    with pytest.raises(ValueError, match=r"lmax 100 needs 10201 coefficients.*lmax <= "):
+        check_gpu_fit(100, 1000, limits, "auto")
+    with pytest.raises(ValueError, match="texels"):
+        check_gpu_fit(10, 20_000_000, limits, "texture")
+
+
+def test_the_highest_lmax_the_limit_allows_does_compile(plotter):
+    from shvis.render.gl import gl_limits
+
+    top = max_gpu_lmax(gl_limits(plotter))
+    top = min(top, 40)  # above 40 the bake itself is the slow part; the formula is linear
+    mesh = prepare_mesh(pv.Sphere(theta_resolution=8, phi_resolution=8))
+    baked = bake(mesh, top, "unshadowed")
+    light = np.zeros(((top + 1) ** 2, 3))
+    light[0] = 3.0
+    add_sh_mesh(plotter, baked, light)
+    set_view(plotter, baked, "iso")
+    render_checked(plotter)
+    assert plotter.screenshot().mean() > 5
+
+
+def test_a_broken_shader_raises_instead_of_rendering_blank(plotter, baked_blobs):
+    ctrl = add_sh_mesh(plotter, baked_blobs[2], SKY.to_environment(64).project(2))
+    ctrl.actor.GetShaderProperty().AddVertexShaderReplacement(
+        "//VTK::Color::Impl", False, "  this is not GLSL;\n", False
+    )
+    with pytest.raises(ShaderError, match="error"):
+        render_checked(plotter)
 
 
 def test_rotating_object_and_environment_together_changes_nothing(plotter, baked_blobs):
@@ -79,7 +240,7 @@ def test_uniform_changes_do_not_recompile(plotter, baked_blobs):
     def on_update(caller, event, program):
         seen.append((program.GetHandle(), program.GetVertexShader().GetSource()))
 
-    ctrl.mapper.AddObserver("UpdateShaderEvent", on_update)
+    ctrl.actor.GetMapper().AddObserver("UpdateShaderEvent", on_update)
     shot(plotter)
 
     def program():
@@ -92,10 +253,16 @@ def test_uniform_changes_do_not_recompile(plotter, baked_blobs):
         {"mode": "band:2"},
         {"mode": "coeff:5"},
         {"mode": "ao"},
+        {"mode": "bent"},
+        {"mode": "sh"},
         {"operator": "filmic"},
         {"gamma": 2.2},
+        {"gamma": "srgb"},
+        {"response": gamma_camera(2.2)},
+        {"response": None},
         {"sh_scale": 0.5},
         {"ao_exponent": 1.0},
+        {"ao_exponent": "auto"},
         {"albedo": (0.2, 0.5, 0.9)},
     ):
         n_before = len(seen)
@@ -140,6 +307,15 @@ def test_bad_input(plotter, blob_mesh, baked_blobs):
         ctrl.set_display(mode="band:3")
     with pytest.raises(ValueError, match="use path='texture'"):
         add_sh_mesh(plotter, baked_blobs[10], np.zeros((121, 3)), path="attributes")
+    with pytest.raises(ValueError, match="gamma must be 'srgb' or a number"):
+        ctrl.set_display(gamma=None)
+    with pytest.raises(ValueError, match="ao_exponent must be 'auto' or a number"):
+        ctrl.set_display(ao_exponent=None)
+    with pytest.raises(ValueError, match="unknown display setting"):
+        ctrl.set_display(brightness=2)
+    with pytest.raises(ValueError, match="lmax 3 exceeds"):
+        ctrl.set_display(lmax=3)
+    assert ctrl.lmax == 2 and ctrl.state.mode == "sh_ao"  # refusals changed nothing
 
 
 def test_shader_templates_fail_on_missing_and_unused_keys():
@@ -166,7 +342,7 @@ def bright_centroid(img):
 
 def test_skybox_shows_the_sun_where_a_camera_looking_along_plus_x_sees_it(plotter):
     env = (S.gradient() + S.cap((1, 0, 0), 6, 60.0)).to_environment(512)
-    Skybox(plotter, env, exposure=-2.0)
+    Skybox(plotter, env, DisplayState(exposure=-2.0))
     plotter.camera_position = [(0, 0, 0), (1, 0, 0), (0, 1, 0)]
     img = shot(plotter).astype(float).sum(axis=2)
     row, col = bright_centroid(img)
@@ -179,7 +355,7 @@ def test_skybox_shows_the_sun_where_a_camera_looking_along_plus_x_sees_it(plotte
 
 def test_skybox_follows_the_environment_rotation(plotter):
     env = (S.gradient() + S.cap((1, 0, 0), 6, 60.0)).to_environment(512)
-    sky = Skybox(plotter, env.rotated(axis_rotation("y", np.pi / 2)), exposure=-2.0)
+    sky = Skybox(plotter, env.rotated(axis_rotation("y", np.pi / 2)), DisplayState(exposure=-2.0))
     # Ry(90) takes +X to -Z: look along -Z
     plotter.camera_position = [(0, 0, 0), (0, 0, -1), (0, 1, 0)]
     img = shot(plotter).astype(float).sum(axis=2)

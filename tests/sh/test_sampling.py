@@ -4,7 +4,12 @@ import numpy as np
 import pytest
 
 from shvis.sh import eval_basis, gauss_legendre, n_coeffs, sample_cosine_hemisphere, sample_sphere
-from shvis.sh.sampling import HEMISPHERE_SCHEMES, SPHERE_SCHEMES, radical_inverse_base2
+from shvis.sh.sampling import (
+    HEMISPHERE_SCHEMES,
+    SPHERE_SCHEMES,
+    radical_inverse_base2,
+    unit_square,
+)
 
 
 @pytest.mark.parametrize("scheme", SPHERE_SCHEMES)
@@ -21,10 +26,16 @@ def test_sphere_weights_and_unit_dirs(scheme):
 @pytest.mark.parametrize("scheme", HEMISPHERE_SCHEMES)
 def test_cosine_hemisphere(scheme):
     dirs, w = sample_cosine_hemisphere(scheme, 4096, seed=2)
-    assert dirs[:, 2].min() >= 0
-    np.testing.assert_allclose(w.sum(), np.pi, rtol=1e-12)
-    # density cos/pi: E[cos] = 2/3 and the estimator of int_H cos^2 dw = 2 pi / 3
-    np.testing.assert_allclose(dirs[:, 2].mean(), 2 / 3, rtol=0.02)
+    assert dirs[:, 2].min() >= 0 and len(dirs) == 4096
+    # the cosine density's CDF in the polar angle: P(theta < a) = sin^2 a (Malley), and
+    # azimuths uniform: compare both empirical CDFs with the closed forms (KS distance;
+    # 1.63 / sqrt(N) is the 1 % critical value for i.i.d. points, the others do better)
+    theta = np.sort(np.arccos(np.clip(dirs[:, 2], -1, 1)))
+    ecdf = np.arange(1, len(theta) + 1) / len(theta)
+    assert np.abs(ecdf - np.sin(theta) ** 2).max() < 1.63 / np.sqrt(len(theta))
+    phi = np.sort(np.mod(np.arctan2(dirs[:, 1], dirs[:, 0]), 2 * np.pi))
+    assert np.abs(ecdf - phi / (2 * np.pi)).max() < 1.63 / np.sqrt(len(phi))
+    # the weights estimate int_H f cos: f = cos gives 2 pi / 3
     np.testing.assert_allclose((w * dirs[:, 2]).sum(), 2 * np.pi / 3, rtol=0.02)
 
 
@@ -36,9 +47,21 @@ def test_seed_reproducible_and_distinct():
     assert np.abs(a - c).max() > 0.1
 
 
-def test_stratified_count_is_the_nearest_square():
-    dirs, w = sample_sphere("stratified", 250, seed=0)
-    assert len(dirs) == 16 * 16
+@pytest.mark.parametrize("n", [1, 2, 7, 121, 128, 250, 256, 1000])
+def test_stratified_returns_exactly_n_one_per_equal_area_cell(n):
+    # oracle: the cell layout restated from the definition -- k = round(sqrt n) rows,
+    # the first n % k rows one cell longer, each row c_r / n high: every cell 1/n
+    uv = unit_square("stratified", n, seed=1)
+    assert uv.shape == (n, 2)
+    k = max(1, round(np.sqrt(n)))
+    counts = [n // k + (r < n % k) for r in range(k)]
+    edges = np.concatenate([[0.0], np.cumsum(counts) / n])
+    row = np.searchsorted(edges, uv[:, 0], side="right") - 1
+    col = np.floor(uv[:, 1] * np.asarray(counts)[row]).astype(int)
+    cells = set(zip(row.tolist(), col.tolist(), strict=True))
+    assert len(cells) == n  # no cell twice, so every cell once
+    dirs, w = sample_sphere("stratified", n, seed=0)
+    assert len(dirs) == n and np.isclose(w.sum(), 4 * np.pi)
 
 
 def test_radical_inverse():
