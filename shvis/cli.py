@@ -344,8 +344,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def join_dash_values(argv: Sequence[str]) -> list[str]:
-    """``--view -x`` -> ``--view=-x`` for :data:`DASH_VALUE_OPTIONS` (argparse refuses the
-    first spelling: a value starting with "-" looks like an option to it).
+    """``--view -x`` -> ``--view=-x`` for :data:`DASH_VALUE_OPTIONS`.
+
+    argparse refuses the first spelling: a value starting with "-" looks like an option.
     """
     out: list[str] = []
     items = list(argv)

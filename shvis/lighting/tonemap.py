@@ -117,8 +117,10 @@ class CameraResponse:
     def lut(
         self, size: int = RESPONSE_LUT_SIZE, log2_range: tuple[float, float] = RESPONSE_LOG2_RANGE
     ) -> np.ndarray:
-        """The curve sampled as a (size, 3) LUT, entry ``i`` at ``log2 x = lo + i (hi - lo) /
-        (size - 1)`` (for GLSL, which interpolates linearly between entries).
+        """The curve sampled as a (size, 3) LUT for GLSL.
+
+        Entry ``i`` is at ``log2 x = lo + i (hi - lo) / (size - 1)``; the shader
+        interpolates linearly between entries.
         """
         x = 2.0 ** np.linspace(*log2_range, size)
         return self.apply(np.repeat(x[:, None], 3, axis=1))

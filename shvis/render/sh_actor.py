@@ -81,8 +81,10 @@ def max_gpu_lmax(limits: GLLimits) -> int:
 
 
 def check_gpu_fit(lmax: int, n_points: int, limits: GLLimits, path: str) -> str:
-    """The path (``"attributes"`` or ``"texture"``) lmax takes, or ``ValueError`` saying why
-    this context cannot show it (with the estimate and the limit).
+    """The path (``"attributes"`` or ``"texture"``) lmax takes here.
+
+    Raises ``ValueError`` saying why this context cannot show it, with the estimate and
+    the limit.
     """
     if path not in PATHS:
         raise ValueError(f"path must be one of {', '.join(PATHS)}, got {path!r}")
