@@ -19,9 +19,9 @@ import numpy as np
 from shvis.bake import bake
 from shvis.bake import generate as G
 from shvis.bake.embree import RayScene
-from shvis.bake.transfer import tangent_frames
+from shvis.bake.settings import BakeSettings
+from shvis.bake.transfer import RayPlan
 from shvis.bench.common import new_figure, save_figure, write_json
-from shvis.sh.sampling import sample_cosine_hemisphere
 
 
 def _bake_seconds(mesh, **kw) -> float:
@@ -30,32 +30,22 @@ def _bake_seconds(mesh, **kw) -> float:
     return time.perf_counter() - start
 
 
-def _bare_rays(mesh, rays: int, n_vertices: int, offset: float = 1e-4):
-    """The bake's own rays for the first ``n_vertices``, as flat float32 arrays."""
-    pts = np.asarray(mesh.points, dtype=np.float64)[:n_vertices]
-    nrm = np.asarray(mesh.point_data["Normals"], dtype=np.float64)[:n_vertices]
-    pattern, _ = sample_cosine_hemisphere("stratified", rays, seed=0)
-    t, b = tangent_frames(nrm, np.random.default_rng(0).uniform(0, 2 * np.pi, len(nrm)))
-    dirs = (
-        (
-            pattern[None, :, 0:1] * t[:, None]
-            + pattern[None, :, 1:2] * b[:, None]
-            + pattern[None, :, 2:3] * nrm[:, None]
-        )
-        .reshape(-1, 3)
-        .astype(np.float32)
-    )
-    diag = float(np.linalg.norm(np.ptp(np.asarray(mesh.points), axis=0)))
-    origins = np.repeat(pts + offset * diag * nrm, len(pattern), axis=0).astype(np.float32)
-    return origins, dirs
-
-
 def bare_embree_rate(mesh, rays: int, n_vertices: int, threads: int) -> float:
-    """Occlusion rays per second of embreex alone on the bake's rays (pre-built arrays)."""
+    """Occlusion rays per second of embreex alone on the bake's own rays.
+
+    The rays of the first ``n_vertices`` come from the bake's :class:`RayPlan` (same
+    pattern, twists, origins and chunks as ``bake(mesh, 4, "shadowed", rays)``), made
+    before the clock starts; the chunks are traced on ``threads`` threads.
+    """
     scene = RayScene(np.asarray(mesh.points), np.asarray(mesh.regular_faces))
-    origins, dirs = _bare_rays(mesh, rays, n_vertices)
-    chunks = np.array_split(np.arange(len(dirs)), 8 * threads)
-    parts = [(np.ascontiguousarray(origins[c]), np.ascontiguousarray(dirs[c])) for c in chunks]
+    plan = RayPlan.of_mesh(mesh, BakeSettings(lmax=4, mode="shadowed", rays=rays))
+    parts = []
+    for start in plan.starts():
+        if start >= n_vertices:
+            break
+        _, origins, dirs = plan.rays(start)
+        parts.append((np.repeat(origins, plan.n_rays, axis=0), dirs.reshape(-1, 3)))
+    total = sum(len(d) for _, d in parts)
     scene.occluded(parts[0][0][:10], parts[0][1][:10])  # commit the BVH outside the timing
     start = time.perf_counter()
     if threads == 1:
@@ -64,7 +54,9 @@ def bare_embree_rate(mesh, rays: int, n_vertices: int, threads: int) -> float:
     else:
         with ThreadPoolExecutor(threads) as pool:
             list(pool.map(lambda p: scene.occluded(*p), parts))
-    return len(dirs) / (time.perf_counter() - start)
+    seconds = time.perf_counter() - start
+    scene.close()
+    return total / seconds
 
 
 def bench_rates(quick: bool) -> dict:

@@ -8,7 +8,7 @@ import pytest
 
 from shvis.bake import BakeSettings, bake, bake_cached, load_baked, save_baked, shade
 from shvis.bake import generate as G
-from shvis.bake.cache import settings_of
+from shvis.bake.settings import settings_of
 from shvis.bake.shade import LmaxWarning
 from shvis.sh import n_coeffs
 
@@ -64,6 +64,63 @@ def test_interrupted_overwrite_keeps_the_old_file(small, tmp_path):
         bake_cached(small, path, lmax=2, rays=64, progress=explode)
     assert path.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.vtp"]
+
+
+@pytest.fixture
+def fail_writes(monkeypatch):
+    """Call it to make VTK's writer fail half-way: half the file on disk, then disk full."""
+    import pyvista as pv
+
+    real_save = pv.PolyData.save
+
+    def half_then_fail(self, filename, *args, **kwargs):
+        real_save(self, filename, *args, **kwargs)
+        data = open(filename, "rb").read()
+        open(filename, "wb").write(data[: len(data) // 2])
+        raise OSError(28, "No space left on device", str(filename))
+
+    return lambda: monkeypatch.setattr(pv.PolyData, "save", half_then_fail)
+
+
+def test_a_write_that_fails_half_way_leaves_no_file(small, tmp_path, fail_writes):
+    fail_writes()
+    with pytest.raises(OSError, match="No space left"):
+        bake_cached(small, tmp_path / "never.vtp", lmax=2, rays=16)
+    assert list(tmp_path.iterdir()) == []  # neither the target nor the half-written temp
+
+
+def test_a_write_that_fails_half_way_keeps_the_old_file(small, tmp_path, fail_writes, monkeypatch):
+    path = tmp_path / "keep.vtp"
+    bake_cached(small, path, lmax=2, rays=16)
+    before = path.read_bytes()
+    fail_writes()
+    with pytest.raises(OSError):
+        bake_cached(small, path, lmax=2, rays=64)
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.vtp"]
+    monkeypatch.undo()
+    assert load_baked(path).field_data["bake_rays"][0] == 16  # still the old, whole bake
+
+
+def test_lmax_0_bakes_round_trip_as_one_column(small, tmp_path):
+    baked = bake(small, 0, "unshadowed+ao", 16)
+    path = save_baked(baked, tmp_path / "l0.vtp")
+    back = load_baked(path)
+    from shvis.bake.settings import transfer_of
+
+    t = transfer_of(back)
+    assert t.shape == (small.n_points, 1)
+    # Y_00 = 1 / sqrt(4 pi) and T_00 = (1/pi) int cos Y_00 = 1 / sqrt(4 pi) unoccluded
+    np.testing.assert_allclose(t[:, 0], 1 / np.sqrt(4 * np.pi), rtol=1e-6)
+
+
+def test_bake_size_limits_say_why(small):
+    with pytest.raises(ValueError, match=r"lmax 100 with 256 rays needs 2611456 basis values"):
+        bake(small, 100, "shadowed", 256)
+    from shvis.bake.settings import BakeSettings, check_bake_size
+
+    with pytest.raises(ValueError, match=r"lmax 60 needs 3721 coefficients per vertex = \d+ MB"):
+        check_bake_size(BakeSettings(lmax=60, mode="unshadowed"), 200_000)
 
 
 def test_not_a_bake(tmp_path, small):

@@ -109,11 +109,60 @@ def test_interreflection_adds_light_only_where_occluded():
     )
 
 
-def test_threads_and_chunks_do_not_change_the_result():
+def test_threads_and_chunks_do_not_change_the_result(monkeypatch):
+    import shvis.bake.transfer as T
+
     mesh = G.blob(3000, seed=2)
     a = bake(mesh, 2, "shadowed", 64, threads=1)
-    b = bake(mesh, 2, "shadowed", 64, threads=2)
+    assert T.chunk_size(64, 9) >= 3000  # one chunk at the default size
+    monkeypatch.setattr(T, "CHUNK_BYTES", 64 * 9 * 8 * 37)  # chunks of 37 vertices
+    assert T.chunk_size(64, 9) == 37
+    b = bake(mesh, 2, "shadowed", 64, threads=3)
     np.testing.assert_array_equal(a["sh_transfer"], b["sh_transfer"])
+    np.testing.assert_array_equal(a["ao"], b["ao"])
+    c = bake(mesh, 2, "shadowed", 64, seed=1, threads=1)
+    assert np.abs(c["ao"] - a["ao"]).max() > 0.01  # the seed does change the rays
+
+
+def spherical_cavity(cap_degrees=60.0, res=90):
+    """A sphere with a cap cut away around +Z, normals facing in; f = opening's share."""
+    full = pv.Sphere(radius=1.0, theta_resolution=res, phi_resolution=res)
+    centres = full.cell_centers().points
+    keep = np.flatnonzero(centres[:, 2] < np.cos(np.radians(cap_degrees)))
+    shell = full.extract_cells(keep).extract_surface(algorithm="dataset_surface").triangulate()
+    shell.point_data.clear()
+    pts = np.asarray(shell.points)
+    shell.point_data["Normals"] = -pts / np.linalg.norm(pts, axis=1)[:, None]
+    f = 1.0 - shell.area / full.area  # form factor of the opening from any inner point
+    return shell, f
+
+
+def test_interreflection_magnitude_in_a_spherical_cavity():
+    """Inside a sphere every point sees any region with form factor area / sphere area,
+    so under a constant sky AO = f, one bounce adds rho f (1 - f), b bounces the
+    geometric series f sum_k (rho (1 - f))^k (the faceted mesh's own areas give f)."""
+    shell, f = spherical_cavity()
+    rays, rho = 1024, 0.6
+    constant = np.zeros((9, 1))
+    constant[0] = np.sqrt(4 * np.pi)  # radiance 1 everywhere
+    ao = bake(shell, 2, "shadowed", rays, scheme="fibonacci", offset=1e-5)["ao"]
+    noise = np.sqrt(f * (1 - f) / rays)  # per vertex (Fibonacci does better)
+    assert abs(float(np.mean(ao)) - f) < 0.01 * f + 3 * noise / np.sqrt(len(ao))
+    for bounces in (1, 3):
+        baked = bake(
+            shell,
+            2,
+            "interreflected",
+            rays,
+            scheme="fibonacci",
+            offset=1e-5,
+            bounces=bounces,
+            albedo=rho,
+        )
+        radiance = shade(baked, constant, ao_exponent=0.0)[:, 0]
+        expected = f * sum((rho * (1 - f)) ** k for k in range(bounces + 1))
+        assert abs(float(np.mean(radiance)) - expected) < 0.005 * expected
+        assert np.percentile(np.abs(radiance - expected), 90) < 0.03 * expected
 
 
 def test_progress_and_cancel():

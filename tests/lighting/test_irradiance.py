@@ -60,12 +60,20 @@ def test_choose_lmax_radiance_purpose_and_ringing():
     assert choice.ringing_minimum < 0 and choice.window == "lanczos"
 
 
-def test_band_spectrum_matches_parseval():
-    env = S.sun_sky().to_environment(256)
-    light = env.project(6)
+def test_band_spectrum_is_the_energy_of_each_band_on_the_sphere():
+    """Oracle: integral of the squared luminance of each band's part by exact quadrature."""
+    from shvis.lighting.bands import LUMINANCE
+    from shvis.sh import eval_basis, gauss_legendre
+
+    lmax = 6
+    light = np.random.default_rng(4).normal(size=((lmax + 1) ** 2, 3))
     spec = band_spectrum(light)
-    assert spec.per_band.shape == (7,)
-    assert spec.per_band.sum() == pytest.approx(spec.per_coefficient.sum())
+    dirs, w = gauss_legendre(2 * lmax)  # exact for products of two band-6 functions
+    Y = eval_basis(dirs, lmax)
+    lum = light @ LUMINANCE
+    for l in range(lmax + 1):
+        part = Y[:, l * l : (l + 1) ** 2] @ lum[l * l : (l + 1) ** 2]
+        assert spec.per_band[l] == pytest.approx((w * part**2).sum(), rel=1e-10)
     assert spec.cumulative_fraction[-1] == pytest.approx(1.0)
 
 

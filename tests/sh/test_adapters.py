@@ -16,11 +16,36 @@ def test_sphericart_coefficients_reconstruct_the_same_function():
     np.testing.assert_allclose(from_convention(to_convention(c, "sphericart"), "sphericart"), c)
 
 
-def test_three_js_band_one_is_plus_y_z_x():
-    """three.js' basis: 0.488603 * (y, z, x) for indices 1, 2, 3 (no phase)."""
-    c = np.zeros(9)
-    c[1] = 1.0  # ours: Y_1-1 = -0.4886 y
-    assert to_convention(c, "three.js")[1] == -1.0
+def three_js_basis(d):
+    """three.js' SphericalHarmonics3.getBasisAt, written out from its formulas."""
+    x, y, z = d.T
+    k0 = 0.5 * np.sqrt(1 / np.pi)
+    k1 = np.sqrt(3 / (4 * np.pi))
+    k2 = 0.5 * np.sqrt(15 / np.pi)
+    k20 = 0.25 * np.sqrt(5 / np.pi)
+    return np.stack(
+        [
+            np.full_like(x, k0),
+            k1 * y,
+            k1 * z,
+            k1 * x,
+            k2 * x * y,
+            k2 * y * z,
+            k20 * (3 * z * z - 1),
+            k2 * x * z,
+            0.5 * k2 * (x * x - y * y),
+        ],
+        axis=1,
+    )
+
+
+def test_three_js_coefficients_reconstruct_the_same_function():
+    c = np.random.default_rng(3).normal(size=(9, 3))
+    d = np.random.default_rng(4).normal(size=(64, 3))
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    theirs = three_js_basis(d) @ to_convention(c, "three.js")
+    np.testing.assert_allclose(theirs, eval_basis(d, 2) @ c, atol=1e-12)
+    np.testing.assert_allclose(from_convention(to_convention(c, "three.js"), "three.js"), c)
 
 
 def test_vtk_table_layout():

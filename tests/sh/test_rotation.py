@@ -107,10 +107,17 @@ def test_euler_angles_fail_at_gimbal_lock_and_the_recursion_does_not(beta):
     )
 
 
-def test_rotation_matrix_is_block_diagonal():
-    dense = rotation_matrix(random_rotation(2), 5)
-    assert dense.shape == (36, 36)
-    assert np.count_nonzero(np.abs(dense) > 1e-15) <= sum((2 * l + 1) ** 2 for l in range(6))
+def test_rotation_matrix_equals_the_projection_of_the_rotated_basis():
+    """Oracle: D_ij = int Y_i(w) Y_j(R^T w) dw by exact quadrature, every entry (so the
+    zero blocks between bands are measured, not assumed)."""
+    from shvis.sh import eval_basis, gauss_legendre
+
+    lmax = 5
+    R = random_rotation(2)
+    dense = rotation_matrix(R, lmax)
+    dirs, w = gauss_legendre(2 * lmax + 1)
+    quad = (eval_basis(dirs, lmax) * w[:, None]).T @ eval_basis(dirs @ R, lmax)
+    np.testing.assert_allclose(dense, quad, atol=1e-12)
 
 
 @pytest.mark.parametrize(

@@ -6,7 +6,20 @@ import numpy as np
 from PyQt5.QtWidgets import QLabel
 
 from shvis.app.panels.base import PlotPanel
-from shvis.lighting.bands import band_spectrum
+from shvis.lighting.bands import LmaxChoice, band_spectrum
+
+
+def spectrum_text(choice: LmaxChoice, lmax: int, errors: tuple[float, float]) -> str:
+    """The panel's caption: the recommendation, said as it is when the goal was missed."""
+    goal = f"irradiance within {choice.tol:.0%}"
+    if choice.reached:
+        head = f"recommended lmax {choice.lmax} for {goal}"
+    else:
+        head = f"{goal} not reached up to lmax {choice.lmax}; best there"
+    return (
+        f"{head} (mean {choice.mean_error:.2%}, max {choice.max_error:.2%}); "
+        f"at lmax {lmax}: mean {errors[0]:.2%}, max {errors[1]:.2%}"
+    )
 
 
 class SpectrumPanel(PlotPanel):
@@ -42,9 +55,5 @@ class SpectrumPanel(PlotPanel):
         ax.set(xlabel="band l", ylabel="energy", title="energy per band (blue: shown)")
         choice = self.model.band_choice()
         errors = choice.errors.get(min(self.model.lmax, max(choice.errors)), (np.nan, np.nan))
-        self.label.setText(
-            f"recommended lmax {choice.lmax} for irradiance within 1 % "
-            f"(mean {choice.mean_error:.2%}, max {choice.max_error:.2%}); "
-            f"at lmax {self.model.lmax}: mean {errors[0]:.2%}, max {errors[1]:.2%}"
-        )
+        self.label.setText(spectrum_text(choice, self.model.lmax, errors))
         self.canvas.draw_idle()
