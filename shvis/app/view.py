@@ -20,6 +20,7 @@ class SceneView:
         self.meshes: list[SHMeshController] = []
         self.skybox: Skybox | None = None
         self._glyphs = None
+        self._glyph_source: int | None = None
         self._outline = None
         self._slots = {
             "environment": self.on_environment,
@@ -117,19 +118,33 @@ class SceneView:
         self.plotter.render()
 
     def _update_glyphs(self) -> None:
-        if self._glyphs is not None:
+        """Bent-normal arrows of the selected mesh, turned with it (rebuilt on a new mesh)."""
+        entry = self.model.selected_mesh()
+        wanted = None
+        if self.model.display.bent_normals and entry is not None:
+            wanted = id(entry.baked)
+        if self._glyphs is not None and self._glyph_source != wanted:
             self.plotter.remove_actor(self._glyphs)
             self._glyphs = None
-        entry = self.model.selected_mesh()
-        if not self.model.display.bent_normals or entry is None:
+        if wanted is None:
             return
-        mesh = entry.baked
-        step = max(1, mesh.n_points // 4000)
-        pts = pv.PolyData(np.asarray(mesh.points)[::step])
-        pts["bent"] = np.asarray(mesh.point_data["bent_normal"])[::step]
-        scale = 0.02 * float(np.linalg.norm(np.ptp(np.asarray(mesh.points), axis=0)))
-        glyphs = pts.glyph(orient="bent", scale=False, factor=scale, geom=pv.Arrow())
-        self._glyphs = self.plotter.add_mesh(glyphs, color="orange", reset_camera=False)
+        if self._glyphs is None:
+            mesh = entry.baked
+            step = max(1, mesh.n_points // 4000)
+            pts = pv.PolyData(np.asarray(mesh.points)[::step])
+            pts["bent"] = np.asarray(mesh.point_data["bent_normal"])[::step]
+            scale = 0.02 * float(np.linalg.norm(np.ptp(np.asarray(mesh.points), axis=0)))
+            glyphs = pts.glyph(orient="bent", scale=False, factor=scale, geom=pv.Arrow())
+            self._glyphs = self.plotter.add_mesh(
+                glyphs, color="orange", reset_camera=False, pickable=False
+            )
+            self._glyph_source = wanted
+        index = self.model.selected
+        if index is not None and index < len(self.meshes):
+            actor = self.meshes[index].actor
+            self._glyphs.SetUserMatrix(actor.GetUserMatrix())
+            self._glyphs.SetPosition(actor.GetPosition())
+            self._glyphs.SetOrientation(actor.GetOrientation())
 
     def frame_seconds(self) -> float:
         """Time of the last render, from VTK's renderer."""

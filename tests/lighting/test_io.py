@@ -28,13 +28,21 @@ def write_rgbe(path, rgb):
     path.write_bytes(header + data.tobytes())
 
 
-def test_exr_round_trip_preserves_coefficients(tmp_path):
+def test_exr_round_trip_is_exact_and_the_file_is_what_other_readers_see(tmp_path):
     env = SKY.to_environment(256)
     env.save(tmp_path / "sky.exr")
     back = Environment.load(tmp_path / "sky.exr")
     np.testing.assert_array_equal(back.data, env.data)
-    ref = env.project(6)
-    assert np.abs(back.project(6) - ref).max() < 5e-3 * np.abs(ref).max()
+    # what another reader sees: OpenEXR's per-channel API (not the interleaved "RGB" view
+    # the loader uses), rows top-down, and the top row is the sky's +Y pole
+    f = OpenEXR.File(str(tmp_path / "sky.exr"), separate_channels=True)
+    channels = f.channels()
+    assert f.header()["compression"] == OpenEXR.ZIP_COMPRESSION
+    rgb = np.stack([channels[c].pixels for c in "RGB"], axis=-1)
+    assert rgb.dtype == np.float32 and rgb.shape == env.data.shape
+    np.testing.assert_array_equal(rgb, env.data)
+    pole = SKY.radiance(np.array([[0.0, 1.0, 0.0]]))[0]
+    np.testing.assert_allclose(rgb[0].mean(axis=0), pole, rtol=0.02)
 
 
 def test_half_rgba_y_tiled_and_multipart(tmp_path):

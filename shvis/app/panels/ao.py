@@ -24,8 +24,18 @@ class AOPanel(PlotPanel):
         self.layout().addWidget(row)
         self.ao_only.toggled.connect(self._toggle_ao)
         self.bent.toggled.connect(lambda on: self.model.set_display(bent_normals=on))
-        self.listen("meshes", "selection", "display")
+        self.listen("meshes", "selection")
+        self.listen("display", slot=self._sync_checks)  # the histogram does not change
         self.refresh()
+
+    def _sync_checks(self) -> None:
+        for box, on in (
+            (self.ao_only, self.model.display.mode == "ao"),
+            (self.bent, self.model.display.bent_normals),
+        ):
+            box.blockSignals(True)
+            box.setChecked(on)
+            box.blockSignals(False)
 
     def _toggle_ao(self, on: bool) -> None:
         if on != (self.model.display.mode == "ao"):
@@ -33,9 +43,7 @@ class AOPanel(PlotPanel):
 
     def refresh(self) -> None:
         """Redraw from the model."""
-        self.ao_only.blockSignals(True)
-        self.ao_only.setChecked(self.model.display.mode == "ao")
-        self.ao_only.blockSignals(False)
+        self._sync_checks()
         self.figure.clear()
         ax = self.figure.add_subplot(111)
         entry = self.model.selected_mesh()
