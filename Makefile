@@ -20,6 +20,7 @@ demo: system-deps $(STAMP)
 
 test: system-deps $(STAMP)
 	$(VENV)/bin/ruff check shvis tests examples
+	$(VENV)/bin/lint-imports
 	$(PY) -m pytest
 
 bench: system-deps $(STAMP)

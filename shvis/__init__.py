@@ -3,7 +3,7 @@
 Layers, each importing only the ones below it: ``shvis.sh`` (numpy math) →
 ``shvis.lighting`` (environments) → ``shvis.bake`` (meshes, Embree) →
 ``shvis.render`` (VTK/OpenGL) → ``shvis.app`` (Qt). Conventions live in
-:mod:`shvis.sh.conventions` and ``DESIGN.md`` section 3.
+:mod:`shvis.sh.conventions` and ``docs/conventions.md``.
 """
 
 __version__ = "0.1.0"

@@ -194,6 +194,14 @@ def _size(text: str) -> tuple[int, int]:
 def _bench(args: argparse.Namespace) -> None:
     import importlib
 
+    if args.fuzz:
+        if args.suite != "app":
+            raise UserError("--fuzz N belongs to `shvis bench app`")
+        from shvis.bench.app import run_fuzz_suite
+
+        for path in run_fuzz_suite(args.out_dir, args.fuzz):
+            print(f"wrote {path}")
+        return
     suites = BENCH_SUITES if args.suite == "all" else (args.suite,)
     for suite in suites:
         run_suite = importlib.import_module(f"shvis.bench.{suite}").run
@@ -338,6 +346,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--quick",
         action="store_true",
         help="fewer sizes and repeats: a smoke run, not for the README numbers",
+    )
+    bench.add_argument(
+        "--fuzz",
+        type=int,
+        default=0,
+        metavar="N",
+        help="app only: N seeded random actions on the real window instead (exceptions, "
+        "memory per action type, frame times)",
     )
     bench.set_defaults(func=_bench)
     return parser

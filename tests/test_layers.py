@@ -34,7 +34,25 @@ def test_headless_modules_import_no_gui_and_no_vtk(module):
     assert not [m for m in (*GUI, *GL_AND_VTK) if m in mods]
 
 
-@pytest.mark.parametrize("module", ["shvis.bake", "shvis.bake.generate", "shvis.bench.bake"])
-def test_bake_layer_touches_no_opengl_and_no_qt(module):
+@pytest.mark.parametrize(
+    "module",
+    [
+        "shvis.bake",
+        "shvis.bake.generate",
+        "shvis.bake.display",
+        "shvis.bench.bake",
+        "shvis.app.model",
+    ],
+)
+def test_bake_layer_and_the_model_touch_no_opengl_and_no_qt(module):
     mods = imported(module)
     assert not [m for m in mods if m.startswith(GUI) or "Rendering" in m or "OpenGL" in m]
+
+
+@pytest.mark.parametrize("module", ["shvis.render.scene", "shvis.render.offscreen", "shvis.cli"])
+def test_importing_sets_no_environment_variables(module):
+    code = (
+        f"import os; before = dict(os.environ); import {module}; print(dict(os.environ) == before)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "True"

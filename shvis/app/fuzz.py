@@ -54,23 +54,28 @@ MAX_MESHES = 3
 
 @dataclass
 class FuzzReport:
-    """What a run saw: exceptions (action, traceback), RSS (MB) and seconds per action."""
+    """What a run saw: exceptions (action, traceback), RSS change (MB) and seconds per action."""
 
     seed: int
     actions: list[str] = field(default_factory=list)
     exceptions: list[tuple[str, str]] = field(default_factory=list)
     rss_mb: dict[str, list[float]] = field(default_factory=lambda: defaultdict(list))
+    rss_delta_mb: dict[str, list[float]] = field(default_factory=lambda: defaultdict(list))
     seconds: dict[str, list[float]] = field(default_factory=lambda: defaultdict(list))
     frame_ms: list[float] = field(default_factory=list)
     error_messages: int = 0
 
     def summary(self) -> dict:
-        """JSON-ready numbers: counts, RSS growth per action type after warm-up, times."""
+        """JSON-ready numbers: counts, RSS growth per action type after warm-up, times.
+
+        Growth per type is the sum of the RSS change across that type's actions in the
+        second half of the run (the first half warms caches and allocator pools up).
+        """
         growth = {}
-        for name, values in self.rss_mb.items():
-            half = len(values) // 2
-            if half >= 2:  # second half against the first: growth once warmed up
-                growth[name] = float(np.median(values[half:]) - np.median(values[:half]))
+        for name, deltas in self.rss_delta_mb.items():
+            half = len(deltas) // 2
+            if half >= 1:
+                growth[name] = float(np.sum(deltas[half:]))
         return {
             "seed": self.seed,
             "actions": len(self.actions),
@@ -78,7 +83,7 @@ class FuzzReport:
             "error_messages": self.error_messages,
             "rss_mb_start": self.rss_mb["start"][0] if self.rss_mb.get("start") else None,
             "rss_mb_end": max((v[-1] for v in self.rss_mb.values() if v), default=None),
-            "rss_growth_mb_per_type": growth,
+            "rss_growth_mb_second_half_per_type": growth,
             "median_seconds_per_type": {
                 k: float(np.median(v)) for k, v in self.seconds.items() if v
             },
@@ -256,13 +261,15 @@ def run_fuzz(window, n_actions: int = 200, seed: int = 0, scratch: Path | None =
         for _ in range(n_actions):
             action = rng.choice(ACTIONS)
             report.actions.append(action)
-            start = time.perf_counter()
+            start, before = time.perf_counter(), rss_mb()
             try:
                 fuzzer.do(action)
             except Exception:  # recorded: the run goes on, the report fails the test
                 report.exceptions.append((action, traceback.format_exc()))
             report.seconds[action].append(time.perf_counter() - start)
-            report.rss_mb[action].append(rss_mb())
+            after = rss_mb()
+            report.rss_mb[action].append(after)
+            report.rss_delta_mb[action].append(after - before)
             report.frame_ms.append(window.view.frame_seconds() * 1e3)
     finally:
         window.batch = batch

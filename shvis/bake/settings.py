@@ -32,7 +32,7 @@ MAX_TRANSFER_BYTES = 2 << 30
 #: Largest per-vertex basis work of a traced bake: ``rays x (lmax+1)^2`` values. lmax 10
 #: at 1024 rays is 124k; lmax 100 at 256 rays (2.6M, minutes for a few thousand
 #: vertices) is refused.
-MAX_RAY_COEFFS = 1 << 19
+MAX_RAY_COEFFS = 1 << 18
 
 
 @dataclass(frozen=True)

@@ -88,32 +88,77 @@ def _measure(quick: bool) -> dict:
     return out
 
 
+def _under_xvfb(call: str) -> dict:
+    """Run ``shvis.bench.app.<call>`` in a child under ``xvfb-run``; its RESULT JSON."""
+    code = (
+        f"import json, sys; from shvis.bench import app; print('RESULT' + json.dumps(app.{call}))"
+    )
+    res = subprocess.run(
+        [
+            "xvfb-run",
+            "-a",
+            "-s",
+            "-screen 0 1920x1200x24",
+            sys.executable,
+            "-W",
+            "ignore",
+            "-c",
+            code,
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    line = [x for x in res.stdout.splitlines() if x.startswith("RESULT")][-1]
+    return json.loads(line[len("RESULT") :])
+
+
+def _fuzz(n_actions: int, seed: int = 0) -> dict:
+    """The seeded random-interaction run on the demo blob; :meth:`FuzzReport.summary`."""
+    os.environ.setdefault("QT_API", "pyqt5")
+    from PyQt5 import sip
+    from PyQt5.QtCore import QSettings
+    from PyQt5.QtWidgets import QApplication
+
+    from shvis.app.fuzz import run_fuzz
+    from shvis.app.main_window import MainWindow
+    from shvis.app.model import MeshEntry, SceneModel
+    from shvis.bake import bake
+    from shvis.bake import generate as G
+    from shvis.lighting import synthetic as S
+
+    sip.setdestroyonexit(False)
+    app = QApplication.instance() or QApplication([])
+    settings = QSettings(
+        str(Path(os.environ.get("TMPDIR", "/tmp")) / "shvis-fuzz.ini"), QSettings.IniFormat
+    )
+    win = MainWindow(SceneModel(), settings=settings)
+    win.resize(1200, 800)
+    win.show()
+    win.model.set_environment(S.sun_sky().to_environment(256))
+    win.model.add_mesh(MeshEntry("blob", bake(G.blob(3000, seed=1), 4, "shadowed", 32)))
+    app.processEvents()
+    report = run_fuzz(win, n_actions, seed=seed)
+    summary = report.summary()
+    summary["exception_list"] = [
+        {"action": action, "traceback": text} for action, text in report.exceptions
+    ]
+    return summary
+
+
+def run_fuzz_suite(out_dir: Path, n_actions: int) -> list[Path]:
+    """``shvis bench app --fuzz N``: exceptions, RSS per action type, frame times."""
+    out_dir = Path(out_dir)
+    call = f"_fuzz({int(n_actions)})"
+    data = _under_xvfb(call) if not os.environ.get("DISPLAY") else _fuzz(int(n_actions))
+    return [write_json(out_dir / "app_fuzz.json", data)]
+
+
 def run(out_dir: Path, quick: bool = False) -> list[Path]:
     """Run the suite (under Xvfb when there is no display); returns the files written."""
     out_dir = Path(out_dir)
     if not os.environ.get("DISPLAY"):
-        code = (
-            "import json, sys; from shvis.bench.app import _measure; "
-            f"print('RESULT' + json.dumps(_measure({quick})))"
-        )
-        res = subprocess.run(
-            [
-                "xvfb-run",
-                "-a",
-                "-s",
-                "-screen 0 1920x1200x24",
-                sys.executable,
-                "-W",
-                "ignore",
-                "-c",
-                code,
-            ],
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-        line = [x for x in res.stdout.splitlines() if x.startswith("RESULT")][-1]
-        results = json.loads(line[len("RESULT") :])
+        results = _under_xvfb(f"_measure({quick})")
     else:
         results = _measure(quick)
     data = {

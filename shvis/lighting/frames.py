@@ -1,6 +1,6 @@
 """Pixel <-> direction mappings of lat-long and cube maps, in the environment's own frame.
 
-Frame (DESIGN.md section 3): right-handed, +Y up. World directions are obtained from these
+Frame (docs/conventions.md): right-handed, +Y up. World directions are obtained from these
 by the environment's orientation (:class:`shvis.lighting.Environment`).
 
 Lat-long

@@ -60,9 +60,9 @@ def baked_mesh(spec: str, settings: BakeSettings, progress=None, check=None) -> 
             except ValueError:
                 pass  # a plain .vtp mesh: bake it like any other
         mesh, name = load_mesh(path), path.stem
-    settings.validate(mesh.n_points)
     if check is not None:
         check(mesh.n_points)
+    settings.validate(mesh.n_points)
     key = hashlib.sha256(f"{Path(spec).resolve() if spec != DEMO else DEMO}".encode()).hexdigest()
     out = cache_path(name, key, settings)
     baked, _ = bake_cached(

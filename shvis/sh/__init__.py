@@ -3,7 +3,7 @@
 Real SH basis, sampling, projection, rotation, zonal harmonics and windowing. Headless:
 nothing here imports VTK or Qt.
 
-Conventions: :mod:`shvis.sh.conventions` (and DESIGN.md section 3).
+Conventions: :mod:`shvis.sh.conventions` (and ``docs/conventions.md``).
 """
 
 from shvis.sh.adapters import from_convention, to_convention

@@ -2,7 +2,7 @@
 
 Basis
     Real orthonormal spherical harmonics on Cartesian unit vectors (thesis eq. 1.13,
-    DESIGN.md section 3)::
+    ``docs/conventions.md``)::
 
         Y_lm = sqrt(2) K_lm cos(m phi)   P_l^m(cos theta)    m > 0
         Y_lm = sqrt(2) K_lm sin(|m| phi) P_l^|m|(cos theta)  m < 0

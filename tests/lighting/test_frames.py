@@ -1,4 +1,4 @@
-"""Frame conventions of lat-long and cube maps, pinned to DESIGN.md section 3."""
+"""Frame conventions of lat-long and cube maps, pinned to docs/conventions.md."""
 
 import numpy as np
 import pytest

@@ -81,3 +81,37 @@ def test_no_opengl_is_a_clear_error_not_a_crash(tmp_path):
     assert "no working OpenGL" in res.stderr and "apt-get install libegl1" in res.stderr
     assert not (tmp_path / "x.png").exists()
     assert not list((tmp_path / "cache").rglob("*.vtp"))  # nothing baked
+
+
+def test_lmax_beyond_the_machine_is_refused_before_any_work(tmp_path):
+    import os
+
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    out = tmp_path / "x.png"
+    res = run("demo", "-o", str(out), "--lmax", "100", env=env)
+    assert res.returncode == 2
+    assert "lmax 100 needs 10201 coefficients" in res.stderr and "lmax <=" in res.stderr
+    assert not out.exists() and not list((tmp_path / "cache").rglob("*.vtp"))
+    res = run("demo", "-o", str(out), "--lmax", "40", "--rays", "256", env=env)
+    assert res.returncode == 2 and "basis values per vertex" in res.stderr  # the bake's limit
+    assert not out.exists()
+
+
+def test_lobes_picture_limit(tmp_path):
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "shvis.cli",
+            "demo",
+            "--lobes",
+            str(tmp_path / "l.png"),
+            "--lmax",
+            "100",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 2 and "would draw 10201 lobes" in res.stderr
+    assert not (tmp_path / "l.png").exists()
