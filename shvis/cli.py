@@ -54,8 +54,10 @@ def _view(args: argparse.Namespace) -> int:
         if args.screenshot is None:
             raise UserError("no display: pass --screenshot PATH to run headless")
         argv = ["view", *args.meshes, "--screenshot", str(args.screenshot)]
-        return rerun_under_xvfb(argv + (["--env", args.env] if args.env else []))
-    return run_workbench(args.meshes, args.env, args.screenshot)
+        argv += ["--env", args.env] if args.env else []
+        argv += ["--response", args.response] if args.response else []
+        return rerun_under_xvfb(argv)
+    return run_workbench(args.meshes, args.env, args.screenshot, response=args.response)
 
 
 def _env_info(args: argparse.Namespace) -> None:
@@ -247,6 +249,9 @@ def build_parser() -> argparse.ArgumentParser:
     view = sub.add_parser("view", help="the workbench with your meshes and environment")
     view.add_argument("meshes", nargs="*", help="mesh files to open (baked on opening)")
     view.add_argument("--env", default=None, help="EXR/.hdr environment (default: sky)")
+    view.add_argument(
+        "--response", default=None, metavar="FILE.m", help="HDR Shop camera response curve"
+    )
     _add_screenshot_option(view)
     view.set_defaults(func=_view)
 

@@ -36,9 +36,16 @@ def rerun_under_xvfb(argv: list[str]) -> int:
 
 
 def run_workbench(
-    meshes: list[str], env: str | None, screenshot: Path | None, demo: bool = False
+    meshes: list[str],
+    env: str | None,
+    screenshot: Path | None,
+    demo: bool = False,
+    response: str | None = None,
 ) -> int:
-    """Open the window; with ``screenshot``, save it once everything is baked and exit."""
+    """Open the window; with ``screenshot``, save it once everything is baked and exit.
+
+    ``response``: an HDR Shop camera response curve (``.m``) to tonemap with.
+    """
     os.environ.setdefault("QT_API", "pyqt5")
     from PyQt5.QtCore import QTimer
     from PyQt5.QtWidgets import QApplication
@@ -71,6 +78,9 @@ def run_workbench(
         settings = QSettings(str(Path(scratch) / "workbench.ini"), QSettings.IniFormat)
     window = MainWindow(model, settings=settings, batch=screenshot is not None)
     window.show()
+    if response is not None and not window.open_response(response):
+        window.close()
+        return 2
     pending = {"n": 0}
     status = {"code": 0}
 

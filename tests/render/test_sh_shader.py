@@ -82,7 +82,7 @@ def test_every_gpu_mode_equals_its_cpu_formula(plotter, blob_bakes, bake_mode, m
     cpu = cpu_shot(plotter, ctrl, ctrl.state)
     mean, worst = image_diff(gpu, cpu)
     assert gpu.mean() > 5  # something is drawn
-    assert mean <= 0.05 * 255 / 100 + 0.5 and worst <= 4
+    assert mean <= 0.05 and worst <= 1  # float32 on the GPU: one grey level at most
 
 
 def test_sh_and_sh_ao_differ_by_exactly_ao_for_unshadowed_plus_ao(blob_bakes):
@@ -130,7 +130,7 @@ def test_cpu_reference_follows_light_rotation_and_scale(plotter, baked_blobs):
     ctrl.set_display(mode="sh_ao")
     gpu = shot(plotter)
     mean, worst = image_diff(gpu, cpu)
-    assert mean <= 0.5 and worst <= 4
+    assert mean <= 0.05 and worst <= 1
 
 
 def test_response_curve_on_gpu_equals_python(plotter, baked_blobs, tmp_path):
