@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from shvis.bake.display import DISPLAY_MODES
+from shvis.bake.orient import ORIENT_MODES, UP_AXES
 from shvis.bake.settings import MODES as BAKE_MODES
 from shvis.bake.settings import SCHEMES
 from shvis.lighting.tonemap import OPERATORS, SRGB
@@ -56,8 +57,15 @@ def _view(args: argparse.Namespace) -> int:
         argv = ["view", *args.meshes, "--screenshot", str(args.screenshot)]
         argv += ["--env", args.env] if args.env else []
         argv += ["--response", args.response] if args.response else []
+        argv += ["--orient", args.orient, "--up", args.up]
         return rerun_under_xvfb(argv)
-    return run_workbench(args.meshes, args.env, args.screenshot, response=args.response)
+    return run_workbench(
+        args.meshes,
+        args.env,
+        args.screenshot,
+        response=args.response,
+        import_options={"orient": args.orient, "up": args.up},
+    )
 
 
 def _env_info(args: argparse.Namespace) -> None:
@@ -104,7 +112,7 @@ def _bake(args: argparse.Namespace) -> None:
     from shvis.bake import bake_cached, load_mesh
     from shvis.bake.mesh_io import report_of
 
-    mesh = load_mesh(args.mesh)
+    mesh = load_mesh(args.mesh, orient=args.orient, up=args.up)
     report = report_of(mesh)
     print(
         f"{args.mesh}: {report.points} vertices, {report.triangles} triangles"
@@ -161,6 +169,8 @@ def _render(args: argparse.Namespace) -> None:
             size=args.size,
             skybox=not args.no_skybox,
             progress=progress,
+            orient=args.orient,
+            up=args.up,
         )
     finally:
         bar.close()
@@ -221,6 +231,18 @@ def _add_screenshot_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_mesh_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--orient",
+        choices=ORIENT_MODES,
+        default="auto",
+        help="auto (default): turn closed shells wound inward right side out; keep; flip",
+    )
+    parser.add_argument(
+        "--up", choices=UP_AXES, default="y", help="the mesh file's up axis (default: y)"
+    )
+
+
 def _add_layout_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--layout",
@@ -252,6 +274,7 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument(
         "--response", default=None, metavar="FILE.m", help="HDR Shop camera response curve"
     )
+    _add_mesh_options(view)
     _add_screenshot_option(view)
     view.set_defaults(func=_view)
 
@@ -298,6 +321,7 @@ def build_parser() -> argparse.ArgumentParser:
     bake.add_argument("--scheme", choices=SCHEMES, default="stratified")
     bake.add_argument("--seed", type=int, default=0)
     bake.add_argument("--threads", type=int, default=None, help="default: all cores")
+    _add_mesh_options(bake)
     bake.set_defaults(func=_bake)
 
     render = sub.add_parser("render", help="offscreen screenshot of an SH-lit mesh (EGL)")
@@ -337,6 +361,7 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--view", choices=VIEW_CHOICES, default="iso")
     render.add_argument("--size", type=_size, default=(800, 600), metavar="WxH")
     render.add_argument("--no-skybox", action="store_true", help="plain background")
+    _add_mesh_options(render)
     render.set_defaults(func=_render)
 
     bench = sub.add_parser("bench", help="speed/accuracy benchmarks writing JSON + PNG charts")

@@ -41,15 +41,19 @@ def run_workbench(
     screenshot: Path | None,
     demo: bool = False,
     response: str | None = None,
+    import_options: dict | None = None,
 ) -> int:
     """Open the window; with ``screenshot``, save it once everything is baked and exit.
 
-    ``response``: an HDR Shop camera response curve (``.m``) to tonemap with.
+    ``response``: an HDR Shop camera response curve (``.m``) to tonemap with;
+    ``import_options``: ``orient`` and ``up`` for the meshes opened (see
+    :mod:`shvis.bake.orient`).
     """
     os.environ.setdefault("QT_API", "pyqt5")
     from PyQt5.QtCore import QTimer
     from PyQt5.QtWidgets import QApplication
 
+    from shvis.app.bake_job import BakeJob
     from shvis.app.main_window import MainWindow
     from shvis.app.model import SceneModel
     from shvis.bake.generate import demo_scene
@@ -77,6 +81,7 @@ def run_workbench(
         scratch = tempfile.mkdtemp(prefix="shvis-settings-")
         settings = QSettings(str(Path(scratch) / "workbench.ini"), QSettings.IniFormat)
     window = MainWindow(model, settings=settings, batch=screenshot is not None)
+    window.set_import_options(**(import_options or {}))
     window.show()
     if response is not None and not window.open_response(response):
         window.close()
@@ -101,9 +106,10 @@ def run_workbench(
         pending["n"] += 1
         window.start_bake(demo_scene(), "demo", BakeSettings(**DEMO_BAKE))
     for path in meshes:
-        if window.open_mesh(path) is not None:
+        opened = window.open_mesh(path)
+        if isinstance(opened, BakeJob):
             pending["n"] += 1
-        else:
+        elif opened is None:
             status["code"] = 2
     if screenshot is not None and pending["n"] == 0:
         QTimer.singleShot(300, finish)

@@ -42,6 +42,7 @@ from shvis.bake import load_mesh
 from shvis.bake.cache import cache_path
 from shvis.bake.display import AUTO, PLAIN_MODES
 from shvis.bake.mesh_io import MESH_SUFFIXES
+from shvis.bake.orient import ORIENT_MODES, UP_AXES
 from shvis.bake.settings import BakeSettings
 from shvis.lighting import Environment
 from shvis.lighting.hdr_io import HDR_SUFFIXES
@@ -211,6 +212,7 @@ class MainWindow(QMainWindow):
         self._action(file_menu, "Load camera &response curve (.m)...", self.open_response_dialog)
         self._action(file_menu, "Clear response curve", lambda: self._change(response=None))
         self.recent_menu = file_menu.addMenu("Recent files")
+        self._build_import_menu(file_menu.addMenu("Mesh &import"))
         self._action(file_menu, "Save window &screenshot...", self.screenshot_dialog)
         file_menu.addSeparator()
         self._action(file_menu, "&Quit", self.close, "Ctrl+Q")
@@ -220,6 +222,39 @@ class MainWindow(QMainWindow):
         for dock in self.findChildren(QDockWidget):
             view_menu.addAction(dock.toggleViewAction())
         self._refresh_recent()
+
+    def _build_import_menu(self, menu) -> None:
+        """Orientation and up axis applied to meshes opened from now on."""
+        self.import_actions: dict[tuple[str, str], QAction] = {}
+        for key, choices, label in (
+            ("orient", ORIENT_MODES, "orientation"),
+            ("up", UP_AXES, "up axis"),
+        ):
+            menu.addSection(label)
+            group = QActionGroup(self)
+            for choice in choices:
+                action = QAction(f"{label}: {choice}", self, checkable=True)
+                action.triggered.connect(
+                    lambda _=False, k=key, c=choice: self.set_import_options(**{k: c})
+                )
+                group.addAction(action)
+                menu.addAction(action)
+                self.import_actions[(key, choice)] = action
+        self.set_import_options()
+
+    def set_import_options(self, orient: str | None = None, up: str | None = None) -> None:
+        """Set how meshes are opened (``--orient`` / ``--up`` of the CLI); None keeps."""
+        options = getattr(self, "import_options", {"orient": "auto", "up": "y"})
+        if orient is not None and orient not in ORIENT_MODES:
+            raise ValueError(f"orient must be one of {', '.join(ORIENT_MODES)}, got {orient!r}")
+        if up is not None and up not in UP_AXES:
+            raise ValueError(f"up must be one of {', '.join(UP_AXES)}, got {up!r}")
+        self.import_options = {
+            "orient": orient or options["orient"],
+            "up": up or options["up"],
+        }
+        for (key, choice), action in self.import_actions.items():
+            action.setChecked(self.import_options[key] == choice)
 
     def _action(self, menu, text, slot, shortcut=None) -> QAction:
         action = QAction(text, self)
@@ -367,15 +402,43 @@ class MainWindow(QMainWindow):
         self._remember(path)
         return True
 
-    def open_mesh(self, path: str, settings: BakeSettings | None = None) -> BakeJob | None:
-        """Load a mesh and bake it off the GUI thread; it joins the scene when done."""
+    def open_mesh(
+        self, path: str, settings: BakeSettings | None = None
+    ) -> BakeJob | MeshEntry | None:
+        """Open a mesh; None (and a dialog) on bad input.
+
+        A shvis bake (``.vtp``) joins the scene as it is; any other mesh is baked off the
+        GUI thread and joins when done.
+        """
         try:
-            mesh = load_mesh(path)
+            baked = self._existing_bake(path) if settings is None else None
+            mesh = None if baked is not None else load_mesh(path, **self.import_options)
         except (ValueError, OSError) as exc:
             self.show_error("Cannot open mesh", str(exc))
             return None
         self._remember(path)
+        name = Path(path).name.removesuffix(".vtp").removesuffix(".baked")
+        if baked is not None:
+            entry = MeshEntry(name, baked, path)
+            try:
+                self.model.add_mesh(entry)
+            except Exception as exc:  # the model is as it was; say why
+                self.show_error("Cannot show the bake", f"{path}: {exc}")
+                return None
+            return entry
         return self.start_bake(mesh, Path(path).stem, settings, source=path)
+
+    @staticmethod
+    def _existing_bake(path: str):
+        """The bake held in a ``.vtp`` written by shvis, or None for any other file."""
+        from shvis.bake.cache import load_baked
+
+        if Path(path).suffix.lower() != ".vtp" or not Path(path).exists():
+            return None
+        try:
+            return load_baked(path)
+        except ValueError:
+            return None  # a plain .vtp mesh: bake it
 
     def start_bake(
         self,

@@ -24,6 +24,8 @@ import numpy as np
 import pyvista as pv
 
 from shvis.bake.normals import MeshReport, diagnose, vertex_normals
+from shvis.bake.orient import ORIENT_MODES, to_y_up
+from shvis.bake.orient import orient as orient_shells
 
 MESH_SUFFIXES = (".wrl", ".vrml", ".ply", ".obj", ".stl", ".vtk", ".vtp")
 ORDER_PRESERVING = (".ply", ".vtk", ".vtp")
@@ -34,8 +36,12 @@ class MeshWarning(UserWarning):
     """A mesh loaded, but with degenerate faces, zero or flipped normals, or open edges."""
 
 
-def load_mesh(path: Path | str) -> pv.PolyData:
+def load_mesh(path: Path | str, orient: str = "auto", up: str = "y") -> pv.PolyData:
     """Read a mesh file into a triangulated PolyData with ``Normals`` and ``part_id``.
+
+    ``orient`` and ``up`` are those of :mod:`shvis.bake.orient`: closed shells wound
+    inward are turned right side out by default (with a :class:`MeshWarning` saying how
+    many); ``up="z"`` brings Z-up data into the Y-up world.
 
     Raises ``FileNotFoundError`` or ``ValueError`` naming the file for missing, unknown,
     unreadable, empty (no faces), or non-finite input. Problems that do not stop a bake
@@ -51,7 +57,7 @@ def load_mesh(path: Path | str) -> pv.PolyData:
             f"{path}: unknown mesh type {suffix!r}; expected one of {', '.join(MESH_SUFFIXES)}"
         )
     raw = _read_vrml(path) if suffix in (".wrl", ".vrml") else _read_with_vtk(path, suffix)
-    return prepare_mesh(raw, str(path), keep_order=suffix in ORDER_PRESERVING)
+    return prepare_mesh(raw, str(path), keep_order=suffix in ORDER_PRESERVING, orient=orient, up=up)
 
 
 def _read_with_vtk(path: Path, suffix: str) -> pv.DataSet:
@@ -108,8 +114,19 @@ def _read_vrml(path: Path) -> pv.DataSet:
         return pv.read(out)
 
 
-def prepare_mesh(data: pv.DataSet, source: str = "<mesh>", keep_order: bool = True) -> pv.PolyData:
-    """Triangulate, validate, split shared part points, and attach normals and a report."""
+def prepare_mesh(
+    data: pv.DataSet,
+    source: str = "<mesh>",
+    keep_order: bool = True,
+    orient: str = "auto",
+    up: str = "y",
+) -> pv.PolyData:
+    """Triangulate, validate, split shared part points, orient, and attach normals and a report.
+
+    Normals are the point data's active normals (``Normals``), as VTK's filters expect.
+    """
+    if orient not in ORIENT_MODES:
+        raise ValueError(f"orient must be one of {', '.join(ORIENT_MODES)}, got {orient!r}")
     surface = data if isinstance(data, pv.PolyData) else data.extract_surface(algorithm=None)
     n_points = surface.n_points
     tri = surface.triangulate()
@@ -138,14 +155,23 @@ def prepare_mesh(data: pv.DataSet, source: str = "<mesh>", keep_order: bool = Tr
         normals = np.where(norm[:, None] > 0, normals / np.maximum(norm, 1e-300)[:, None], 0.0)
     else:
         normals = vertex_normals(points, faces)
+    points, normals = to_y_up(points, normals, up)
+    faces, normals, orientation = orient_shells(points, faces, normals, orient)
     report = diagnose(points, faces, normals, from_file)
     mesh = pv.PolyData(points, np.hstack([np.full((len(faces), 1), 3), faces]).ravel())
     mesh.point_data["Normals"] = normals
+    mesh.point_data.active_normals_name = "Normals"
+    mesh.field_data["flipped_shells"] = [orientation.flipped_shells]
+    mesh.field_data["inward_shells"] = [orientation.inward_closed_shells]
     mesh.point_data["part_id"] = point_part.astype(np.int32)
     mesh.cell_data["part_id"] = cell_part.astype(np.int32)
     _attach_report(mesh, report, source)
-    if report.warnings():
-        warnings.warn(f"{source}: " + "; ".join(report.warnings()), MeshWarning, stacklevel=3)
+    lines = report.warnings()
+    said = orientation.warning(orient)
+    if said:
+        lines.append(said)
+    if lines:
+        warnings.warn(f"{source}: " + "; ".join(lines), MeshWarning, stacklevel=3)
     return mesh
 
 

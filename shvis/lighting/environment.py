@@ -36,7 +36,7 @@ from shvis.sh.sampling import sample_sphere
 PROJECTION_METHODS = ("quadrature", "fejer", "dense", "montecarlo", "stratified", "fibonacci")
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class Environment:
     """HDR radiance on the sphere.
 
@@ -59,6 +59,11 @@ class Environment:
     orientation: np.ndarray = field(default_factory=lambda: np.eye(3))
     source: str = "<array>"
     bad_pixels: BadPixels = field(default_factory=BadPixels)
+
+    def __repr__(self) -> str:
+        shape = "x".join(str(d) for d in self.data.shape[:-1])
+        turned = "" if np.allclose(self.orientation, np.eye(3)) else ", rotated"
+        return f"Environment({self.kind} {shape}, {self.source!r}{turned})"
 
     def __post_init__(self) -> None:
         if self.kind == "latlong":

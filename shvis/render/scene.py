@@ -43,12 +43,20 @@ VIEWS = {
 DEMO = "demo"
 
 
-def baked_mesh(spec: str, settings: BakeSettings, progress=None, check=None) -> pv.PolyData:
+def baked_mesh(
+    spec: str,
+    settings: BakeSettings,
+    progress=None,
+    check=None,
+    orient: str = "auto",
+    up: str = "y",
+) -> pv.PolyData:
     """A baked mesh from ``spec``.
 
     ``spec`` is a baked ``.vtp`` (used as it is), any mesh file (baked into the cache
     folder, reused when it matches), or ``"demo"`` for the built-in scene. ``check`` is
-    called with the mesh's vertex count before any bake starts (to refuse early).
+    called with the mesh's vertex count before any bake starts (to refuse early);
+    ``orient`` and ``up`` go to :func:`shvis.bake.load_mesh`.
     """
     if spec == DEMO and not Path(spec).exists():
         mesh, name = demo_scene(), "demo"
@@ -59,11 +67,12 @@ def baked_mesh(spec: str, settings: BakeSettings, progress=None, check=None) -> 
                 return load_baked(path)
             except ValueError:
                 pass  # a plain .vtp mesh: bake it like any other
-        mesh, name = load_mesh(path), path.stem
+        mesh, name = load_mesh(path, orient=orient, up=up), path.stem
     if check is not None:
         check(mesh.n_points)
     settings.validate(mesh.n_points)
-    key = hashlib.sha256(f"{Path(spec).resolve() if spec != DEMO else DEMO}".encode()).hexdigest()
+    source = Path(spec).resolve() if spec != DEMO else DEMO
+    key = hashlib.sha256(f"{source}|{orient}|{up}".encode()).hexdigest()
     out = cache_path(name, key, settings)
     baked, _ = bake_cached(
         mesh,
@@ -152,6 +161,8 @@ def render_file(
     size=(800, 600),
     skybox: bool = True,
     progress=None,
+    orient: str = "auto",
+    up: str = "y",
 ) -> Path:
     """The whole ``shvis render`` job; returns the PNG written.
 
@@ -175,6 +186,8 @@ def render_file(
             settings,
             progress=progress,
             check=lambda n_points: check_gpu_fit(lmax, n_points, limits, "auto"),
+            orient=orient,
+            up=up,
         )
         stored = settings_of(baked)
         use = min(lmax, transfer_lmax(baked))

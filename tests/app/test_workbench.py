@@ -183,3 +183,37 @@ def test_moving_an_object_turns_its_light(window, qtbot):
     window.flush_panels()  # the sparsity panel shows R_obj^T R_env now
     assert not window.panels["Rotation sparsity"].label.text().startswith("non-zero 25 of")
     ctrl.actor.SetOrientation(0.0, 0.0, 0.0)
+
+
+def test_opening_a_shvis_bake_uses_it_as_it_is(window, small_baked, tmp_path):
+    from shvis.bake import save_baked
+
+    path = save_baked(small_baked, tmp_path / "blob.baked.vtp")
+    jobs_before = len(window.jobs)
+    opened = window.open_mesh(str(path))
+    assert isinstance(opened, MeshEntry) and len(window.jobs) == jobs_before  # no bake
+    assert window.model.meshes[-1].name == "blob"
+    np.testing.assert_array_equal(
+        window.model.meshes[-1].baked["sh_transfer"], small_baked["sh_transfer"]
+    )
+
+
+def test_mesh_import_options_reach_the_loader(window, tmp_path, errors):
+    inside_out = G.blob(800, seed=6)
+    f = np.asarray(inside_out.regular_faces)[:, [0, 2, 1]]
+    import pyvista as pv
+
+    pv.PolyData(
+        np.asarray(inside_out.points), np.hstack([np.full((len(f), 1), 3), f]).ravel()
+    ).save(tmp_path / "inside_out.ply")
+    window.import_actions[("orient", "keep")].trigger()
+    assert window.import_options == {"orient": "keep", "up": "y"}
+    with pytest.warns(UserWarning, match="wound inward"):
+        job = window.open_mesh(str(tmp_path / "inside_out.ply"))
+    job.cancel()
+    job.wait()
+    window.import_actions[("orient", "auto")].trigger()
+    with pytest.warns(UserWarning, match="right side out"):
+        job = window.open_mesh(str(tmp_path / "inside_out.ply"))
+    job.cancel()
+    job.wait()

@@ -210,3 +210,8 @@ def test_write_is_atomic(tmp_path, monkeypatch):
 def test_struct_sanity_of_test_writer(tmp_path):
     write_rgbe(tmp_path / "one.hdr", np.full((1, 1, 3), 1.0, np.float32))
     assert struct.unpack("4B", (tmp_path / "one.hdr").read_bytes()[-4:]) == (128, 128, 128, 129)
+
+
+def test_repr_is_short():
+    text = repr(SKY.to_environment(256))
+    assert text.startswith("Environment(latlong 128x256") and len(text) < 120
