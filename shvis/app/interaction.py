@@ -1,7 +1,7 @@
 """Mouse modes of the main view: camera, environment trackball, and moving objects.
 
-* ``"camera"`` -- VTK's trackball camera; a click (press and release without moving)
-  picks the mesh under the cursor and its nearest vertex (bounding box highlighted,
+* ``"camera"`` -- VTK's trackball camera; a single click (press and release without
+  moving) picks the mesh under the cursor and its nearest vertex (bounding box highlighted,
   the vertex's bake rays shown in the sample panel).
 * ``"environment"`` -- drags turn the environment as the thesis' trackball: horizontal
   motion is yaw (0.5 degree per pixel), vertical motion is pitch; the camera stays.
@@ -41,6 +41,9 @@ class Interaction:
             "object": vtkInteractorStyleTrackballActor(),
         }
         self._styles["object"].AddObserver("InteractionEvent", self._object_moved)
+        # VTK's trackball style grabs the mouse focus on a press: the interactor's own
+        # observers never see that button's release, the style's EndInteractionEvent does
+        self._styles["camera"].AddObserver("EndInteractionEvent", self._on_release)
         self.iren.AddObserver("LeftButtonPressEvent", self._on_press, 10.0)
         self.iren.AddObserver("LeftButtonReleaseEvent", self._on_release, 10.0)
         self.iren.AddObserver("MouseMoveEvent", self._on_move, 10.0)

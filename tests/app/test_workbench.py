@@ -217,3 +217,24 @@ def test_mesh_import_options_reach_the_loader(window, tmp_path, errors):
         job = window.open_mesh(str(tmp_path / "inside_out.ply"))
     job.cancel()
     job.wait()
+
+
+def test_a_single_click_in_camera_mode_picks(window, qtbot):
+    from PyQt5.QtCore import QPoint, Qt
+    from PyQt5.QtTest import QTest
+
+    win = window
+    win.model.set_selected(None)
+    win.interaction.set_mode("camera")
+    win.plotter.render()
+    renderer = win.plotter.renderer
+    renderer.SetWorldPoint(*win.model.meshes[0].baked.center, 1.0)
+    renderer.WorldToDisplay()
+    x, y, _ = renderer.GetDisplayPoint()  # VTK: origin bottom left
+    widget = win.plotter.interactor
+    ratio = widget.devicePixelRatioF()
+    at = QPoint(int(x / ratio), int(widget.height() - y / ratio))
+    QTest.mousePress(widget, Qt.LeftButton, Qt.NoModifier, at)
+    QTest.mouseRelease(widget, Qt.LeftButton, Qt.NoModifier, at)
+    qtbot.waitUntil(lambda: win.model.selected == 0, timeout=2000)
+    assert win.model.picked_vertex is not None and win.view._outline is not None
