@@ -5,8 +5,9 @@
   the vertex's bake rays shown in the sample panel).
 * ``"environment"`` -- drags turn the environment as the thesis' trackball: horizontal
   motion is yaw (0.5 degree per pixel), vertical motion is pitch; the camera stays.
-* ``"object"`` -- VTK's trackball-actor style on the picked mesh: left drag rotates,
-  middle drag translates; its light follows the rotation as ``rotate(L, R^T)``.
+* ``"object"`` -- VTK's trackball-actor style on the *selected* mesh only (the others are
+  not pickable during the drag): left drag rotates, middle drag translates; its light
+  follows the rotation as ``rotate(L, R^T)``.
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ class Interaction:
         # VTK's trackball style grabs the mouse focus on a press: the interactor's own
         # observers never see that button's release, the style's EndInteractionEvent does
         self._styles["camera"].AddObserver("EndInteractionEvent", self._on_release)
+        self._styles["object"].AddObserver("EndInteractionEvent", self._all_pickable)
         self.iren.AddObserver("LeftButtonPressEvent", self._on_press, 10.0)
         self.iren.AddObserver("LeftButtonReleaseEvent", self._on_release, 10.0)
         self.iren.AddObserver("MouseMoveEvent", self._on_move, 10.0)
@@ -54,10 +56,21 @@ class Interaction:
         if mode not in MODES:
             raise ValueError(f"mouse mode must be one of {', '.join(MODES)}, got {mode!r}")
         self.mode = mode
+        self._all_pickable()
         self.iren.SetInteractorStyle(self._styles[mode])
 
     def _on_press(self, obj, event) -> None:
         self._press = self._last = self.iren.GetEventPosition()
+        if self.mode == "object":  # runs before the style looks for an actor to move
+            selected = self.model.selected
+            for index, ctrl in enumerate(self.view.meshes):
+                for actor in ctrl.actors():
+                    actor.SetPickable(index == selected)
+
+    def _all_pickable(self, obj=None, event=None) -> None:
+        for ctrl in self.view.meshes:
+            for actor in ctrl.actors():
+                actor.PickableOn()
 
     def _on_release(self, obj, event) -> None:
         pos = self.iren.GetEventPosition()
@@ -97,8 +110,11 @@ class Interaction:
         return index
 
     def _object_moved(self, obj, event) -> None:
-        for index, ctrl in enumerate(self.view.meshes):
-            ctrl.follow_actor(render=False)
-            if not (ctrl.rotation == self.model.meshes[index].rotation).all():
-                self.model.set_mesh_rotation(index, ctrl.rotation)  # panels, light, render
+        index = self.model.selected
+        if index is None or index >= len(self.view.meshes):
+            return
+        ctrl = self.view.meshes[index]
+        ctrl.follow_actor(render=False)
+        if not (ctrl.rotation == self.model.meshes[index].rotation).all():
+            self.model.set_mesh_rotation(index, ctrl.rotation)  # panels, light, render
         self.view.on_selection()

@@ -317,7 +317,12 @@ class SHMeshController:
         return state.resolved(self.bake_mode, limit)
 
     def _place(self) -> None:
-        m = np.eye(4)
+        """Set the actors' user matrix: this rotation, and the translation it had.
+
+        A middle drag in VTK's trackball-actor style moves the object there.
+        """
+        current = self.actor.GetUserMatrix() if self.actor is not None else None
+        m = pv.array_from_vtkmatrix(current) if current is not None else np.eye(4)
         m[:3, :3] = self._rotation
         matrix = pv.vtkmatrix_from_array(m)
         for actor in self.actors():

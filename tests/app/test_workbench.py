@@ -238,3 +238,72 @@ def test_a_single_click_in_camera_mode_picks(window, qtbot):
     QTest.mouseRelease(widget, Qt.LeftButton, Qt.NoModifier, at)
     qtbot.waitUntil(lambda: win.model.selected == 0, timeout=2000)
     assert win.model.picked_vertex is not None and win.view._outline is not None
+
+
+def display_point(win, world):
+    renderer = win.plotter.renderer
+    renderer.SetWorldPoint(*world, 1.0)
+    renderer.WorldToDisplay()
+    x, y, _ = renderer.GetDisplayPoint()
+    return int(x), int(y)
+
+
+def drag(win, start, dx=40):
+    iren = win.interaction.iren
+    iren.SetEventPosition(*start)
+    iren.InvokeEvent("LeftButtonPressEvent")
+    for step in range(1, 4):
+        iren.SetEventPosition(start[0] + step * dx // 3, start[1])
+        iren.InvokeEvent("MouseMoveEvent")
+    iren.InvokeEvent("LeftButtonReleaseEvent")
+
+
+def test_move_object_turns_the_selected_mesh_only(window, small_baked):
+    import pyvista as pv
+
+    from shvis.bake import bake
+
+    win = window
+    moved = bake(G.blob(1500, seed=8).translate((3.0, 0.0, 0.0)), 2, "unshadowed")
+    win.model.add_mesh(MeshEntry("right", moved))  # selected: index 1
+    win.plotter.reset_camera()
+    win.plotter.render()
+    left_at = display_point(win, small_baked.center)
+    right_at = display_point(win, moved.center)
+    win.interaction.set_mode("object")
+    try:
+        drag(win, left_at)  # over the mesh that is not selected: nothing turns
+        matrix = pv.array_from_vtkmatrix(win.view.meshes[0].actor.GetMatrix())
+        assert np.allclose(matrix[:3, :3], np.eye(3))
+        assert np.allclose(win.model.meshes[0].rotation, np.eye(3))
+        assert np.allclose(win.model.meshes[1].rotation, np.eye(3))
+        drag(win, right_at)  # over the selected one: it turns, its light with it
+        assert not np.allclose(win.model.meshes[1].rotation, np.eye(3))
+        assert np.allclose(win.model.meshes[0].rotation, np.eye(3))
+        assert all(a.GetPickable() for c in win.view.meshes for a in c.actors())
+    finally:
+        win.interaction.set_mode("camera")
+
+
+def test_a_middle_drag_moves_the_object_and_later_light_changes_keep_it_there(window):
+    import pyvista as pv
+
+    win = window
+    win.plotter.render()
+    at = display_point(win, win.model.meshes[0].baked.center)
+    win.interaction.set_mode("object")
+    try:
+        iren = win.interaction.iren
+        iren.SetEventPosition(*at)
+        iren.InvokeEvent("MiddleButtonPressEvent")
+        iren.SetEventPosition(at[0] + 40, at[1])
+        iren.InvokeEvent("MouseMoveEvent")
+        iren.InvokeEvent("MiddleButtonReleaseEvent")
+    finally:
+        win.interaction.set_mode("camera")
+    actor = win.view.meshes[0].actor
+    moved = pv.array_from_vtkmatrix(actor.GetMatrix())[:3, 3]
+    assert np.linalg.norm(moved) > 0.05
+    win.model.set_env_angles(40.0, 0.0, 0.0)  # a light change re-places the actors
+    win.model.set_display(exposure=-2.0)
+    np.testing.assert_allclose(pv.array_from_vtkmatrix(actor.GetMatrix())[:3, 3], moved)
