@@ -307,3 +307,15 @@ def test_a_middle_drag_moves_the_object_and_later_light_changes_keep_it_there(wi
     win.model.set_env_angles(40.0, 0.0, 0.0)  # a light change re-places the actors
     win.model.set_display(exposure=-2.0)
     np.testing.assert_allclose(pv.array_from_vtkmatrix(actor.GetMatrix())[:3, 3], moved)
+
+
+def test_the_sample_panel_says_what_the_bake_traced(window, small_baked):
+    samples = window.panels["Sample distribution"]
+    window.model.set_selected(0)
+    samples.flush()
+    assert samples.bake_label.text() == (
+        "blob: 32 stratified rays per vertex (shadowed, lmax 4, seed 0)"
+    )
+    window.model.add_mesh(MeshEntry("closed", bake(G.blob(600, seed=9), 2, "unshadowed")))
+    samples.flush()
+    assert "unshadowed, no rays" in samples.bake_label.text()

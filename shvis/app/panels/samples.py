@@ -41,9 +41,11 @@ class SamplesPanel(PlotPanel):
         for w in (self.scheme, self.count, self.stat):
             row.layout().addWidget(w)
         self.layout().addWidget(row)
+        self.bake_label = QLabel()  # what the selected mesh's bake really traced
+        self.layout().addWidget(self.bake_label)
         self.scheme.currentTextChanged.connect(lambda _: self.refresh())
         self.count.valueChanged.connect(lambda _: self.refresh())
-        self.listen("selection")
+        self.listen("selection", "meshes")
         self.refresh()
 
     def picked_rays(self):
@@ -58,8 +60,24 @@ class SamplesPanel(PlotPanel):
         except ValueError:  # unshadowed bakes cast no rays
             return None
 
+    def bake_text(self) -> str:
+        """The selected mesh's ray settings, as baked."""
+        from shvis.bake.settings import settings_of
+
+        entry = self.model.selected_mesh()
+        settings = settings_of(entry.baked) if entry is not None else None
+        if settings is None:
+            return "no mesh selected" if entry is None else f"{entry.name}: no bake settings"
+        if not settings.traced:
+            return f"{entry.name}: {settings.mode}, no rays (closed form)"
+        return (
+            f"{entry.name}: {settings.rays} {settings.scheme} rays per vertex "
+            f"({settings.mode}, lmax {settings.lmax}, seed {settings.seed})"
+        )
+
     def refresh(self) -> None:
         """Redraw from the model."""
+        self.bake_label.setText(self.bake_text())
         dirs, _ = sample_sphere(self.scheme.currentText(), self.count.value(), seed=0)
         self.figure.clear()
         ax3 = self.figure.add_subplot(121, projection="3d")
