@@ -132,6 +132,9 @@ class MainWindow(QMainWindow):
         self._action(files, "Open environment", self.open_env_dialog)
         self._action(files, "Bake...", self.bake_dialog)
         files.addSeparator()
+        self._action(files, "Reset camera", self.reset_camera)
+        self._action(files, "Frame selected", self.frame_selected)
+        files.addSeparator()
         group = QActionGroup(self)
         self.mode_actions = {}
         for mode, text in (
@@ -219,6 +222,9 @@ class MainWindow(QMainWindow):
         bake_menu = self.menuBar().addMenu("&Bake")
         self._action(bake_menu, "&Bake selected mesh...", self.bake_dialog, "Ctrl+B")
         view_menu = self.menuBar().addMenu("&View")
+        self._action(view_menu, "&Reset camera", self.reset_camera, "Home")
+        self._action(view_menu, "&Frame selected", self.frame_selected, "Ctrl+F")
+        view_menu.addSeparator()
         for dock in self.findChildren(QDockWidget):
             view_menu.addAction(dock.toggleViewAction())
         self._refresh_recent()
@@ -499,6 +505,18 @@ class MainWindow(QMainWindow):
         path, _ = QFileDialog.getSaveFileName(self, "Save screenshot", "shvis.png", "PNG (*.png)")
         if path:
             self.save_screenshot(path)
+
+    def reset_camera(self) -> None:
+        """Every mesh in view, from where the camera looks now (Home)."""
+        self.plotter.reset_camera()
+
+    def frame_selected(self) -> None:
+        """The selected mesh fills the view, seen from the same direction (Ctrl+F)."""
+        index = self.model.selected
+        if index is None or index >= len(self.view.meshes):
+            self.reset_camera()
+            return
+        self.plotter.reset_camera(bounds=self.view.meshes[index].actor.GetBounds())
 
     def flush_panels(self) -> None:
         """Bring every panel up to date now (pending redraws are otherwise delayed)."""

@@ -319,3 +319,25 @@ def test_the_sample_panel_says_what_the_bake_traced(window, small_baked):
     window.model.add_mesh(MeshEntry("closed", bake(G.blob(600, seed=9), 2, "unshadowed")))
     samples.flush()
     assert "unshadowed, no rays" in samples.bake_label.text()
+
+
+def test_frame_selected_puts_its_bounds_in_view_and_reset_shows_all(window):
+    win = window
+    far = bake(G.blob(800, seed=10).translate((12.0, 0.0, 0.0)), 2, "unshadowed")
+    win.model.add_mesh(MeshEntry("far", far))
+    win.reset_camera()
+    w, h = win.plotter.window_size
+
+    def extent(mesh):
+        corners = np.array(np.meshgrid(*np.reshape(mesh.bounds, (3, 2)))).reshape(3, -1).T
+        xy = np.array([display_point(win, c) for c in corners])
+        return xy.min(axis=0), xy.max(axis=0)
+
+    for mesh in (win.model.meshes[0].baked, far):  # both inside after a reset
+        lo, hi = extent(mesh)
+        assert lo.min() >= -1 and hi[0] <= w + 1 and hi[1] <= h + 1
+    win.model.set_selected(1)
+    win.frame_selected()
+    lo, hi = extent(far)
+    assert lo.min() >= -1 and hi[0] <= w + 1 and hi[1] <= h + 1
+    assert max((hi - lo) / np.array([w, h])) > 0.5  # and it fills the view
