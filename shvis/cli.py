@@ -407,8 +407,16 @@ def join_dash_values(argv: Sequence[str]) -> list[str]:
     return out
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings as one line each (``shvis: warning: ...``), without Python's source lines."""
+    print(f"shvis: warning: {message}", file=file or sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``shvis``; returns the exit status."""
+    import warnings
+
+    warnings.showwarning = _show_warning
     args = build_parser().parse_args(join_dash_values(sys.argv[1:] if argv is None else argv))
     try:
         status = args.func(args)

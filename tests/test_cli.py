@@ -46,3 +46,22 @@ def test_bad_lmax_is_a_clear_error(tmp_path):
     assert res.returncode == 2
     assert "lmax must be in" in res.stderr
     assert not (tmp_path / "x.png").exists()
+
+
+def test_warnings_are_one_line_each(tmp_path):
+    import pyvista as pv
+
+    s = pv.Sphere(theta_resolution=16, phi_resolution=16).clean().triangulate()
+    f = s.regular_faces[:, [0, 2, 1]]  # wound inside out
+    pv.PolyData(s.points, np.hstack([np.full((len(f), 1), 3), f]).ravel()).save(
+        tmp_path / "inside_out.ply"
+    )
+    res = run_shvis(
+        "bake", str(tmp_path / "inside_out.ply"), "-o", str(tmp_path / "b.vtp"), "--rays", "16"
+    )
+    assert res.returncode == 0, res.stderr
+    lines = [x for x in res.stderr.splitlines() if x.strip()]
+    said = [x for x in lines if x.startswith("shvis: warning: ")]
+    assert len(said) == 1 and "turned 1 of 1 closed shells right side out" in said[0]
+    assert not [x for x in lines if "load_mesh(" in x]  # no Python source lines
+    assert "AO mean 1.000" in res.stdout  # baked right side out: nothing occludes a sphere
