@@ -132,9 +132,6 @@ class MainWindow(QMainWindow):
         self._action(files, "Open environment", self.open_env_dialog)
         self._action(files, "Bake...", self.bake_dialog)
         files.addSeparator()
-        self._action(files, "Reset camera", self.reset_camera)
-        self._action(files, "Frame selected", self.frame_selected)
-        files.addSeparator()
         group = QActionGroup(self)
         self.mode_actions = {}
         for mode, text in (
