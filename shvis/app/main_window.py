@@ -299,7 +299,7 @@ class MainWindow(QMainWindow):
             (self.ao_box, AO_AUTO_VALUE if d.ao_exponent == AUTO else d.ao_exponent),
         )
         yaw, pitch, _ = self.model.env_angles
-        for widget in (
+        controls = (
             self.lmax_box,
             self.exposure_box,
             self.gamma_box,
@@ -309,7 +309,8 @@ class MainWindow(QMainWindow):
             self.mode_box,
             self.yaw,
             self.pitch,
-        ):
+        )
+        for widget in controls:
             widget.blockSignals(True)
         try:
             self.lmax_box.setRange(0, self.model.max_lmax)
@@ -325,17 +326,7 @@ class MainWindow(QMainWindow):
             self.yaw.setValue(int(round(yaw)))
             self.pitch.setValue(int(round(pitch)))
         finally:
-            for widget in (
-                self.lmax_box,
-                self.exposure_box,
-                self.gamma_box,
-                self.scale_box,
-                self.ao_box,
-                self.operator_box,
-                self.mode_box,
-                self.yaw,
-                self.pitch,
-            ):
+            for widget in controls:
                 widget.blockSignals(False)
 
     def update_status(self) -> None:

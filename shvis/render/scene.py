@@ -9,7 +9,7 @@ for the +y/-y views (up = -Z / +Z). Environment rotations given as ``yaw,pitch,r
 from __future__ import annotations
 
 import hashlib
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -74,17 +74,7 @@ def baked_mesh(
     source = Path(spec).resolve() if spec != DEMO else DEMO
     key = hashlib.sha256(f"{source}|{orient}|{up}".encode()).hexdigest()
     out = cache_path(name, key, settings)
-    baked, _ = bake_cached(
-        mesh,
-        out,
-        lmax=settings.lmax,
-        mode=settings.mode,
-        rays=settings.rays,
-        scheme=settings.scheme,
-        seed=settings.seed,
-        progress=progress,
-    )
-    return baked
+    return bake_cached(mesh, out, **asdict(settings), progress=progress)[0]
 
 
 @dataclass
