@@ -308,11 +308,12 @@ class SHMeshController:
 
     # ------------------------------------------------------------------ internals
     def _resolve(self, state: DisplayState, light_lmax: int | None = None) -> DisplayState:
-        limit = min(self.baked_lmax, self.light_lmax if light_lmax is None else light_lmax)
+        light_lmax = self.light_lmax if light_lmax is None else light_lmax
+        limit = min(self.baked_lmax, light_lmax)
         if state.lmax > limit:
             raise ValueError(
                 f"lmax {state.lmax} exceeds what this mesh can show: bake lmax "
-                f"{self.baked_lmax}, light lmax {light_lmax or self.light_lmax}"
+                f"{self.baked_lmax}, light lmax {light_lmax}"
             )
         return state.resolved(self.bake_mode, limit)
 
