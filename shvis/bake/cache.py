@@ -14,6 +14,7 @@ import pyvista as pv
 
 from shvis.bake.settings import BakeSettings, settings_of
 from shvis.bake.transfer import bake, mesh_hash
+from shvis.bake.vtk_readers import read_mesh_file
 from shvis.io_utils import atomic_path
 
 
@@ -48,10 +49,7 @@ def load_baked(path: Path | str) -> pv.PolyData:
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"{path}: no such file")
-    try:
-        mesh = pv.read(str(path))
-    except Exception as exc:
-        raise ValueError(f"{path}: unreadable .vtp ({exc})") from exc
+    mesh = read_mesh_file(path)  # ValueError naming the file and VTK's reason
     if "sh_transfer" not in mesh.point_data or settings_of(mesh) is None:
         raise ValueError(
             f"{path}: not a shvis bake (no sh_transfer / bake settings); bake it "

@@ -7,8 +7,10 @@ normals survive. PLY and VTK/VTP files keep their vertex order and count (vertex
 comparison with other tools); other formats may be re-indexed by their readers.
 
 VRML goes through VTK's importer in a child process (:mod:`shvis.bake.vrml_worker`): the
-importer segfaults on some files and imports nothing from files with unknown fields; both
-become a ``ValueError`` naming the file.
+importer segfaults on some files and imports nothing from files with unknown fields; then
+shvis' own reader (:mod:`shvis.bake.vrml`) takes the file, with a :class:`MeshWarning`
+naming what it skipped. Other formats go through VTK's readers quietly
+(:mod:`shvis.bake.vtk_readers`): their complaints end up in the ``ValueError``.
 """
 
 from __future__ import annotations
@@ -22,10 +24,13 @@ from pathlib import Path
 
 import numpy as np
 import pyvista as pv
+from vtkmodules.util.numpy_support import vtk_to_numpy
 
 from shvis.bake.normals import MeshReport, diagnose, vertex_normals
 from shvis.bake.orient import ORIENT_MODES, to_y_up
 from shvis.bake.orient import orient as orient_shells
+from shvis.bake.vrml import read_text, read_vrml
+from shvis.bake.vtk_readers import read_mesh_file
 
 MESH_SUFFIXES = (".wrl", ".vrml", ".ply", ".obj", ".stl", ".vtk", ".vtp")
 ORDER_PRESERVING = (".ply", ".vtk", ".vtp")
@@ -56,34 +61,32 @@ def load_mesh(path: Path | str, orient: str = "auto", up: str = "y") -> pv.PolyD
         raise ValueError(
             f"{path}: unknown mesh type {suffix!r}; expected one of {', '.join(MESH_SUFFIXES)}"
         )
-    raw = _read_vrml(path) if suffix in (".wrl", ".vrml") else _read_with_vtk(path, suffix)
+    raw = _read_vrml(path) if suffix in (".wrl", ".vrml") else read_mesh_file(path)
     return prepare_mesh(raw, str(path), keep_order=suffix in ORDER_PRESERVING, orient=orient, up=up)
 
 
-def _read_with_vtk(path: Path, suffix: str) -> pv.DataSet:
-    try:
-        if suffix == ".stl":
-            from vtkmodules.vtkIOGeometry import vtkSTLReader
-
-            reader = vtkSTLReader()
-            reader.SetFileName(str(path))
-            reader.ScalarTagsOn()  # one label per solid
-            reader.Update()
-            data = pv.wrap(reader.GetOutput())
-            if "STLSolidLabeling" in data.cell_data:
-                data.cell_data["part_id"] = np.asarray(data.cell_data["STLSolidLabeling"], int)
-        else:
-            data = pv.read(str(path))
-            if "GroupIds" in data.cell_data:
-                data.cell_data["part_id"] = np.asarray(data.cell_data["GroupIds"], int)
-    except Exception as exc:  # VTK readers raise a variety of errors
-        raise ValueError(f"{path}: unreadable {suffix} file ({exc})") from exc
-    if isinstance(data, pv.MultiBlock):
-        data = data.combine()
-    return data
-
-
 def _read_vrml(path: Path) -> pv.DataSet:
+    """VTK's importer (in a child process) where it imports something, else shvis' reader."""
+    read_text(path)  # empty, VRML 1.0 or no header: say so before starting anything
+    try:
+        return _import_with_vtk(path)
+    except _NothingImported as exc:
+        why = str(exc)
+    mesh, notes = read_vrml(path)
+    warnings.warn(
+        f"{path}: {why}; read with shvis' VRML reader"
+        + (f" (skipped {'; '.join(notes)})" if notes else ""),
+        MeshWarning,
+        stacklevel=3,
+    )
+    return mesh
+
+
+class _NothingImported(Exception):
+    """VTK's importer crashed or found no geometry: the reason, for the warning."""
+
+
+def _import_with_vtk(path: Path) -> pv.DataSet:
     with tempfile.TemporaryDirectory(prefix="shvis-vrml-") as tmp:
         out = Path(tmp) / "merged.vtp"
         try:
@@ -99,18 +102,11 @@ def _read_vrml(path: Path) -> pv.DataSet:
                 f"{path}: VTK's VRML importer did not finish in {VRML_TIMEOUT_S} s"
             ) from exc
         if res.returncode < 0:
-            raise ValueError(
-                f"{path}: VTK's VRML importer crashed (signal {-res.returncode}); "
-                "the file may use nodes it cannot read"
-            )
+            raise _NothingImported(f"VTK's VRML importer crashed (signal {-res.returncode})")
         if res.returncode == 3 or (res.returncode == 0 and not out.exists()):
-            raise ValueError(
-                f"{path}: VTK's VRML importer found no geometry (it imports "
-                "nothing from files with fields it does not know)"
-            )
+            raise _NothingImported("VTK's VRML importer found no geometry")
         if res.returncode != 0:
-            last = (res.stderr.strip().splitlines() or ["unknown error"])[-1]
-            raise ValueError(f"{path}: VRML import failed: {last}")
+            raise _NothingImported(f"VTK's VRML importer failed (exit {res.returncode})")
         return pv.read(out)
 
 
@@ -128,6 +124,7 @@ def prepare_mesh(
     if orient not in ORIENT_MODES:
         raise ValueError(f"orient must be one of {', '.join(ORIENT_MODES)}, got {orient!r}")
     surface = data if isinstance(data, pv.PolyData) else data.extract_surface(algorithm=None)
+    _check_polygons(surface, source)
     n_points = surface.n_points
     tri = surface.triangulate()
     faces = _triangles(tri, source)
@@ -162,7 +159,9 @@ def prepare_mesh(
     mesh.point_data["Normals"] = normals
     mesh.point_data.active_normals_name = "Normals"
     mesh.field_data["flipped_shells"] = [orientation.flipped_shells]
-    mesh.field_data["inward_shells"] = [orientation.inward_closed_shells]
+    mesh.field_data["inward_shells"] = [
+        orientation.inward_closed_shells + orientation.inward_open_shells
+    ]
     mesh.point_data["part_id"] = point_part.astype(np.int32)
     mesh.cell_data["part_id"] = cell_part.astype(np.int32)
     _attach_report(mesh, report, source)
@@ -173,6 +172,18 @@ def prepare_mesh(
     if lines:
         warnings.warn(f"{source}: " + "; ".join(lines), MeshWarning, stacklevel=3)
     return mesh
+
+
+def _check_polygons(surface: pv.PolyData, source: str) -> None:
+    """Refuse polygons with fewer than 3 vertices: readers leave them where a file ends early."""
+    offsets = vtk_to_numpy(surface.GetPolys().GetOffsetsArray())
+    sizes = np.diff(offsets) if offsets.size else np.zeros(0, int)
+    short = int((sizes < 3).sum())
+    if short:
+        raise ValueError(
+            f"{source}: {short} of {len(sizes)} faces have fewer than 3 vertices "
+            "(a truncated file?)"
+        )
 
 
 def _triangles(tri: pv.PolyData, source: str) -> np.ndarray:

@@ -7,7 +7,9 @@ Orientation modes (``--orient``):
 
 ``"auto"``  every closed shell (no boundary edges) whose signed volume is negative -- its
             faces wound inward, its normals pointing in, so every ray is blocked and AO is
-            0 -- is turned over (faces rewound, normals negated); open shells are kept;
+            0 -- is turned over (faces rewound, normals negated); an open shell is turned
+            over when rays from its faces escape the whole scene clearly more often
+            against the faces' normals than along them (:func:`open_shells_inward`);
 ``"keep"``  nothing changes (inward shells are still counted and warned about);
 ``"flip"``  every shell is turned over.
 
@@ -23,8 +25,14 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
+from shvis.bake.embree import RayScene
+
 ORIENT_MODES: tuple[str, ...] = ("auto", "keep", "flip")
 UP_AXES: tuple[str, ...] = ("y", "z")
+#: Faces sampled per open shell for the outside test, and the escape-rate margin that
+#: must separate the two sides before a shell is turned (a flat sheet ties: kept).
+OPEN_SHELL_SAMPLES = 512
+OPEN_SHELL_MARGIN = 0.15
 
 #: Z-up data to the Y-up world: ``Rx(-90 deg)``.
 Z_UP_TO_Y_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
@@ -38,20 +46,26 @@ class Orientation:
     closed_shells: int
     inward_closed_shells: int
     flipped_shells: int
+    inward_open_shells: int = 0
 
     def warning(self, mode: str) -> str | None:
         """One line for the user, or None when there is nothing to say."""
+        open_shells = self.shells - self.closed_shells
+        found = (
+            f"{self.inward_closed_shells} of {self.closed_shells} closed shells (signed "
+            f"volume < 0) and {self.inward_open_shells} of {open_shells} open shells (rays "
+            "escape behind their faces)"
+        )
         if mode == "auto" and self.flipped_shells:
+            return f"turned {found} right side out; --orient keep leaves them"
+        if (
+            mode == "keep"
+            and self.flipped_shells == 0
+            and (self.inward_closed_shells or self.inward_open_shells)
+        ):
             return (
-                f"turned {self.flipped_shells} of {self.closed_shells} closed shells right "
-                "side out (they were wound inward: signed volume < 0); --orient keep leaves "
-                "them"
-            )
-        if mode == "keep" and self.inward_closed_shells:
-            return (
-                f"{self.inward_closed_shells} of {self.closed_shells} closed shells are wound "
-                "inward (signed volume < 0): their normals point in and they will bake black; "
-                "--orient auto turns them"
+                f"{found} are wound inward: their normals point in and they will bake "
+                "black; --orient auto turns them"
             )
         if mode == "flip":
             return f"turned all {self.shells} shells over (--orient flip)"
@@ -97,7 +111,9 @@ def orient(
     labels = face_shells(faces, len(points))
     n_shells = int(labels.max() + 1) if len(labels) else 0
     closed = closed_shells(faces, labels)
-    inward = closed & (signed_volumes(points, faces, labels) < 0)
+    inward_closed = closed & (signed_volumes(points, faces, labels) < 0)
+    inward_open = open_shells_inward(points, faces, labels, ~closed)
+    inward = inward_closed | inward_open
     turn = np.ones(n_shells, bool) if mode == "flip" else (inward if mode == "auto" else None)
     faces, normals = faces.copy(), normals.copy()
     flipped = 0
@@ -107,7 +123,64 @@ def orient(
         vertices = np.unique(faces[face_turn])
         normals[vertices] = -normals[vertices]
         flipped = int(turn.sum())
-    return faces, normals, Orientation(n_shells, int(closed.sum()), int(inward.sum()), flipped)
+    found = Orientation(
+        n_shells, int(closed.sum()), int(inward_closed.sum()), flipped, int(inward_open.sum())
+    )
+    return faces, normals, found
+
+
+def open_shells_inward(
+    points: np.ndarray, faces: np.ndarray, labels: np.ndarray, is_open: np.ndarray
+) -> np.ndarray:
+    """Boolean per shell label: an open shell whose faces look inward.
+
+    From up to :data:`OPEN_SHELL_SAMPLES` faces of each open shell, one ray leaves the
+    centroid along the face's winding normal and one against it; a ray *escapes* when its
+    first hit is not on its own shell. An outward surface lets more rays escape on its
+    front than on its back (a bowl's outside sees the sky; its inside sees itself), so a
+    shell is inward when its back-side escape rate beats the front by
+    :data:`OPEN_SHELL_MARGIN`. Only the shell's own faces count as blocking: two sheets
+    facing each other (a disc over a floor) are each a tie and kept. Closed shells
+    (``is_open`` False) are never marked here.
+    """
+    inward = np.zeros(len(is_open), dtype=bool)
+    open_ids = np.flatnonzero(is_open)
+    if open_ids.size == 0:
+        return inward
+    candidates = np.flatnonzero(is_open[labels])
+    shuffled = np.random.default_rng(0).permutation(candidates)
+    grouped = shuffled[np.argsort(labels[shuffled], kind="stable")]
+    group_label = labels[grouped]
+    first = np.searchsorted(group_label, group_label, side="left")
+    sample = grouped[np.arange(len(grouped)) - first < OPEN_SHELL_SAMPLES]
+    a, b, c = (points[faces[sample, k]] for k in range(3))
+    normal = np.cross(b - a, c - a)
+    length = np.linalg.norm(normal, axis=1)
+    good = length > 0
+    sample, normal = sample[good], normal[good] / length[good, None]
+    centroid = (a[good] + b[good] + c[good]) / 3.0
+    scale = float(np.ptp(points, axis=0).max()) or 1.0
+    lift = 1e-4 * scale * normal
+    shell = labels[sample]
+    scene = RayScene(points, faces)
+    try:
+        front_free, back_free = (
+            _leaves_own_shell(scene, centroid + sign * lift, sign * normal, shell, labels)
+            for sign in (1.0, -1.0)
+        )
+    finally:
+        scene.close()
+    count = np.maximum(np.bincount(shell, minlength=len(is_open)), 1)
+    front = np.bincount(shell, weights=front_free, minlength=len(is_open)) / count
+    back = np.bincount(shell, weights=back_free, minlength=len(is_open)) / count
+    inward[open_ids] = back[open_ids] > front[open_ids] + OPEN_SHELL_MARGIN
+    return inward
+
+
+def _leaves_own_shell(scene, origins, dirs, shell, labels) -> np.ndarray:
+    """True where the ray's first hit is nothing, or a face of another shell."""
+    hit = np.asarray(scene.intersect(origins, dirs)["primID"])
+    return (hit < 0) | (labels[np.maximum(hit, 0)] != shell)
 
 
 def to_y_up(points: np.ndarray, normals: np.ndarray | None, up: str):

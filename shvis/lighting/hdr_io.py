@@ -7,6 +7,7 @@ with a :class:`BadPixelWarning` -- never passed on silently.
 
 from __future__ import annotations
 
+import re
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,8 +16,11 @@ import numpy as np
 import OpenEXR
 
 from shvis.io_utils import atomic_path
+from shvis.native_output import captured_native_output
+from shvis.vtk_messages import captured_vtk_messages, useful_lines
 
 HDR_SUFFIXES = (".exr", ".hdr", ".pic")
+EXR_MAGIC = bytes([0x76, 0x2F, 0x31, 0x01])
 
 
 class BadPixelWarning(UserWarning):
@@ -75,33 +79,54 @@ def read_exr(path: Path | str, part: int | str | None = None) -> np.ndarray:
     """
     path = Path(path)
     _check_exists(path)
-    try:
-        exr = OpenEXR.File(str(path), separate_channels=False)
-        parts = list(exr.parts)
-    except Exception as exc:  # the bindings raise RuntimeError/OSError variants
-        raise ValueError(f"{path}: not a readable OpenEXR file ({exc})") from exc
-    if not parts:
-        raise ValueError(f"{path}: the OpenEXR file has no parts")
-    if part is None:
-        candidates = [p for p in parts if _colour_channels(p.channels) is not None]
-        if not candidates:
-            names = sorted({n for p in parts for n in p.channels})
-            raise ValueError(f"{path}: no RGB, RGBA or Y channels (found: {', '.join(names)})")
-        chosen = candidates[0]
-    else:
-        matches = [p for i, p in enumerate(parts) if part in (i, p.name())]
-        if not matches:
-            raise ValueError(f"{path}: no part {part!r}; parts are {[p.name() for p in parts]}")
-        chosen = matches[0]
-    try:
-        rgb = _colour_channels(chosen.channels)
-    except Exception as exc:
-        raise ValueError(f"{path}: cannot decode pixels ({exc})") from exc
+    with path.open("rb") as handle:
+        magic = handle.read(4)
+    if not magic:
+        raise ValueError(f"{path}: empty file")
+    if magic != EXR_MAGIC:
+        raise ValueError(f"{path}: not an OpenEXR file (no EXR magic number)")
+    parts, chosen, rgb, failure = [], None, None, None
+    with captured_native_output() as printed:
+        try:
+            exr = OpenEXR.File(str(path), separate_channels=False)
+            parts = list(exr.parts)
+            chosen = _choose_part(path, parts, part) if parts else None
+            rgb = _colour_channels(chosen.channels) if chosen is not None else None
+        except ValueError:
+            raise
+        except Exception as exc:  # the bindings raise RuntimeError/OSError variants
+            failure = str(exc)
+    complaints = [line for line in printed if "EXR_ERR" in line or "xception" in line]
+    if failure is not None or complaints or not parts:
+        reason = _exr_reason(complaints) or failure or "no readable parts"
+        raise ValueError(f"{path}: truncated or corrupt OpenEXR file: {reason}")
     if rgb is None:
         raise ValueError(f"{path}: part {chosen.name()!r} has no RGB, RGBA or Y channels")
     if rgb.shape[0] == 0 or rgb.shape[1] == 0:
         raise ValueError(f"{path}: image has zero size")
     return rgb.astype(np.float32)
+
+
+def _choose_part(path: Path, parts: list, part: int | str | None):
+    """The part asked for, or the first with colour channels."""
+    if part is None:
+        candidates = [p for p in parts if _colour_channels(p.channels) is not None]
+        if not candidates:
+            names = sorted({n for p in parts for n in p.channels})
+            raise ValueError(f"{path}: no RGB, RGBA or Y channels (found: {', '.join(names)})")
+        return candidates[0]
+    matches = [p for i, p in enumerate(parts) if part in (i, p.name())]
+    if not matches:
+        raise ValueError(f"{path}: no part {part!r}; parts are {[p.name() for p in parts]}")
+    return matches[0]
+
+
+def _exr_reason(printed: list[str]) -> str | None:
+    """OpenEXR's most specific printed line, without the file name and error code."""
+    coded = [line for line in printed if "EXR_ERR" in line]
+    if not coded:
+        return printed[-1] if printed else None
+    return re.sub(r"^.*?\(EXR_ERR_\w+\)\s*", "", coded[-1])
 
 
 def _colour_channels(channels: dict) -> np.ndarray | None:
@@ -138,19 +163,20 @@ def read_hdr(path: Path | str) -> np.ndarray:
 
     path = Path(path)
     _check_exists(path)
+    if path.stat().st_size == 0:
+        raise ValueError(f"{path}: empty file")
     reader = vtkHDRReader()
     if not reader.CanReadFile(str(path)):
-        raise ValueError(f"{path}: not a Radiance HDR (RGBE) file")
-    errors: list[str] = []
-    reader.AddObserver("ErrorEvent", lambda obj, event: errors.append(event))
+        raise ValueError(f"{path}: not a Radiance HDR (RGBE) file (no '#?' header)")
     reader.SetFileName(str(path))
-    reader.GetExecutive().AddObserver("ErrorEvent", lambda obj, event: errors.append(event))
-    reader.Update()
+    with captured_vtk_messages() as messages:
+        reader.Update()
     image = reader.GetOutput()
     w, h, _ = image.GetDimensions()
     scalars = image.GetPointData().GetScalars()
-    if errors or scalars is None or w * h == 0:
-        raise ValueError(f"{path}: unreadable or truncated Radiance HDR file")
+    if messages or scalars is None or w * h == 0:
+        reason = (useful_lines(messages) or ["no pixels"])[0]
+        raise ValueError(f"{path}: truncated or corrupt Radiance HDR file: {reason}")
     data = vtk_to_numpy(scalars).reshape(h, w, -1)[..., :3]
     return np.ascontiguousarray(data[::-1], dtype=np.float32)  # VTK rows run bottom-up
 

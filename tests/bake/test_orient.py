@@ -117,3 +117,33 @@ def _match(a, b):
     dist, idx = cKDTree(np.asarray(b.points)).query(np.asarray(a.points))
     assert dist.max() < 1e-6
     return idx
+
+
+def bowl():
+    """An open hemispherical bowl (opening up), wound outward like pv.Sphere."""
+    b = pv.Sphere(theta_resolution=40, phi_resolution=40, end_phi=100).clean().triangulate()
+    b.point_data.clear()
+    return b
+
+
+def test_inside_out_open_bowl_is_turned_and_its_ao_matches_the_right_one():
+    right, said_right = prepare(bowl(), "auto")
+    fixed, said = prepare(reversed_faces(bowl()), "auto")
+    assert not said_right
+    assert any("1 of 1 open shells" in s for s in said)
+    np.testing.assert_allclose(fixed.point_data["Normals"], right.point_data["Normals"], atol=1e-9)
+    kept, said_keep = prepare(reversed_faces(bowl()), "keep")
+    assert any("wound inward" in s for s in said_keep)
+    ao = {k: bake(m, 1, "shadowed", 64)["ao"].mean() for k, m in [("r", right), ("k", kept)]}
+    # outward normals: the outside sees the sky; kept inside-out, the AO rays start inward
+    assert ao["r"] > ao["k"] + 0.1
+
+
+def test_sheets_facing_each_other_are_kept():
+    """A disc over a floor and a lone plane tie in the outside test: nothing is turned."""
+    floor = pv.Plane(direction=(0, 1, 0), i_resolution=4, j_resolution=4).triangulate()
+    disc = pv.Disc(center=(0, 0.5, 0), outer=0.3, normal=(0, -1, 0), c_res=24).triangulate()
+    for scene in (floor, floor.merge(disc, merge_points=False), reversed_faces(floor)):
+        mesh = pv.PolyData(scene.points, scene.faces)
+        _, said = prepare(mesh, "auto")
+        assert not any("right side out" in s for s in said), said

@@ -42,5 +42,5 @@ def test_bad_files_give_one_line_and_exit_2(tmp_path):
     assert res.returncode == 2 and "missing.exr: no such file" in res.stderr
     (tmp_path / "junk.exr").write_text("junk")
     res = shvis("env", "info", str(tmp_path / "junk.exr"))
-    assert res.returncode == 2 and "junk.exr: not a readable OpenEXR file" in res.stderr
+    assert res.returncode == 2 and "junk.exr: not an OpenEXR file" in res.stderr
     assert "Traceback" not in res.stderr

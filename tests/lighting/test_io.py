@@ -158,8 +158,8 @@ def test_bad_pixels_counted_clamped_and_warned(tmp_path):
     "make, match",
     [
         (lambda p: None, "no such file"),
-        (lambda p: p.write_text("not an exr"), "not a readable OpenEXR"),
-        (lambda p: p.write_bytes(b"\x76\x2f\x31\x01" + b"\x00" * 40), "not a readable OpenEXR"),
+        (lambda p: p.write_text("not an exr"), "not an OpenEXR file"),
+        (lambda p: p.write_bytes(b"\x76\x2f\x31\x01" + b"\x00" * 40), "corrupt OpenEXR file"),
     ],
 )
 def test_unreadable_files_name_the_file(tmp_path, make, match):
