@@ -1,34 +1,59 @@
-"""Baking off the GUI thread, with progress, ETA and cancellation.
+"""Loading and baking off the GUI thread, with progress, ETA and cancellation.
 
-A :class:`BakeJob` runs :func:`shvis.bake.bake_cached` in a ``QThread`` (Embree releases
-the GIL, so the view stays interactive). Cancelling raises ``BakeCancelled`` inside the
-bake: nothing is written and the model keeps its old result.
+A :class:`BakeJob` runs in a ``QThread``: it reads the mesh file when given a loader
+(a 200k-vertex file takes over a second to read and check), then
+:func:`shvis.bake.bake_cached` into the cache folder. The bake traces with one thread
+fewer than the machine has cores (at least one), so the view keeps a core and stays
+interactive (Embree releases the GIL). Cancelling raises ``BakeCancelled`` inside the
+bake: nothing is written and the model keeps its old result. What loading and baking
+warn about (:class:`~shvis.bake.MeshWarning` and the like) is collected in
+:attr:`BakeJob.warnings` and sent, line by line, through :attr:`BakeJob.warned`.
 """
 
 from __future__ import annotations
 
+import os
 import time
-from pathlib import Path
+import warnings
+from collections.abc import Callable
+from dataclasses import asdict
 
 import pyvista as pv
 from PyQt5.QtCore import QThread, pyqtSignal
 
 from shvis.bake import BakeCancelled, bake_cached
+from shvis.bake.cache import cache_path
+from shvis.bake.settings import BakeSettings
+from shvis.bake.transfer import mesh_hash
+
+
+def gui_bake_threads() -> int:
+    """Tracing threads for a bake the GUI waits on: all cores but one, at least one."""
+    return max(1, (os.cpu_count() or 2) - 1)
 
 
 class BakeJob(QThread):
-    """One bake; signals carry the result or the reason it ended."""
+    """One load-and-bake; signals carry the result or the reason it ended."""
 
     progress = pyqtSignal(int, int, float)  # done, total, eta seconds
     succeeded = pyqtSignal(object)  # the baked PolyData
     failed = pyqtSignal(str)
     cancelled = pyqtSignal()
+    warned = pyqtSignal(str)
 
-    def __init__(self, mesh: pv.PolyData, cache_path: Path, settings: dict, parent=None) -> None:
+    def __init__(
+        self,
+        mesh: pv.PolyData | Callable[[], pv.PolyData],
+        name: str,
+        settings: BakeSettings,
+        parent=None,
+    ) -> None:
         super().__init__(parent)
         self.mesh = mesh
-        self.cache_path = Path(cache_path)
+        self.name = name
         self.settings = settings
+        self.warnings: list[str] = []
+        self.stage = "load"  # then "bake": where a failure happened
         self._cancel = False
 
     def cancel(self) -> None:
@@ -36,7 +61,7 @@ class BakeJob(QThread):
         self._cancel = True
 
     def run(self) -> None:
-        """Bake in this thread; exactly one of the result signals fires."""
+        """Load (if asked) and bake in this thread; exactly one result signal fires."""
         start = time.perf_counter()
 
         def progress(done: int, total: int) -> None:
@@ -45,15 +70,26 @@ class BakeJob(QThread):
             self.progress.emit(done, total, eta)
 
         try:
-            baked, _ = bake_cached(
-                self.mesh,
-                self.cache_path,
-                progress=progress,
-                cancel=lambda: self._cancel,
-                **self.settings,
-            )
+            with warnings.catch_warnings(record=True) as seen:
+                warnings.simplefilter("always")
+                mesh = self.mesh() if callable(self.mesh) else self.mesh
+                self.stage = "bake"
+                path = cache_path(self.name, mesh_hash(mesh), self.settings)
+                baked, _ = bake_cached(
+                    mesh,
+                    path,
+                    progress=progress,
+                    cancel=lambda: self._cancel,
+                    threads=gui_bake_threads(),
+                    **asdict(self.settings),
+                )
+            for w in seen:
+                self.warnings.append(str(w.message))
+                self.warned.emit(str(w.message))
         except BakeCancelled:
             self.cancelled.emit()
+        except (ValueError, OSError) as exc:  # bad input: the message names the file
+            self.failed.emit(str(exc))
         except Exception as exc:  # reported to the user in a dialog, never a crash
             self.failed.emit(f"{type(exc).__name__}: {exc}")
         else:

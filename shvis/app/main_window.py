@@ -8,6 +8,7 @@ bakes go to the cache folder, never next to the user's files.
 from __future__ import annotations
 
 import sys
+import warnings
 from pathlib import Path
 
 from PyQt5.QtCore import QSettings, Qt, QTimer, pyqtSignal
@@ -30,6 +31,8 @@ from pyvistaqt import QtInteractor
 from shvis.app.bake_job import BakeJob
 from shvis.app.dialogs import BakeProgressDialog, BakeSettingsDialog
 from shvis.app.interaction import Interaction
+from shvis.app.log_panel import LogPanel
+from shvis.app.mesh_list import MeshListPanel
 from shvis.app.model import MeshEntry, SceneModel
 from shvis.app.panels.ao import AOPanel
 from shvis.app.panels.benchmarks import BenchmarksPanel
@@ -39,7 +42,6 @@ from shvis.app.panels.sparsity import SparsityPanel
 from shvis.app.panels.spectrum import SpectrumPanel
 from shvis.app.view import SceneView
 from shvis.bake import load_mesh
-from shvis.bake.cache import cache_path
 from shvis.bake.display import AUTO, PLAIN_MODES
 from shvis.bake.mesh_io import MESH_SUFFIXES
 from shvis.bake.orient import ORIENT_MODES, UP_AXES
@@ -49,6 +51,13 @@ from shvis.lighting.hdr_io import HDR_SUFFIXES
 from shvis.lighting.tonemap import OPERATORS, SRGB, CameraResponse
 
 MAX_RECENT = 8
+#: What the workbench bakes a mesh with unless told otherwise: 256 spherical-Fibonacci
+#: rays (at 128, sunny maps show speckle; Fibonacci has 0.55-0.6x stratified's noise).
+GUI_BAKE = BakeSettings(rays=256, scheme="fibonacci")
+#: Size the window asks for; it takes 90 % of the screen's free area when that is less.
+PREFERRED_SIZE = (1500, 950)
+#: Narrower than this (a 1280 x 720 screen), the bottom panels share one tabbed dock.
+COMPACT_WIDTH = 1400
 #: Gamma box value standing for sRGB, AO^k box value standing for "auto".
 GAMMA_SRGB_VALUE = 0.0
 AO_AUTO_VALUE = -1.0
@@ -69,7 +78,7 @@ class MainWindow(QMainWindow):
         self.batch = batch  # screenshot runs: errors go to stderr, no modal dialogs
         self.errors: list[str] = []
         self.setWindowTitle("shvis -- spherical-harmonics lighting workbench")
-        self._fit_screen(1500, 950)
+        self._fit_screen(*PREFERRED_SIZE)
         self.setAcceptDrops(True)
         self.model = model or SceneModel()
         self.settings = settings or QSettings("shvis", "workbench")
@@ -120,23 +129,44 @@ class MainWindow(QMainWindow):
         for dock in docks[right][1:]:
             self.tabifyDockWidget(docks[right][0], dock)
         docks[right][0].raise_()
+        self.mesh_list = MeshListPanel(self.model, self.frame_selected, self.bake_dialog, self)
+        self.log = LogPanel(self)
+        left = self._dock(self.mesh_list, Qt.LeftDockWidgetArea)
+        self.tabifyDockWidget(left, self._dock(self.log, Qt.LeftDockWidgetArea))
+        left.raise_()
         first, *others = docks[bottom]
+        compact = self.width() < COMPACT_WIDTH  # a small screen: the view keeps its room
         for dock in others:
-            self.splitDockWidget(first, dock, Qt.Horizontal)
-            first = dock
+            if compact:
+                self.tabifyDockWidget(docks[bottom][0], dock)
+            else:
+                self.splitDockWidget(first, dock, Qt.Horizontal)
+                first = dock
+        docks[bottom][0].raise_()
+        # the view gets about half the width and two thirds of the height
+        w, h = self.width(), self.height()
+        self.resizeDocks([left, docks[right][0]], [w // 5, w // 4], Qt.Horizontal)
+        self.resizeDocks([docks[bottom][0]], [int(h * (0.3 if compact else 0.36))], Qt.Vertical)
+
+    def _dock(self, widget: QWidget, area) -> QDockWidget:
+        dock = QDockWidget(widget.title, self)
+        dock.setObjectName(type(widget).__name__)
+        dock.setWidget(widget)
+        self.addDockWidget(area, dock)
+        return dock
 
     def _build_toolbar(self) -> None:
         files = self.addToolBar("Files")
         files.setObjectName("FilesToolbar")
         self._action(files, "Open mesh", self.open_mesh_dialog)
-        self._action(files, "Open environment", self.open_env_dialog)
+        self._action(files, "Open env", self.open_env_dialog).setToolTip("Open environment")
         self._action(files, "Bake...", self.bake_dialog)
         files.addSeparator()
         group = QActionGroup(self)
         self.mode_actions = {}
         for mode, text in (
             ("camera", "Camera"),
-            ("environment", "Rotate environment"),
+            ("environment", "Rotate env"),
             ("object", "Move object"),
         ):
             action = QAction(text, self, checkable=True)
@@ -145,8 +175,14 @@ class MainWindow(QMainWindow):
             files.addAction(action)
             self.mode_actions[mode] = action
         self.mode_actions["camera"].setChecked(True)
-        bar = self.addToolBar("Lighting")
-        bar.setObjectName("LightingToolbar")
+        files.addSeparator()
+        self._action(files, "Reset", self.reset_camera).setToolTip("Reset camera (Home)")
+        self._action(files, "Frame", self.frame_selected).setToolTip("Frame selected (Ctrl+F)")
+        light_bar = self.addToolBar("Light")
+        light_bar.setObjectName("LightToolbar")
+        self.addToolBarBreak()
+        bar = self.addToolBar("Display")
+        bar.setObjectName("DisplayToolbar")
         self.lmax_box = QSpinBox()
         self.lmax_box.valueChanged.connect(lambda v: self._change(lmax=v))
         self.exposure_box = QDoubleSpinBox()
@@ -185,25 +221,30 @@ class MainWindow(QMainWindow):
         self.pitch = QSlider(Qt.Horizontal)
         self.pitch.setRange(-90, 90)
         for s in (self.yaw, self.pitch):
-            s.setFixedWidth(120)
+            s.setFixedWidth(90)
             s.valueChanged.connect(
                 lambda _: self.model.set_env_angles(
                     self.yaw.value(), self.pitch.value(), self.model.env_angles[2]
                 )
             )
-        for label, widget in (
-            ("lmax", self.lmax_box),
-            ("exposure EV", self.exposure_box),
-            ("gamma", self.gamma_box),
-            ("tonemap", self.operator_box),
-            ("mode", self.mode_box),
-            ("SH scale", self.scale_box),
-            ("AO^k", self.ao_box),
-            ("env yaw", self.yaw),
-            ("pitch", self.pitch),
+        self.mode_box.setMinimumContentsLength(8)
+        for toolbar, label, widget in (
+            (bar, "mode", self.mode_box),
+            (bar, "lmax", self.lmax_box),
+            (bar, "EV", self.exposure_box),
+            (bar, "gamma", self.gamma_box),
+            (bar, "tonemap", self.operator_box),
+            (light_bar, "SH scale", self.scale_box),
+            (light_bar, "AO^k", self.ao_box),
+            (light_bar, "yaw", self.yaw),
+            (light_bar, "pitch", self.pitch),
         ):
-            bar.addWidget(QLabel(f" {label} "))
-            bar.addWidget(widget)
+            toolbar.addWidget(QLabel(f" {label} "))
+            toolbar.addWidget(widget)
+        self.toolbar_controls = (
+            self.mode_box, self.lmax_box, self.exposure_box, self.gamma_box,
+            self.operator_box, self.scale_box, self.ao_box, self.yaw, self.pitch,
+        )  # fmt: skip
 
     def _build_menus(self) -> None:
         file_menu = self.menuBar().addMenu("&File")
@@ -299,17 +340,7 @@ class MainWindow(QMainWindow):
             (self.ao_box, AO_AUTO_VALUE if d.ao_exponent == AUTO else d.ao_exponent),
         )
         yaw, pitch, _ = self.model.env_angles
-        controls = (
-            self.lmax_box,
-            self.exposure_box,
-            self.gamma_box,
-            self.scale_box,
-            self.ao_box,
-            self.operator_box,
-            self.mode_box,
-            self.yaw,
-            self.pitch,
-        )
+        controls = self.toolbar_controls
         for widget in controls:
             widget.blockSignals(True)
         try:
@@ -347,10 +378,17 @@ class MainWindow(QMainWindow):
     def show_error(self, title: str, message: str) -> None:
         """A modal error dialog (stderr in batch runs); the scene is left as it was."""
         self.errors.append(f"{title}: {message}")
+        self.log.add("error", f"{title}: {message}")
+        self.statusBar().showMessage(f"{title}: {message}", 10000)
         if self.batch:
             print(f"shvis: {title}: {message}", file=sys.stderr)
             return
         QMessageBox.critical(self, title, message)
+
+    def warn(self, message: str) -> None:
+        """A warning for the log dock and, for ten seconds, the status bar."""
+        self.log.add("warning", message)
+        self.statusBar().showMessage(message, 10000)
 
     def open_mesh_dialog(self) -> None:
         """Ask for a mesh file and open it."""
@@ -388,10 +426,14 @@ class MainWindow(QMainWindow):
     def open_environment(self, path: str) -> bool:
         """Load an EXR/.hdr; on failure show the error and keep the current environment."""
         try:
-            env = Environment.load(path)
+            with warnings.catch_warnings(record=True) as seen:
+                warnings.simplefilter("always")
+                env = Environment.load(path)
         except (ValueError, OSError) as exc:
             self.show_error("Cannot open environment", str(exc))
             return False
+        for w in seen:
+            self.warn(str(w.message))
         self.model.set_environment(env)
         self._remember(path)
         return True
@@ -401,12 +443,15 @@ class MainWindow(QMainWindow):
     ) -> BakeJob | MeshEntry | None:
         """Open a mesh; None (and a dialog) on bad input.
 
-        A shvis bake (``.vtp``) joins the scene as it is; any other mesh is baked off the
-        GUI thread and joins when done.
+        A shvis bake (``.vtp``) joins the scene as it is; any other mesh is read and baked
+        off the GUI thread (a :class:`BakeJob`) and joins when done; a file that cannot be
+        read then gets its dialog.
         """
+        if not Path(path).is_file():
+            self.show_error("Cannot open mesh", f"{path}: no such file")
+            return None
         try:
             baked = self._existing_bake(path) if settings is None else None
-            mesh = None if baked is not None else load_mesh(path, **self.import_options)
         except (ValueError, OSError) as exc:
             self.show_error("Cannot open mesh", str(exc))
             return None
@@ -420,7 +465,10 @@ class MainWindow(QMainWindow):
                 self.show_error("Cannot show the bake", f"{path}: {exc}")
                 return None
             return entry
-        return self.start_bake(mesh, Path(path).stem, settings, source=path)
+        options = dict(self.import_options)
+        return self.start_bake(
+            lambda: load_mesh(path, **options), Path(path).stem, settings, source=path
+        )
 
     @staticmethod
     def _existing_bake(path: str):
@@ -442,19 +490,15 @@ class MainWindow(QMainWindow):
         source=None,
         replace: int | None = None,
     ) -> BakeJob:
-        """Bake ``mesh`` in a :class:`BakeJob` with a progress dialog."""
-        from dataclasses import asdict
-
-        from shvis.bake.transfer import mesh_hash
-
-        settings = (settings or BakeSettings(lmax=self.model.lmax, rays=128)).validate()
-        path = cache_path(name, mesh_hash(mesh), settings)
-        job = BakeJob(mesh, path, asdict(settings), self)
+        """Bake ``mesh`` (a PolyData, or a loader run in the job) with a progress dialog."""
+        settings = (settings or self.default_bake()).validate()
+        job = BakeJob(mesh, name, settings, self)
         dialog = BakeProgressDialog(job, name, self)
+        job.warned.connect(self.warn)
 
         def done(baked) -> None:
             try:
-                entry = MeshEntry(name, baked, source)
+                entry = MeshEntry(name, baked, source, warnings=tuple(job.warnings))
                 if replace is None:
                     self.model.add_mesh(entry)
                 else:
@@ -465,7 +509,11 @@ class MainWindow(QMainWindow):
                 self.bake_finished.emit()
 
         job.succeeded.connect(done)
-        job.failed.connect(lambda msg: self.show_error("Bake failed", msg))
+        job.failed.connect(
+            lambda msg: self.show_error(
+                "Cannot open mesh" if job.stage == "load" else "Bake failed", msg
+            )
+        )
         job.failed.connect(lambda _: self.bake_finished.emit())
         job.cancelled.connect(self.bake_finished.emit)
         job.finished.connect(lambda: self.jobs.remove(job) if job in self.jobs else None)
@@ -481,12 +529,18 @@ class MainWindow(QMainWindow):
         if entry is None:
             self.show_error("Bake", "no mesh selected: open one first")
             return None
-        dialog = BakeSettingsDialog(BakeSettings(lmax=self.model.lmax, rays=128), parent=self)
+        dialog = BakeSettingsDialog(self.default_bake(), parent=self)
         if dialog.exec_() != BakeSettingsDialog.Accepted:
             return None
         return self.start_bake(
             entry.baked, entry.name, dialog.settings(), entry.source, replace=self.model.selected
         )
+
+    def default_bake(self) -> BakeSettings:
+        """:data:`GUI_BAKE` at the live band limit."""
+        from dataclasses import replace
+
+        return replace(GUI_BAKE, lmax=self.model.lmax)
 
     def screenshot_dialog(self) -> None:
         """Ask for a PNG path and save the window there."""
@@ -554,6 +608,11 @@ class MainWindow(QMainWindow):
             action.triggered.connect(lambda _=False, p=path: self.open_path(p))
 
     def _restore(self) -> None:
+        """The saved size, place and dock layout, kept inside the screen's free area."""
+        geometry = self.settings.value("window_geometry")
+        if geometry is not None:
+            self.restoreGeometry(geometry)
+            self._fit_screen(self.width(), self.height())
         state = self.settings.value("window_state")
         if state is not None:
             self.restoreState(state)
@@ -561,6 +620,7 @@ class MainWindow(QMainWindow):
     def closeEvent(self, event) -> None:
         """Stop jobs, save the layout, release panels and plotters."""
         self.settings.setValue("window_state", self.saveState())
+        self.settings.setValue("window_geometry", self.saveGeometry())
         for job in list(self.jobs):
             job.cancel()
             job.wait()

@@ -33,6 +33,7 @@ class SceneEvents(SignalGroup):
     display = Signal()  # any DisplayState field (lmax also emits ``light``)
     meshes = Signal()  # a mesh was added, replaced or removed
     selection = Signal()
+    visibility = Signal()  # a mesh was shown or hidden
 
 
 @dataclass
@@ -43,6 +44,8 @@ class MeshEntry:
     baked: pv.PolyData
     source: str | None = None
     rotation: np.ndarray = field(default_factory=lambda: np.eye(3))  # object -> world
+    visible: bool = True
+    warnings: tuple[str, ...] = ()  # what loading and baking said about the file
 
     def __post_init__(self) -> None:
         transfer_lmax(self.baked)  # an (N, n) transfer, or ValueError before it joins
@@ -213,6 +216,14 @@ class SceneModel:
         self.selected, self.picked_vertex = index, vertex
         self.highlighted = index is not None
         self.events.selection.emit()
+
+    def set_visible(self, index: int, visible: bool) -> None:
+        """Show or hide mesh ``index`` (it stays in the scene and keeps its bake)."""
+        self._check_index(index)
+        entry = self.meshes[index]
+        old = entry.visible
+        entry.visible = bool(visible)
+        self._transaction(lambda: setattr(entry, "visible", old), self.events.visibility)
 
     def set_mesh_rotation(self, index: int, R: np.ndarray) -> None:
         """Record that mesh ``index`` was turned by ``R`` (its light follows)."""

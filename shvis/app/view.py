@@ -28,6 +28,7 @@ class SceneView:
             "display": self.on_display,
             "meshes": self.on_meshes,
             "selection": self.on_selection,
+            "visibility": self.on_visibility,
         }
         for name, slot in self._slots.items():
             getattr(model.events, name).connect(slot)
@@ -96,12 +97,23 @@ class SceneView:
                 for ctrl in built:
                     ctrl.remove()
                 raise
+        grew = len(built) > len(self.meshes)
         for ctrl in self.meshes:
             ctrl.remove()
         self.meshes = built
+        self.on_visibility(render=False)
         if first and self.model.meshes:
             set_view(self.plotter, self.model.meshes[0].baked, "iso")
+        elif grew:
+            self.plotter.reset_camera()  # a mesh joined: keep every mesh in view
         self.on_selection()
+
+    def on_visibility(self, render: bool = True) -> None:
+        """Show exactly the meshes the model marks visible."""
+        for ctrl, entry in zip(self.meshes, self.model.meshes, strict=False):
+            ctrl.actor.SetVisibility(entry.visible)
+        if render:
+            self.plotter.render()
 
     def on_selection(self) -> None:
         """Outline the selected mesh's bounding box (and refresh its glyphs)."""

@@ -92,10 +92,11 @@ def test_choosing_a_lobe_shows_that_coefficient(window, qtbot):
     assert window.model.display.mode == "sh_ao"
 
 
-def test_bad_files_show_a_dialog_and_keep_the_scene(window, errors, tmp_path):
+def test_bad_files_show_a_dialog_and_keep_the_scene(window, errors, tmp_path, qtbot):
     (tmp_path / "bad.ply").write_text("not a ply")
     env_before, meshes_before = window.model.environment, list(window.model.meshes)
-    assert window.open_mesh(str(tmp_path / "bad.ply")) is None
+    with qtbot.waitSignal(window.bake_finished, timeout=60_000):
+        window.open_mesh(str(tmp_path / "bad.ply"))  # read off the GUI thread
     (tmp_path / "bad.exr").write_text("not an exr")
     assert not window.open_environment(str(tmp_path / "bad.exr"))
     assert [t for t, _ in errors] == ["Cannot open mesh", "Cannot open environment"]
@@ -198,7 +199,7 @@ def test_opening_a_shvis_bake_uses_it_as_it_is(window, small_baked, tmp_path):
     )
 
 
-def test_mesh_import_options_reach_the_loader(window, tmp_path, errors):
+def test_mesh_import_options_reach_the_loader(window, tmp_path, errors, qtbot):
     inside_out = G.blob(800, seed=6)
     f = np.asarray(inside_out.regular_faces)[:, [0, 2, 1]]
     import pyvista as pv
@@ -208,15 +209,14 @@ def test_mesh_import_options_reach_the_loader(window, tmp_path, errors):
     ).save(tmp_path / "inside_out.ply")
     window.import_actions[("orient", "keep")].trigger()
     assert window.import_options == {"orient": "keep", "up": "y"}
-    with pytest.warns(UserWarning, match="wound inward"):
-        job = window.open_mesh(str(tmp_path / "inside_out.ply"))
-    job.cancel()
-    job.wait()
-    window.import_actions[("orient", "auto")].trigger()
-    with pytest.warns(UserWarning, match="right side out"):
-        job = window.open_mesh(str(tmp_path / "inside_out.ply"))
-    job.cancel()
-    job.wait()
+    for orient, said in (("keep", "wound inward"), ("auto", "right side out")):
+        window.import_actions[("orient", orient)].trigger()
+        with qtbot.waitSignal(window.bake_finished, timeout=60_000):
+            job = window.open_mesh(str(tmp_path / "inside_out.ply"))  # read in the job
+        assert any(said in w for w in job.warnings), job.warnings
+        assert said in window.log.messages[-1]  # the log dock has it
+        assert any(said in w for w in window.model.meshes[-1].warnings)  # so does the mesh
+        assert window.mesh_list.list.item(len(window.model.meshes) - 1).text().endswith("(!)")
 
 
 def test_a_single_click_in_camera_mode_picks(window, qtbot):
@@ -341,3 +341,41 @@ def test_frame_selected_puts_its_bounds_in_view_and_reset_shows_all(window):
     lo, hi = extent(far)
     assert lo.min() >= -1 and hi[0] <= w + 1 and hi[1] <= h + 1
     assert max((hi - lo) / np.array([w, h])) > 0.5  # and it fills the view
+
+
+def test_the_mesh_list_selects_hides_and_removes(window, small_baked):
+    win = window
+    second = bake(G.blob(900, seed=11), 2, "unshadowed")
+    win.model.add_mesh(MeshEntry("second", second))
+    rows = win.mesh_list.list
+    assert [rows.item(i).text() for i in range(rows.count())] == ["blob", "second"]
+    assert rows.currentRow() == 1
+    assert f"second: {second.n_points:,} vertices" in win.mesh_list.info.text()
+    rows.setCurrentRow(0)
+    assert win.model.selected == 0
+    assert "bake: lmax 4, shadowed, 32 stratified rays" in win.mesh_list.info.text()
+    win.model.set_selected(None)
+    win.plotter.reset_camera()
+    shown = view_pixels(win)
+    from PyQt5.QtCore import Qt
+
+    rows.item(0).setCheckState(Qt.Unchecked)  # hide the blob
+    assert not win.model.meshes[0].visible and not win.view.meshes[0].actor.GetVisibility()
+    hidden = view_pixels(win)
+    assert (np.abs(hidden - shown).max(axis=2) > 10).mean() > 0.01  # the blob's pixels went
+    rows.item(0).setCheckState(Qt.Checked)
+    assert win.view.meshes[0].actor.GetVisibility()
+    np.testing.assert_allclose(view_pixels(win), shown, atol=2)
+    rows.setCurrentRow(1)
+    win.mesh_list.buttons["Remove"].click()
+    assert [m.name for m in win.model.meshes] == ["blob"] and rows.count() == 1
+
+
+def test_a_second_mesh_is_framed_with_the_first(window):
+    win = window
+    far = bake(G.blob(800, seed=12).translate((20.0, 0.0, 0.0)), 2, "unshadowed")
+    win.model.add_mesh(MeshEntry("far", far))
+    w, h = win.plotter.window_size
+    for mesh in win.model.meshes:
+        x, y = display_point(win, mesh.baked.center)
+        assert 0 <= x < w and 0 <= y < h, mesh.name
