@@ -10,6 +10,7 @@
 //   float shvisZonal[lmax+1]   (1/pi) sqrt(4 pi/(2l+1)) z_l: clamped-cosine band weights
 //                              of the unshadowed transfer along the bent normal
 //   int   shvisKind            0: T . L' (sh, sh_ao, band, coeff), 1: AO grey, 2: bent
+//   int   shvisSigned          1: band / coefficient view, shown with the diverging map
 //   float shvisAoExponent      k of AO^k (0: AO not applied)
 //   float shvisScale           SH scale s
 //   vec3  shvisAlbedo          linear RGB albedo rho

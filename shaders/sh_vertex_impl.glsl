@@ -3,7 +3,7 @@
 // Replaces VTK::Color::Impl of VTK's polydata vertex shader (the tag is kept first).
 // Slots: T in 0 .. n-1, AO in n, the bent normal in n+1 .. n+3. The colour is tonemapped
 // per vertex and interpolated, as VTK colours vertex scalars; the AO mode shows AO itself
-// as the display value.
+// as the display value; band and coefficient views (signed) use the diverging map.
 //VTK::Color::Impl
   float shvisT[${n_slots}];
 ${gather}
@@ -23,6 +23,8 @@ ${gather}
   vec3 shvisExitant = shvisScale * shvisAlbedo * shvisRadiance * shvisAoFactor;
   vec3 shvisDisplay = shvisKind == 1
     ? vec3(min(shvisAo, 1.0))
+    : shvisSigned == 1
+    ? shvisDiverging(shvisExitant, shvisExposure)
     : shvisTonemap(shvisExitant, shvisExposure, shvisOperator, shvisGamma, shvisResponse,
                    shvisResponseTex);
   shvisColorVSOutput = vec4(shvisDisplay, 1.0);

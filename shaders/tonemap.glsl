@@ -53,3 +53,13 @@ vec3 shvisTonemap(vec3 radiance, float exposureStops, int op, float gammaValue, 
   if (response == 1) { return shvisResponseCurve(x, lut); }
   return shvisEncode(shvisToneCurve(x, op), gammaValue);
 }
+
+// Signed values (band and coefficient views): luminance x 2^stops in [-1, 1] to a
+// blue - grey - red display colour; the same stops as shvis.lighting.tonemap.diverging.
+vec3 shvisDiverging(vec3 value, float exposureStops)
+{
+  float v = clamp(dot(value, vec3(0.2126, 0.7152, 0.0722)) * exp2(exposureStops), -1.0, 1.0);
+  vec3 mid = vec3(0.865, 0.865, 0.865);
+  vec3 end = v < 0.0 ? vec3(0.230, 0.299, 0.754) : vec3(0.706, 0.016, 0.150);
+  return mid + (end - mid) * abs(v);
+}

@@ -21,7 +21,7 @@ from dataclasses import asdict
 import pyvista as pv
 from PyQt5.QtCore import QThread, pyqtSignal
 
-from shvis.bake import BakeCancelled, bake_cached
+from shvis.bake import BakeCancelled, MeshWarning, bake_cached
 from shvis.bake.cache import cache_path
 from shvis.bake.settings import BakeSettings
 from shvis.bake.transfer import mesh_hash
@@ -83,9 +83,10 @@ class BakeJob(QThread):
                     threads=gui_bake_threads(),
                     **asdict(self.settings),
                 )
-            for w in seen:
-                self.warnings.append(str(w.message))
-                self.warned.emit(str(w.message))
+            for w in seen:  # the record is process-wide: keep what the mesh said
+                if issubclass(w.category, MeshWarning):
+                    self.warnings.append(str(w.message))
+                    self.warned.emit(str(w.message))
         except BakeCancelled:
             self.cancelled.emit()
         except (ValueError, OSError) as exc:  # bad input: the message names the file

@@ -70,7 +70,6 @@ def run_workbench(
         print(f"shvis: cannot open environment: {exc}", file=sys.stderr)
         return 2
     if demo:  # the sun behind the blob, so its shadow falls towards the camera
-        model.set_display(exposure=-3.5)
         model.set_env_angles(160.0, 0.0, 0.0)
     settings = None
     if screenshot is not None:  # a reproducible picture: the default layout, no history

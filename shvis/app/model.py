@@ -18,6 +18,7 @@ from shvis.bake.display import DisplayState, mode_fits
 from shvis.bake.settings import transfer_lmax
 from shvis.lighting import Environment
 from shvis.lighting.bands import LmaxChoice, choose_lmax
+from shvis.lighting.irradiance import auto_exposure
 from shvis.sh import rotate
 from shvis.sh.euler import euler_yaw_pitch_roll
 
@@ -68,6 +69,9 @@ class SceneModel:
     selected: int | None = None
     picked_vertex: int | None = None  # a vertex of the selected mesh (its bake rays)
     highlighted: bool = False  # draw the selection's bounding box (after a pick)
+    #: Meter each new environment (:func:`shvis.lighting.irradiance.auto_exposure`)
+    #: until the user sets an exposure.
+    auto_exposure: bool = True
 
     def __post_init__(self) -> None:
         self.events = SceneEvents()
@@ -123,16 +127,26 @@ class SceneModel:
             raise
 
     def set_environment(self, env: Environment) -> None:
-        """Replace the environment (light, spectrum and sky follow)."""
-        old = (self.environment, self._light_cache, self._choice)
+        """Replace the environment (light, spectrum and sky follow).
+
+        While :attr:`auto_exposure` holds, the exposure is metered from the new
+        environment (a diffuse surface of the display's albedo to middle grey).
+        """
+        old = (self.environment, self._light_cache, self._choice, self.display)
 
         def undo() -> None:
-            self.environment, self._light_cache, self._choice = old
+            self.environment, self._light_cache, self._choice, self.display = old
 
         self.environment = env
         self._light_cache = {}
         self._choice = None
-        self._transaction(undo, self.events.environment, self.events.light)
+        emits = [self.events.environment, self.events.light]
+        if self.auto_exposure:
+            stops = round(auto_exposure(env.project(2), self.display.albedo), 2)
+            if stops != self.display.exposure:
+                self.display = self.display.replace(exposure=stops)
+                emits.append(self.events.display)
+        self._transaction(undo, *emits)
 
     def set_lmax(self, lmax: int) -> None:
         """Bands used for shading, clamped to ``[0, max_lmax]``."""
@@ -149,6 +163,7 @@ class SceneModel:
 
         ``lmax`` is clamped to what every mesh holds (ValueError above it); a band or
         coefficient mode that no longer exists at a lower lmax falls back to ``sh_ao``.
+        Setting ``exposure`` ends :attr:`auto_exposure`.
         """
         if "lmax" in changes:
             lmax = int(changes["lmax"])
@@ -158,6 +173,8 @@ class SceneModel:
             if not mode_fits(mode, lmax) and "mode" not in changes:
                 changes["mode"] = "sh_ao"
         new = self.display.replace(**changes)
+        if "exposure" in changes:
+            self.auto_exposure = False
         if new == self.display:
             return
         old = self.display

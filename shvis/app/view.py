@@ -6,6 +6,7 @@ import numpy as np
 import pyvista as pv
 
 from shvis.app.model import SceneModel
+from shvis.render.legend import Legend
 from shvis.render.scene import set_view
 from shvis.render.sh_actor import SHMeshController
 from shvis.render.skybox import Skybox
@@ -22,6 +23,7 @@ class SceneView:
         self._glyphs = None
         self._glyph_source: int | None = None
         self._outline = None
+        self.legend = Legend(plotter)
         self._slots = {
             "environment": self.on_environment,
             "light": self.on_light,
@@ -70,6 +72,7 @@ class SceneView:
         self._push()
         if self.skybox is not None:
             self.skybox.set_display(self.model.display)
+        self.legend.show(self.model.display)
         self._update_glyphs()
         self.plotter.render()
 
@@ -101,6 +104,7 @@ class SceneView:
         for ctrl in self.meshes:
             ctrl.remove()
         self.meshes = built
+        self.legend.show(self.model.display)
         self.on_visibility(render=False)
         if first and self.model.meshes:
             set_view(self.plotter, self.model.meshes[0].baked, "iso")

@@ -67,6 +67,11 @@ class ParsedMode:
         return "transfer"
 
     @property
+    def signed(self) -> bool:
+        """Whether the values shown are signed (a band or a coefficient alone)."""
+        return self.kind in ("band", "coeff")
+
+    @property
     def uses_ao(self) -> bool:
         """Whether ``AO^k`` multiplies the result."""
         return self.kind in ("sh_ao", "bent", "cpu_reference")

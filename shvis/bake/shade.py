@@ -15,7 +15,7 @@ import pyvista as pv
 
 from shvis.bake.display import DisplayState, auto_ao_exponent, coefficient_mask
 from shvis.bake.settings import bake_mode_of, transfer_of
-from shvis.lighting.tonemap import to_uint8, tonemap
+from shvis.lighting.tonemap import diverging, to_uint8, tonemap
 from shvis.sh.conventions import check_coeffs, lmax_of
 from shvis.sh.zonal import clamped_cosine_zh, rotate_zonal
 
@@ -103,10 +103,13 @@ def shade_display(mesh: pv.PolyData, light: np.ndarray, state: DisplayState) -> 
 def display_colors(mesh: pv.PolyData, light: np.ndarray, state: DisplayState) -> np.ndarray:
     """8-bit sRGB (or gamma / response-encoded) colours (N, 3) of :func:`shade_display`.
 
-    The ``ao`` mode shows AO directly as the display value; every other mode goes through
-    the tonemap of ``state``.
+    The ``ao`` mode shows AO directly as the display value; band and coefficient views
+    (signed) go through the diverging map at the state's exposure; every other mode
+    through the tonemap of ``state``.
     """
     radiance = shade_display(mesh, light, state)
     if state.parsed.kind == "ao":
         return to_uint8(radiance)
+    if state.parsed.signed:
+        return to_uint8(diverging(radiance, state.exposure))
     return to_uint8(tonemap(radiance, state.exposure, state.operator, state.gamma, state.response))

@@ -52,3 +52,35 @@ def irradiance_reference(
         cosines = np.maximum(0.0, dirs @ n[s : s + REFERENCE_CHUNK].T)  # (M, chunk)
         out[s : s + REFERENCE_CHUNK] = cosines.T @ weighted
     return out
+
+
+#: Photographic key: the scene's log-average luminance is exposed to middle grey.
+KEY_VALUE = 0.18
+#: Normals the key is metered over (spherical Fibonacci, every direction alike).
+METER_NORMALS = 2048
+
+
+def auto_exposure(light: np.ndarray, albedo: float = 0.8, key: float = KEY_VALUE) -> float:
+    """Exposure (stops) that meters a diffuse surface under ``light`` to ``key``.
+
+    Like a camera's averaging meter, on what the scene will show: the outgoing radiance
+    ``B(n) = albedo E(n) / pi`` of a diffuse surface facing each of
+    :data:`METER_NORMALS` directions (``E`` from the light's bands up to 2, which hold
+    over 99 % of a diffuse surface's irradiance), its Rec. 709 luminance ``Y``, the
+    log-average ``exp(mean(ln(1e-6 + Y)))`` (Reinhard et al. 2002's key), and
+    ``log2(key / log-average)``. ``light``: radiance coefficients (n^2, 3) of the
+    world-frame environment. A black environment gives 0.
+    """
+    c = check_coeffs(light)
+    low = c[: min(9, c.shape[0])]
+    k = np.arange(METER_NORMALS) + 0.5
+    z = 1.0 - 2.0 * k / METER_NORMALS
+    phi = np.pi * (1.0 + 5**0.5) * k
+    r = np.sqrt(1.0 - z * z)
+    normals = np.stack([r * np.cos(phi), z, r * np.sin(phi)], axis=1)
+    radiance = albedo * np.maximum(irradiance_from_sh(low, normals), 0.0) / np.pi
+    luminance = radiance @ np.array([0.2126, 0.7152, 0.0722])[: radiance.shape[1]]
+    if not np.any(luminance > 0):
+        return 0.0
+    log_average = float(np.exp(np.mean(np.log(1e-6 + luminance))))
+    return float(np.log2(key / log_average))

@@ -169,3 +169,24 @@ def _is_number(text: str) -> bool:
     except ValueError:
         return False
     return True
+
+
+#: Display colours (sRGB, 0..1) of the diverging map for signed values at -1, 0 and +1:
+#: blue, light grey, red (Moreland's cool-warm end points and midpoint).
+DIVERGING_STOPS = np.array([[0.230, 0.299, 0.754], [0.865, 0.865, 0.865], [0.706, 0.016, 0.150]])
+#: Rec. 709 luminance weights of linear RGB.
+REC709 = np.array([0.2126, 0.7152, 0.0722])
+
+
+def diverging(rgb: np.ndarray, stops: float = 0.0) -> np.ndarray:
+    """Signed linear values (N, 3) to display colours (N, 3) in [0, 1].
+
+    ``v = luminance(rgb) 2^stops``, clamped to [-1, 1], interpolated linearly between
+    :data:`DIVERGING_STOPS` -- so at exposure ``stops`` the map's ends stand for
+    ``+-2^-stops`` in radiance units (the legend's range). Same formula as
+    ``shvisDiverging`` in ``shaders/tonemap.glsl``.
+    """
+    v = np.clip(np.asarray(rgb, np.float64) @ REC709 * 2.0**stops, -1.0, 1.0)
+    low, mid, high = DIVERGING_STOPS
+    t = np.abs(v)[:, None]
+    return np.where(v[:, None] < 0, mid + (low - mid) * t, mid + (high - mid) * t)

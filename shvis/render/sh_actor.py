@@ -412,6 +412,7 @@ class SHMeshController:
         u.SetUniform1fv("shvisLight", 3 * self.n, local.astype(np.float32).ravel().tolist())
         u.SetUniform1fv("shvisZonal", lmax + 1, _bent_band_weights(lmax).tolist())
         u.SetUniformi("shvisKind", KIND_IDS[parsed.shader_kind])
+        u.SetUniformi("shvisSigned", int(parsed.signed))
         u.SetUniformf("shvisAoExponent", state.ao_factor_exponent())
         u.SetUniformf("shvisScale", state.sh_scale)
         u.SetUniform3f("shvisAlbedo", list(state.albedo))

@@ -51,6 +51,7 @@ def window(workbench, qtbot, tmp_path, monkeypatch, small_baked):
     model.highlighted = False
     model.env_angles = (0.0, 0.0, 0.0)
     model.display = DisplayState(exposure=-3.0)
+    model.auto_exposure = False  # the tests' pictures are made at a fixed -3 EV
     model.set_environment(S.sun_sky().to_environment(256))
     model.add_mesh(MeshEntry("blob", small_baked))
     qtbot.waitExposed(win)

@@ -379,3 +379,46 @@ def test_a_second_mesh_is_framed_with_the_first(window):
     for mesh in win.model.meshes:
         x, y = display_point(win, mesh.baked.center)
         assert 0 <= x < w and 0 <= y < h, mesh.name
+
+
+@pytest.mark.parametrize("size", [(420, 260), (260, 420)])
+def test_the_lobes_panel_fits_every_lobe_and_labels_the_light(window, size):
+    lobes = window.panels["Basis lobes"]
+    dock = lobes.parentWidget()
+    dock.setFloating(True)
+    try:
+        dock.resize(*size)
+        window.model.remove_mesh(0)  # no bake bounds the band limit: the full pyramid
+        window.model.set_display(lmax=6)
+        lobes.flush()
+        lobes.plotter.render()
+        picture = np.asarray(lobes.plotter.screenshot(), int)
+        border = np.concatenate([picture[:2].reshape(-1, 3), picture[-2:].reshape(-1, 3),
+                                 picture[:, :2].reshape(-1, 3), picture[:, -2:].reshape(-1, 3)])
+        assert (border >= 250).all(), "a lobe touches the panel's edge"  # white margin
+        texts = [a.GetText(corner) for a in lobes.plotter.renderer.GetActors2D()
+                 if hasattr(a, "GetText") for corner in range(4)]  # fmt: skip
+        assert any("environment" in (t or "") for t in texts), texts
+    finally:
+        dock.setFloating(False)
+
+
+def test_quantity_views_get_a_legend_drawn_with_the_meshes_colours(window):
+    from shvis.lighting.tonemap import diverging
+
+    win = window
+    win.model.set_display(mode="band:1", exposure=-1.0)
+    bar = win.view.legend.actor
+    assert bar is not None and bar.GetVisibility() and "band:1" in bar.GetTitle()
+    table = bar.GetLookupTable()
+    assert table.GetRange() == pytest.approx((-2.0, 2.0))  # +-2^-EV
+    for value in (-2.0, -0.5, 0.0, 1.3):  # the bar's colour = the mesh's colour for a value
+        want = diverging(np.full((1, 3), value), -1.0)[0]
+        rgb = [0.0, 0.0, 0.0]
+        table.GetColor(value, rgb)
+        np.testing.assert_allclose(rgb, want, atol=0.01)
+    win.model.set_display(mode="ao")
+    assert win.view.legend.title == "AO"
+    assert win.view.legend.actor.GetLookupTable().GetRange() == pytest.approx((0.0, 1.0))
+    win.model.set_display(mode="sh_ao")
+    assert win.view.legend.actor is None  # a picture: no legend

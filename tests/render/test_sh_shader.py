@@ -285,7 +285,8 @@ def test_display_modes_change_the_picture(plotter, baked_blobs):
     set_view(plotter, baked, "iso")
     shots = {}
     for mode in ("sh_ao", "sh", "ao", "band:0", "band:1", "coeff:2", "cpu_reference"):
-        ctrl.set_display(mode=mode)
+        # signed views map +-2^-EV to the diverging map's ends: -4 EV would be all grey
+        ctrl.set_display(mode=mode, exposure=0.0 if ":" in mode else -4.0)
         shots[mode] = shot(plotter)
     assert image_diff(shots["band:0"], shots["band:1"])[0] > 2
     assert image_diff(shots["ao"], shots["sh_ao"])[0] > 2
@@ -363,3 +364,36 @@ def test_skybox_follows_the_environment_rotation(plotter):
     assert abs(row - img.shape[0] / 2) < 3 and abs(col - img.shape[1] / 2) < 3
     sky.set_orientation(np.eye(3))
     assert shot(plotter).astype(float).sum(axis=2).max() < img.max() * 0.8
+
+
+def test_signed_views_use_the_diverging_map_with_its_closed_form(plotter):
+    """Light = Y_{1,0} only (L = c Y_{1,0}, Y_{1,0} = 0.4886 z: the basis' polar axis is
+    +Z), unshadowed sphere, mode coeff:2.
+
+    Exitant radiance along normal n: rho (2 pi / 3) c Y_{1,0}(n) / pi -- positive for
+    n_z > 0, negative below, zero on the z = 0 circle. The map must show red (R > B)
+    above, blue (B > R) below, and its grey midpoint (0.865 in sRGB) at the equator,
+    where values come from numpy's closed form, not from shvis' shading code.
+    """
+    sphere = prepare_mesh(pv.Sphere(theta_resolution=48, phi_resolution=48), "sphere")
+    baked = bake(sphere, 2, "unshadowed")
+    light = np.zeros((9, 3))
+    light[2] = 2.4  # Y_{1,0} (index l(l+1)+m = 2), grey
+    ctrl = add_sh_mesh(plotter, baked, light, mode="coeff:2", exposure=0.0)
+    colours = display_colors(baked, ctrl.local_light(), ctrl.state).astype(float)
+    n_z = np.asarray(baked.point_data["Normals"])[:, 2]
+    y10 = np.sqrt(3 / (4 * np.pi))  # Y_{1,0}(n) = y10 n_z; clamped cosine band 1: 2 pi / 3
+    value = (2 * np.pi / 3) * 2.4 * y10 * n_z / np.pi  # albedo 1 (the default)
+    assert 0.7 < value.max() < 1.0  # inside the map's range: no clamping
+    top, bottom, equator = n_z > 0.5, n_z < -0.5, np.abs(n_z) < 0.02
+    assert (colours[top, 0] > colours[top, 2] + 20).all()
+    assert (colours[bottom, 2] > colours[bottom, 0] + 20).all()
+    np.testing.assert_allclose(colours[equator], 0.865 * 255, atol=4)
+    # the strength of the colour follows |value| (linear map, ends at +-1)
+    t = np.abs(value[top])
+    expected_red = 255 * (0.865 + (0.706 - 0.865) * t)
+    np.testing.assert_allclose(colours[top, 0], expected_red, atol=1.5)
+    set_view(plotter, baked, "+x")
+    gpu = shot(plotter)
+    cpu = cpu_shot(plotter, ctrl, ctrl.state)
+    assert image_diff(gpu, cpu)[1] <= 1

@@ -1,7 +1,8 @@
 """Basis lobes panel: every Y_lm up to the current lmax (thesis figure 2), and the light.
 
-The light's lobe (top right) is the luminance of the current, rotated environment
-reconstructed at lmax.
+The light's lobe (top right, labelled) is the luminance of the current, rotated
+environment reconstructed at lmax. The camera is fitted to every lobe drawn, with a
+margin, whenever the pyramid, the light or the panel's size changes.
 
 Choosing a lobe in the list shows that coefficient alone in the main view (display mode
 ``coeff:<i>``); "all" goes back to the full shading.
@@ -20,6 +21,9 @@ from shvis.sh import index
 
 #: Bands drawn at most (the pyramid of lmax 6 already has 49 lobes).
 MAX_DRAWN = 6
+#: Room left around the lobes after fitting them (fraction of the view).
+MARGIN = 0.12
+ENV_LABEL = "light: rotated environment\n(luminance, at lmax)"
 
 
 class LobesPanel(Panel):
@@ -81,10 +85,9 @@ class LobesPanel(Panel):
                 (0.0, 0.0, 1.0),
             ]
             p.enable_parallel_projection()
+            p.add_text(f"Y_lm, l = 0..{drawn}", position="upper_left", font_size=8, color="k")
+            self._label = None
             self._drawn = drawn
-            reset = True
-        else:
-            reset = False
         if getattr(self, "_env_actor", None) is not None:
             p.remove_actor(self._env_actor)
             self._env_actor = None
@@ -94,15 +97,23 @@ class LobesPanel(Panel):
             env_lobe.points *= 1.2 / max(np.abs(env_lobe.points).max(), 1e-12)
             # top right: the pyramid's upper rows leave that corner free
             self._env_actor = add_lobe(p, env_lobe, offset=(max(drawn, 2) * 1.1, 0.0, -0.3))
-        if reset:
-            p.reset_camera()
+            if getattr(self, "_label", None) is None:
+                self._label = p.add_text(
+                    ENV_LABEL, position="upper_right", font_size=8, color="darkgreen"
+                )
+        self._fit()
         p.render()
+
+    def _fit(self) -> None:
+        """Every lobe in view, with :data:`MARGIN` to spare."""
+        self.plotter.reset_camera()
+        self.plotter.camera.parallel_scale *= 1.0 + 2.0 * MARGIN
 
     def resizeEvent(self, event) -> None:
         """Refit the lobes to the new aspect ratio."""
         super().resizeEvent(event)
         if getattr(self, "_drawn", None) is not None:
-            self.plotter.reset_camera()
+            self._fit()
             self.plotter.render()
 
     def closeEvent(self, event) -> None:

@@ -1,0 +1,78 @@
+"""Colour legends (VTK scalar bars) for the views that show a quantity, not a picture.
+
+``ao``: AO in [0, 1] as the grey it is drawn with. ``band:<l>`` / ``coeff:<i>``: signed
+radiance on the diverging map (:func:`shvis.lighting.tonemap.diverging`), whose ends
+stand for ``+-2^-EV`` at exposure ``EV``. Every other mode is a tonemapped picture and
+gets no legend. The bar's colours are made by the same function as the mesh's, so the
+two cannot disagree.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyvista as pv
+from vtkmodules.vtkCommonCore import vtkLookupTable
+from vtkmodules.vtkRenderingAnnotation import vtkScalarBarActor
+
+from shvis.bake.display import DisplayState
+from shvis.lighting.tonemap import diverging
+
+ENTRIES = 256
+
+
+def legend_table(state: DisplayState) -> tuple[vtkLookupTable, str] | None:
+    """The lookup table and title a state's legend shows, or None for pictures."""
+    parsed = state.parsed
+    if parsed.kind == "ao":
+        values = np.linspace(0.0, 1.0, ENTRIES)
+        colours, low, high, title = np.repeat(values[:, None], 3, axis=1), 0.0, 1.0, "AO"
+    elif parsed.signed:
+        high = 2.0**-state.exposure
+        low = -high
+        values = np.linspace(low, high, ENTRIES)
+        colours = diverging(np.repeat(values[:, None], 3, axis=1), state.exposure)
+        title = f"{state.mode} radiance"
+    else:
+        return None
+    table = vtkLookupTable()
+    table.SetNumberOfTableValues(ENTRIES)
+    table.SetRange(low, high)
+    for i, (r, g, b) in enumerate(colours):
+        table.SetTableValue(i, float(r), float(g), float(b), 1.0)
+    table.Build()
+    return table, title
+
+
+class Legend:
+    """At most one scalar bar in a plotter, following :meth:`show`."""
+
+    def __init__(self, plotter: pv.Plotter) -> None:
+        self.plotter = plotter
+        self.actor: vtkScalarBarActor | None = None
+        self.title: str | None = None
+
+    def show(self, state: DisplayState) -> None:
+        """The legend ``state`` calls for (or none)."""
+        made = legend_table(state)
+        if made is None:
+            self.hide()
+            return
+        table, title = made
+        if self.actor is None:
+            self.actor = vtkScalarBarActor()
+            self.actor.SetNumberOfLabels(5)
+            self.actor.SetPosition(0.88, 0.1)
+            self.actor.SetWidth(0.1)
+            self.actor.SetHeight(0.8)
+            self.actor.SetLabelFormat("%-#6.3g")
+            self.plotter.renderer.AddViewProp(self.actor)
+        self.actor.SetLookupTable(table)
+        self.actor.SetTitle(title)
+        self.title = title
+
+    def hide(self) -> None:
+        """Take the scalar bar away."""
+        if self.actor is not None:
+            self.plotter.renderer.RemoveViewProp(self.actor)
+            self.actor = None
+            self.title = None
