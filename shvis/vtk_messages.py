@@ -23,7 +23,9 @@ _PREFIX = re.compile(
 )
 _START = re.compile(r"(?m)^(?=(?:ERROR|Warning|Generic Warning): In )")
 _PIPELINE_ECHO = "returned failure for request"
-_TRAILING_LINE = re.compile(r"\.(\d+)$")  # vtkOBJReader appends the line number after a "."
+#: vtkOBJReader puts the line number after a "." ("... 3 vertices.6963", "... at L.40")
+_OBJ_AT_LINE = re.compile(r" at L\.(\d+)$")
+_TRAILING_LINE = re.compile(r"\.(\d+)$")
 
 
 @contextlib.contextmanager
@@ -50,6 +52,7 @@ def clean_message(text: str) -> str:
     """One VTK message without its source-file and object prefixes, on one line."""
     text = _PREFIX.sub("", text.strip())
     text = " ".join(text.split())
+    text = _OBJ_AT_LINE.sub(r" at line \1", text)
     return _TRAILING_LINE.sub(r" (line \1)", text)
 
 

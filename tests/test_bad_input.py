@@ -46,6 +46,7 @@ def good_files(tmp_path_factory):
     sphere.save(root / "good.obj")
     sphere.save(root / "good.stl", binary=True)
     sphere.save(root / "good.vtp")
+    sphere.save(root / "good.vtk", binary=False)
     write_exr(root / "good.exr", np.random.default_rng(0).random((64, 128, 3), np.float32))
     radiance_hdr(root / "good.hdr")
     return root
@@ -58,6 +59,9 @@ MESH_CASES = [
     ("cut.obj", ("good.obj", 0.7), "unreadable OBJ file"),
     ("cut.stl", ("good.stl", 0.5), "truncated or corrupt binary STL"),
     ("cut.vtp", ("good.vtp", 0.5), "unreadable VTP file"),
+    ("cut.vtk", ("good.vtk", 0.3), "Possible mismatch of datasize"),
+    ("cut-early.obj", ("good.obj", 0.02), "vertex value at line "),
+    ("text.vtk", None, "unreadable VTK file"),
     ("empty.obj", ("good.obj", 0.0), "empty file"),
     ("empty.wrl", ("good.obj", 0.0), "empty file"),
 ]

@@ -45,7 +45,7 @@ class SceneView:
     def on_environment(self) -> None:
         """Rebuild the skybox for the new environment."""
         if self.skybox is not None:
-            self.plotter.remove_actor(self.skybox.actor)
+            self.plotter.remove_actor(self.skybox.actor, render=False)
             self.skybox = None
         if self.model.environment is not None:
             self.skybox = Skybox(
@@ -109,7 +109,7 @@ class SceneView:
         if first and self.model.meshes:
             set_view(self.plotter, self.model.meshes[0].baked, "iso")
         elif grew:
-            self.plotter.reset_camera()  # a mesh joined: keep every mesh in view
+            self.plotter.reset_camera(render=False)  # a mesh joined: keep every mesh in view
         self.on_selection()
 
     def on_visibility(self, render: bool = True) -> None:
@@ -122,13 +122,13 @@ class SceneView:
     def on_selection(self) -> None:
         """Outline the selected mesh's bounding box (and refresh its glyphs)."""
         if self._outline is not None:
-            self.plotter.remove_actor(self._outline)
+            self.plotter.remove_actor(self._outline, render=False)
             self._outline = None
         index = self.model.selected
         if self.model.highlighted and index is not None and index < len(self.meshes):
             box = pv.Box(self.meshes[index].actor.GetBounds()).outline()
             self._outline = self.plotter.add_mesh(
-                box, color="yellow", line_width=2, reset_camera=False, pickable=False
+                box, color="yellow", line_width=2, reset_camera=False, pickable=False, render=False
             )
         self._update_glyphs()
         self.plotter.render()
@@ -140,7 +140,7 @@ class SceneView:
         if self.model.display.bent_normals and entry is not None:
             wanted = id(entry.baked)
         if self._glyphs is not None and self._glyph_source != wanted:
-            self.plotter.remove_actor(self._glyphs)
+            self.plotter.remove_actor(self._glyphs, render=False)
             self._glyphs = None
         if wanted is None:
             return
@@ -152,7 +152,7 @@ class SceneView:
             scale = 0.02 * float(np.linalg.norm(np.ptp(np.asarray(mesh.points), axis=0)))
             glyphs = pts.glyph(orient="bent", scale=False, factor=scale, geom=pv.Arrow())
             self._glyphs = self.plotter.add_mesh(
-                glyphs, color="orange", reset_camera=False, pickable=False
+                glyphs, color="orange", reset_camera=False, pickable=False, render=False
             )
             self._glyph_source = wanted
         index = self.model.selected

@@ -189,7 +189,9 @@ def _check_polygons(surface: pv.PolyData, source: str) -> None:
 def _triangles(tri: pv.PolyData, source: str) -> np.ndarray:
     """(F, 3) vertex indices of a triangulated PolyData; lines and vertices are dropped."""
     if tri.n_faces == 0:
-        raise ValueError(f"{source}: the mesh has no faces (a point cloud or lines only)")
+        raise ValueError(
+            f"{source}: the mesh has no faces (a point cloud, lines only, or a file cut short)"
+        )
     if tri.n_lines or tri.n_verts:
         tri = tri.extract_cells(np.arange(tri.n_cells)[tri.celltypes == 5]).extract_surface(
             algorithm=None

@@ -51,21 +51,20 @@ class Orientation:
     def warning(self, mode: str) -> str | None:
         """One line for the user, or None when there is nothing to say."""
         open_shells = self.shells - self.closed_shells
-        found = (
-            f"{self.inward_closed_shells} of {self.closed_shells} closed shells (signed "
-            f"volume < 0) and {self.inward_open_shells} of {open_shells} open shells (rays "
-            "escape behind their faces)"
-        )
+        counts, reasons = [], []
+        if self.inward_closed_shells:
+            counts.append(f"{self.inward_closed_shells} of {self.closed_shells} closed shells")
+            reasons.append("closed: signed volume < 0")
+        if self.inward_open_shells:
+            counts.append(f"{self.inward_open_shells} of {open_shells} open shells")
+            reasons.append("open: rays escape behind their faces")
+        found, why = " and ".join(counts), "; ".join(reasons)
         if mode == "auto" and self.flipped_shells:
-            return f"turned {found} right side out; --orient keep leaves them"
-        if (
-            mode == "keep"
-            and self.flipped_shells == 0
-            and (self.inward_closed_shells or self.inward_open_shells)
-        ):
+            return f"turned {found} right side out ({why}); --orient keep leaves them"
+        if mode == "keep" and counts:
             return (
-                f"{found} are wound inward: their normals point in and they will bake "
-                "black; --orient auto turns them"
+                f"{found} are wound inward ({why}): their normals point in and they will "
+                "bake black; --orient auto turns them"
             )
         if mode == "flip":
             return f"turned all {self.shells} shells over (--orient flip)"

@@ -58,8 +58,8 @@ def read_mesh_file(path: Path) -> pv.DataSet:
     reader.SetFileName(str(path))
     with captured_vtk_messages() as messages:
         reader.Update()
+        data = reader.GetOutput()  # the legacy reader makes its output object here
     useful = useful_lines(messages)
-    data = reader.GetOutput()
     if useful or data is None:
         reason = useful[0] if useful else "the reader returned nothing"
         raise ValueError(f"{path}: unreadable {kind} file: {reason}")

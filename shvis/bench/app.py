@@ -4,7 +4,10 @@ Rotating the environment at lmax 4 (light rotation + uniform upload + render of 
 whole window's 3-D view) for the demo scene and a 200k-vertex mesh, next to a bare
 ``pyvistaqt.QtInteractor`` drawing the same mesh with plain shading, in the same run.
 Needs an X display; without one the suite re-runs itself under ``xvfb-run``.
-Writes ``app.json`` and ``app_frame_time.png``.
+Then the frame gaps of a camera drag (one azimuth step and a render per frame, as fast as
+the event loop allows) while a 200k-vertex mesh bakes in the background with the GUI's
+settings, against the same drag with nothing baking.
+Writes ``app.json``, ``app_frame_time.png`` and ``app_frame_gaps.png``.
 """
 
 from __future__ import annotations
@@ -88,6 +91,85 @@ def _measure(quick: bool) -> dict:
     return out
 
 
+#: Frames of the drag measured without a bake (the baseline of the gap chart).
+IDLE_FRAMES = 60
+
+
+def _drag_gaps(app, win, keep_going) -> list[float]:
+    """Seconds between the ends of consecutive drag frames while ``keep_going()``."""
+    stamps = [time.perf_counter()]
+    while keep_going():
+        win.plotter.camera.Azimuth(2.0)
+        win.plotter.render()
+        win.plotter.ren_win.WaitForCompletion()
+        app.processEvents()
+        stamps.append(time.perf_counter())
+    return np.diff(stamps).tolist()
+
+
+def _frame_gaps(quick: bool) -> dict:
+    """Drag frame gaps with and without a background bake of a 200k mesh (50k quick)."""
+    os.environ.setdefault("QT_API", "pyqt5")
+    from PyQt5 import sip
+    from PyQt5.QtCore import QSettings
+    from PyQt5.QtWidgets import QApplication
+
+    from shvis.app.bake_job import gui_bake_threads
+    from shvis.app.main_window import MainWindow
+    from shvis.app.model import MeshEntry, SceneModel
+    from shvis.bake import bake, prepare_mesh
+    from shvis.bake import generate as G
+    from shvis.lighting import synthetic as S
+
+    sip.setdestroyonexit(False)
+    app = QApplication.instance() or QApplication([])
+    settings = QSettings(
+        str(Path(os.environ.get("TMPDIR", "/tmp")) / "shvis-gaps.ini"), QSettings.IniFormat
+    )
+    win = MainWindow(SceneModel(display=DisplayState(lmax=4)), settings=settings, batch=True)
+    win.resize(1500, 950)
+    win.show()
+    win.model.set_environment(S.sun_sky().to_environment(512))
+    win.model.add_mesh(MeshEntry("demo", bake(G.demo_scene(), 4, "unshadowed")))
+    app.processEvents()
+    count = iter(range(IDLE_FRAMES))
+    idle = _drag_gaps(app, win, lambda: next(count, None) is not None)
+    big = prepare_mesh(G.blob(50_000 if quick else 200_000, seed=4), "blob")
+    settings_used = win.default_bake()
+    start = time.perf_counter()
+    job = win.start_bake(big, "gaps", settings_used)
+    while not job.isRunning() and not job.isFinished():
+        app.processEvents()
+    busy = _drag_gaps(app, win, job.isRunning)
+    bake_s = time.perf_counter() - start
+    job.wait()
+    win.hide()
+
+    def stats(gaps: list[float]) -> dict:
+        g = np.asarray(gaps) * 1e3
+        return {
+            "frames": len(g),
+            "median_ms": float(np.median(g)),
+            "p99_ms": float(np.percentile(g, 99)),
+            "max_ms": float(g.max()),
+        }
+
+    return {
+        "vertices": big.n_points,
+        "bake": {
+            "lmax": settings_used.lmax,
+            "rays": settings_used.rays,
+            "scheme": settings_used.scheme,
+            "threads": gui_bake_threads(),
+            "cores": os.cpu_count(),
+            "seconds": bake_s,
+        },
+        "idle": stats(idle),
+        "during_bake": stats(busy),
+        "gaps_during_bake_ms": [round(1e3 * g, 2) for g in busy],
+    }
+
+
 def _under_xvfb(call: str) -> dict:
     """Run ``shvis.bench.app.<call>`` in a child under ``xvfb-run``; its RESULT JSON."""
     code = (
@@ -159,14 +241,17 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     out_dir = Path(out_dir)
     if not os.environ.get("DISPLAY"):
         results = _under_xvfb(f"_measure({quick})")
+        gaps = _under_xvfb(f"_frame_gaps({quick})")
     else:
         results = _measure(quick)
+        gaps = _frame_gaps(quick)
     data = {
         "steps": STEPS,
         "lmax": 4,
         "scenes": results,
         "quick": quick,
         "summary": {k: v["ratio"] for k, v in results.items()},
+        "frame_gaps": gaps,
     }
     fig, (ax,) = new_figure()
     names = list(results)
@@ -186,7 +271,25 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     ax.set_xticks(x, [f"{n}\n{results[n]['vertices']:,} vtx" for n in names])
     ax.set(ylabel="ms per frame", title="interaction frame time (Xvfb + llvmpipe)")
     ax.legend(fontsize=8)
-    return [
+    written = [
         write_json(out_dir / "app.json", data),
         save_figure(fig, out_dir / "app_frame_time.png"),
     ]
+    fig, (ax,) = new_figure()
+    during = gaps["gaps_during_bake_ms"]
+    ax.plot(np.arange(len(during)), during, lw=0.8, label="drag frames during the bake")
+    ax.axhline(gaps["idle"]["max_ms"], color="k", ls=":", label="longest gap, nothing baking")
+    ax.axhline(100.0, color="r", ls="--", label="100 ms")
+    bake = gaps["bake"]
+    ax.set(
+        xlabel="frame",
+        ylabel="ms since the previous frame",
+        title=(
+            f"camera drag while {gaps['vertices']:,} vertices bake "
+            f"(lmax {bake['lmax']}, {bake['rays']} rays, {bake['threads']} of "
+            f"{bake['cores']} cores)"
+        ),
+    )
+    ax.legend(fontsize=8)
+    written.append(save_figure(fig, out_dir / "app_frame_gaps.png"))
+    return written

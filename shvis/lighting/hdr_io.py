@@ -17,7 +17,6 @@ import OpenEXR
 
 from shvis.io_utils import atomic_path
 from shvis.native_output import captured_native_output
-from shvis.vtk_messages import captured_vtk_messages, useful_lines
 
 HDR_SUFFIXES = (".exr", ".hdr", ".pic")
 EXR_MAGIC = bytes([0x76, 0x2F, 0x31, 0x01])
@@ -160,6 +159,8 @@ def read_hdr(path: Path | str) -> np.ndarray:
     """RGB radiance of a Radiance ``.hdr`` (RGBE) file through VTK's ``vtkHDRReader``."""
     from vtkmodules.util.numpy_support import vtk_to_numpy
     from vtkmodules.vtkIOImage import vtkHDRReader
+
+    from shvis.vtk_messages import captured_vtk_messages, useful_lines
 
     path = Path(path)
     _check_exists(path)

@@ -119,9 +119,13 @@ def set_view(plotter: pv.Plotter, mesh: pv.PolyData, view: str) -> None:
     direction /= np.linalg.norm(direction)
     centre = np.asarray(mesh.center)
     radius = 0.5 * float(np.linalg.norm(np.ptp(np.asarray(mesh.points), axis=0))) or 1.0
-    distance = radius / np.tan(np.radians(plotter.camera.view_angle / 2)) * 1.1
-    plotter.camera_position = [tuple(centre + distance * direction), tuple(centre), tuple(up)]
-    plotter.reset_camera_clipping_range()
+    camera = plotter.renderer.GetActiveCamera()  # VTK's own: PyVista's would render first
+    distance = radius / np.tan(np.radians(camera.GetViewAngle() / 2)) * 1.1
+    camera.SetPosition(*(centre + distance * direction))
+    camera.SetFocalPoint(*centre)
+    camera.SetViewUp(*up)
+    plotter.renderer.ResetCameraClippingRange()
+    plotter.camera_set = True
 
 
 def save_screenshot(plotter: pv.Plotter, path: Path | str) -> Path:

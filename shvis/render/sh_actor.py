@@ -303,7 +303,7 @@ class SHMeshController:
     def remove(self) -> None:
         """Take this mesh's actors out of the plotter."""
         for actor in self.actors():
-            self.plotter.remove_actor(actor)
+            self.plotter.remove_actor(actor, render=False)
         self.actor = self._cpu_actor = None
 
     # ------------------------------------------------------------------ internals
@@ -340,10 +340,10 @@ class SHMeshController:
             actor.SetPosition(old.GetPosition())
             actor.SetOrientation(old.GetOrientation())
             actor.SetVisibility(old.GetVisibility())
-            self.plotter.remove_actor(old)
+            self.plotter.remove_actor(old, render=False)
         self._place()
         self._apply_uniforms()  # VTK declares custom uniforms only when it compiles
-        self.plotter.add_actor(actor, reset_camera=False, name=None)
+        self.plotter.add_actor(actor, reset_camera=False, name=None, render=False)
 
     def _build(self, lmax: int, path: str) -> vtkActor:
         n = (lmax + 1) ** 2

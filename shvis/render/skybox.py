@@ -79,7 +79,7 @@ class Skybox:
         self._quad = quad
         self.set_orientation(env.orientation)  # uniforms first: see SHMeshController
         self.set_display(state or DisplayState())
-        plotter.add_actor(self.actor, reset_camera=False)
+        plotter.add_actor(self.actor, reset_camera=False, render=False)
 
     def set_orientation(self, R: np.ndarray) -> None:
         """Orientation of the environment: image direction ``d`` shows at world ``R d``."""

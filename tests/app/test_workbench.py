@@ -393,8 +393,14 @@ def test_the_lobes_panel_fits_every_lobe_and_labels_the_light(window, size):
         lobes.flush()
         lobes.plotter.render()
         picture = np.asarray(lobes.plotter.screenshot(), int)
-        border = np.concatenate([picture[:2].reshape(-1, 3), picture[-2:].reshape(-1, 3),
-                                 picture[:, :2].reshape(-1, 3), picture[:, -2:].reshape(-1, 3)])
+        border = np.concatenate(
+            [
+                picture[:2].reshape(-1, 3),
+                picture[-2:].reshape(-1, 3),
+                picture[:, :2].reshape(-1, 3),
+                picture[:, -2:].reshape(-1, 3),
+            ]
+        )
         assert (border >= 250).all(), "a lobe touches the panel's edge"  # white margin
         texts = [a.GetText(corner) for a in lobes.plotter.renderer.GetActors2D()
                  if hasattr(a, "GetText") for corner in range(4)]  # fmt: skip
