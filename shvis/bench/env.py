@@ -29,6 +29,7 @@ def bench_time(quick: bool) -> dict:
         "widths": widths,
         "lmax": lmaxes,
         "separable": {},
+        "separable_float64": {},
         "dense": {},
         "cube": {},
         "montecarlo_16k": {},
@@ -41,6 +42,9 @@ def bench_time(quick: bool) -> dict:
             env = _map(width)
             img = env.data
             out["separable"][str(lmax)].append(best_time(lambda: project_latlong(img, lmax), 3))
+            out["separable_float64"][str(lmax)].append(
+                best_time(lambda: project_latlong(img, lmax, precision="float64"), 3)
+            )
             dense_repeat = 1 if width >= 1024 else 2
             out["dense"][str(lmax)].append(
                 best_time(lambda: project_latlong_dense(img, lmax), dense_repeat)

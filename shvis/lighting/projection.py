@@ -4,9 +4,11 @@
 
 * Lat-long maps are projected **separably**. In the native parametrisation
   ``e = (sin t cos p, sin t sin p, cos t)`` with ``p = -2 pi u`` the image is a function of
-  (t, p) with the basis' polar axis along the map's; an FFT along each row gives
-  ``sum_j L_ij cos(m p_j)`` and ``sum_j L_ij sin(m p_j)`` for all m at once, and a sum over
-  rows with the normalised Legendre values and the row solid angles finishes the job. The
+  (t, p) with the basis' polar axis along the map's; one (rows x W) . (W x 2(lmax+1))
+  product with a cached cos/sin table gives ``sum_j L_ij cos(m p_j)`` and
+  ``sum_j L_ij sin(m p_j)`` for the orders ``m <= lmax`` the basis needs (a full FFT
+  computes all W/2 of them), and a sum over rows with the normalised Legendre values and
+  the row solid angles finishes the job. The
   image frame is ``d = Q e`` with the proper rotation ``Q`` = :data:`NATIVE_TO_IMAGE`, so
   the image-frame coefficients are ``rotate(c_native, Q)``.
 * Cube maps use all texels with precomputed basis values and exact texel solid angles,
@@ -43,6 +45,24 @@ DENSE_CHUNK = 1 << 16
 
 
 ROW_RULES = ("solid_angle", "fejer")
+#: Arithmetic of the row product. ``"float32"`` (default) reads the float32 pixels as they
+#: are and accumulates in float32: off the dense float64 result by 1e-8 (noise, 2048 x 1024)
+#: to 2e-7 (a sun map) of the largest coefficient at lmax 8 -- tested at 1e-6, far below a
+#: half-float EXR's own 1e-3 quantisation. ``"float64"`` equals the dense product to 1e-12.
+PRECISIONS = ("float32", "float64")
+
+
+@functools.lru_cache(maxsize=8)
+def _row_orders(width: int, lmax: int, precision: str) -> np.ndarray:
+    """The row transform's table: (W, 2 (lmax+1)), read-only, cached.
+
+    Columns ``cos(m p_j)`` then ``-sin(m p_j)`` for m = 0 .. lmax at the texel centres
+    ``p_j = 2 pi (j + 1/2) / W``.
+    """
+    angle = 2.0 * np.pi * np.outer(np.arange(width) + 0.5, np.arange(lmax + 1)) / width
+    table = np.concatenate([np.cos(angle), -np.sin(angle)], axis=1).astype(precision)
+    table.setflags(write=False)
+    return table
 
 
 def latlong_row_weights(height: int, width: int, rule: str = "solid_angle") -> np.ndarray:
@@ -57,15 +77,24 @@ def latlong_row_weights(height: int, width: int, rule: str = "solid_angle") -> n
     raise ValueError(f"unknown row rule {rule!r}; choose one of {', '.join(ROW_RULES)}")
 
 
-def project_latlong(image: np.ndarray, lmax: int, rule: str = "solid_angle") -> np.ndarray:
-    """Separable projection of an (H, W, C) lat-long map (see module docstring): (n, C)."""
+def project_latlong(
+    image: np.ndarray, lmax: int, rule: str = "solid_angle", precision: str = "float32"
+) -> np.ndarray:
+    """Separable projection of an (H, W, C) lat-long map (see module docstring): (n, C).
+
+    ``precision``: see :data:`PRECISIONS`; the Legendre sum is float64 either way.
+    """
     lmax = check_lmax(lmax)
+    if precision not in PRECISIONS:
+        raise ValueError(f"precision must be one of {', '.join(PRECISIONS)}, got {precision!r}")
     h, w, _ = image.shape
     if lmax >= w // 2:
         raise ValueError(f"lmax {lmax} needs a map wider than {2 * lmax} texels, got {w}")
-    spectrum = np.fft.rfft(image.astype(np.float64), axis=1)[:, : lmax + 1]  # (H, M, C)
-    m = np.arange(lmax + 1)
-    spectrum *= np.exp(-1j * np.pi * m / w)[None, :, None]  # texel centres at j + 1/2
+    table = _row_orders(w, lmax, precision)
+    data = image if image.dtype == table.dtype else image.astype(table.dtype)
+    rows = np.tensordot(data, table, axes=([1], [0])).astype(np.float64)  # (H, C, 2M)
+    cos_part, sin_part = rows[..., : lmax + 1], rows[..., lmax + 1 :]
+    spectrum = (cos_part + 1j * sin_part).transpose(0, 2, 1)  # (H, M, C), as a shifted rfft
     theta = (np.arange(h) + 0.5) * np.pi / h
     rows = np.stack([np.sin(theta), np.zeros(h), np.cos(theta)], axis=1)  # native, p = 0
     legendre = eval_basis(rows, lmax)  # (H, n): sqrt(2) Pbar_lm for m > 0, Pbar_l0 for m = 0

@@ -37,7 +37,10 @@ def test_solid_angle_quadrature_converges_as_h_squared(sky):
 
 def test_separable_equals_dense():
     img = np.random.default_rng(0).random((64, 128, 3))
-    np.testing.assert_allclose(project_latlong(img, 10), project_latlong_dense(img, 10), atol=1e-12)
+    dense = project_latlong_dense(img, 10)
+    np.testing.assert_allclose(project_latlong(img, 10, precision="float64"), dense, atol=1e-12)
+    # the default float32 row product: within 1e-6 of the largest coefficient
+    assert np.abs(project_latlong(img, 10) - dense).max() <= 1e-6 * np.abs(dense).max()
 
 
 def test_cap_within_monte_carlo_error_bars():
