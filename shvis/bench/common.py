@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import importlib.metadata
 import json
 import os
 import platform
+import statistics
+import subprocess
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -30,12 +33,69 @@ def best_time(fn: Callable[[], Any], repeat: int = 5, number: int = 1) -> float:
     return best
 
 
+#: Libraries whose versions decide the numbers.
+LIBRARIES = ("numpy", "scipy", "vtk", "pyvista", "embreex", "OpenEXR", "PyQt5", "matplotlib")
+
+
+def time_stats(fn: Callable[[], Any], repeat: int = 3) -> dict[str, float]:
+    """Seconds per call of ``fn`` over ``repeat`` runs after a warm-up: min, median, max."""
+    fn()
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return {"min": min(times), "median": statistics.median(times), "max": max(times)}
+
+
+def _cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def _git_commit() -> str:
+    """The checkout's commit (``+dirty`` with uncommitted changes), or "unknown"."""
+    root = Path(__file__).resolve().parents[2]
+    try:
+        head = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "HEAD"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+        )
+        dirty = subprocess.run(
+            ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    if head.returncode != 0:
+        return "unknown"
+    return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
+
+
 def machine_info() -> dict[str, Any]:
-    """What the numbers were measured on."""
+    """What the numbers were measured on: CPU, cores, Python and library versions, commit."""
+    versions = {}
+    for name in LIBRARIES:
+        try:
+            versions[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            versions[name] = None
     return {
         "platform": platform.platform(),
-        "python": platform.python_version(),
+        "cpu": _cpu_model(),
         "cpus": os.cpu_count(),
+        "python": platform.python_version(),
+        "libraries": versions,
+        "commit": _git_commit(),
         "time": time.strftime("%Y-%m-%dT%H:%M:%S"),
     }
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shvis.bench.common import best_time, new_figure, save_figure, write_json
+from shvis.bench.common import best_time, new_figure, save_figure, time_stats, write_json
 from shvis.lighting import synthetic as S
 from shvis.lighting.irradiance import irradiance_from_sh, irradiance_reference
 from shvis.lighting.projection import project_latlong, project_latlong_dense
@@ -63,6 +63,12 @@ def bench_time(quick: bool) -> dict:
         "dense_ms": out["dense"]["8"][i] * 1e3,
         "speedup": out["dense"]["8"][i] / out["separable"]["8"][i],
     }
+    img = _map(goal_width).data  # the goal case again: min / median / max of 5 runs each
+    for key, call in (
+        ("separable", lambda: project_latlong(img, 8)),
+        ("separable_float64", lambda: project_latlong(img, 8, precision="float64")),
+    ):
+        out["goal"][f"{key}_stats_ms"] = {k: v * 1e3 for k, v in time_stats(call, repeat=5).items()}
     return out
 
 

@@ -61,9 +61,9 @@ class Legend:
         if self.actor is None:
             self.actor = vtkScalarBarActor()
             self.actor.SetNumberOfLabels(5)
-            self.actor.SetPosition(0.88, 0.1)
+            self.actor.SetPosition(0.88, 0.06)
             self.actor.SetWidth(0.1)
-            self.actor.SetHeight(0.8)
+            self.actor.SetHeight(0.74)
             self.actor.SetLabelFormat("%-#6.3g")
             self.plotter.renderer.AddViewProp(self.actor)
         self.actor.SetLookupTable(table)

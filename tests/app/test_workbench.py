@@ -402,7 +402,7 @@ def test_the_lobes_panel_fits_every_lobe_and_labels_the_light(window, size):
             ]
         )
         assert (border >= 250).all(), "a lobe touches the panel's edge"  # white margin
-        texts = [a.GetText(corner) for a in lobes.plotter.renderer.GetActors2D()
+        texts = [a.GetText(corner) for a in lobes.plotter.renderer.GetViewProps()
                  if hasattr(a, "GetText") for corner in range(4)]  # fmt: skip
         assert any("environment" in (t or "") for t in texts), texts
     finally:
