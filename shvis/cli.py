@@ -77,6 +77,38 @@ def _env_info(args: argparse.Namespace) -> None:
     print(json.dumps(info, indent=2) if args.json else format_report(info))
 
 
+def _env_lights(args: argparse.Namespace) -> None:
+    import json
+
+    import numpy as np
+
+    from shvis.lighting.lights import extract_lights
+    from shvis.lighting.report import load_environment
+
+    env = load_environment(args.file, up=args.up, layout=args.layout)
+    split = extract_lights(env, max_lights=args.max, factor=args.factor)
+    total = float(np.sum(env.project(0)[0]) * np.sqrt(4 * np.pi) / 3)  # mean RGB flux, W/m^2
+    rows = [
+        {
+            "direction": [round(float(x), 5) for x in light.direction],
+            "radius_deg": round(float(np.degrees(light.radius)), 3),
+            "irradiance": [round(float(x), 6) for x in light.irradiance],
+            "flux_fraction": round(float(light.irradiance.mean()) / total, 4) if total else 0.0,
+        }
+        for light in split.lights
+    ]
+    if args.json:
+        print(json.dumps({"threshold": split.threshold, "lights": rows}, indent=2))
+        return
+    print(f"{env.source}: {len(rows)} lights above {split.threshold:.4g} (luminance)")
+    for i, row in enumerate(rows):
+        d = ", ".join(f"{x:+.3f}" for x in row["direction"])
+        print(
+            f"  {i}: direction ({d}), radius {row['radius_deg']:.2f} deg, "
+            f"{row['flux_fraction']:.1%} of the map's flux"
+        )
+
+
 def _env_convert(args: argparse.Namespace) -> None:
     from shvis.lighting.report import load_environment
 
@@ -287,6 +319,21 @@ def build_parser() -> argparse.ArgumentParser:
     _add_layout_option(info)
     info.add_argument("--json", action="store_true", help="print JSON instead of text")
     info.set_defaults(func=_env_info)
+    lights = env_sub.add_parser(
+        "lights", help="suns and lamps found in the map (directional lights + residual)"
+    )
+    lights.add_argument("file", help="EXR or .hdr file, or 'sky' for the built-in sun and sky")
+    lights.add_argument("--max", type=int, default=8, help="lights at most (default: 8)")
+    lights.add_argument(
+        "--factor",
+        type=float,
+        default=20.0,
+        help="threshold: this many times the median luminance (default: 20)",
+    )
+    lights.add_argument("--up", choices=("y", "z"), default="y", help="the file's up axis")
+    _add_layout_option(lights)
+    lights.add_argument("--json", action="store_true", help="print JSON instead of text")
+    lights.set_defaults(func=_env_lights)
     convert = env_sub.add_parser("convert", help="lat-long <-> cube map, written as EXR")
     convert.add_argument("input")
     convert.add_argument("output", type=Path)

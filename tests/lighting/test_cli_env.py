@@ -44,3 +44,13 @@ def test_bad_files_give_one_line_and_exit_2(tmp_path):
     res = shvis("env", "info", str(tmp_path / "junk.exr"))
     assert res.returncode == 2 and "junk.exr: not an OpenEXR file" in res.stderr
     assert "Traceback" not in res.stderr
+
+
+def test_lights_finds_the_builtin_sun():
+    res = shvis("env", "lights", "sky", "--json")
+    assert res.returncode == 0, res.stderr
+    lights = json.loads(res.stdout)["lights"]
+    assert len(lights) == 1
+    sun = np.array([0.45, 0.6, 0.66]) / np.linalg.norm([0.45, 0.6, 0.66])  # synthetic.sun_sky
+    assert np.degrees(np.arccos(np.clip(np.dot(lights[0]["direction"], sun), -1, 1))) < 0.5
+    assert abs(lights[0]["radius_deg"] - 2.5) < 0.3
