@@ -1,7 +1,10 @@
-"""``shvis bench env``: environment projection speed and accuracy, and L2 irradiance error.
+"""``shvis bench env``: projection, irradiance error, and lights out of the map.
 
-Writes ``env.json``, ``env_projection_time.png``, ``env_speed_accuracy.png`` and
-``env_irradiance.png``.
+Projection speed and accuracy, L2 irradiance error, and ``extract_lights`` + residual SH
+against Debevec's median cut and pure SH.
+
+Writes ``env.json``, ``env_projection_time.png``, ``env_speed_accuracy.png``,
+``env_irradiance.png`` and ``env_lights.png``.
 """
 
 from __future__ import annotations
@@ -13,6 +16,8 @@ import numpy as np
 from shvis.bench.common import best_time, new_figure, save_figure, time_stats, write_json
 from shvis.lighting import synthetic as S
 from shvis.lighting.irradiance import irradiance_from_sh, irradiance_reference
+from shvis.lighting.lights import extract_lights
+from shvis.lighting.median_cut import median_cut_lights
 from shvis.lighting.projection import project_latlong, project_latlong_dense
 from shvis.sh.sampling import sample_sphere
 
@@ -129,6 +134,53 @@ def bench_irradiance(quick: bool) -> dict:
     return out
 
 
+def bench_lights(quick: bool) -> dict:
+    """Unshadowed irradiance error of three ways to light with a map, vs the brute force.
+
+    ``extract_lights`` (its lights + the residual in SH lmax 2), Debevec's median cut
+    (2^k lights, the whole map) and pure SH (lmax 2, 4, 8), each with its time, on a sky
+    with a real sun and on one without (a broad glow instead).
+    """
+    normals, _ = sample_sphere("fibonacci", 128 if quick else 512)
+    width = 512 if quick else 1024
+    skies = {
+        "sun_2.5deg": S.sun_sky(),
+        "sunless_glow": S.gradient() + S.glow((0.45, 0.6, 0.66), 8.0, 3.0),
+    }
+    out = {}
+    for name, sky in skies.items():
+        env = sky.to_environment(width)
+        ref = irradiance_reference(env, normals)
+        scale = ref.mean(axis=0)
+
+        def error(approx, ref=ref, scale=scale) -> float:
+            return float((np.abs(approx - ref) / scale).mean())
+
+        rows: dict[str, list] = {"extract": [], "median_cut": [], "sh": []}
+        for max_lights in (1, 2, 4, 8):
+            split = extract_lights(env, max_lights=max_lights)
+            approx = irradiance_from_sh(split.residual.project(2), normals)
+            for light in split.lights:
+                approx = approx + light.irradiance_at(normals)
+            seconds = best_time(lambda m=max_lights: extract_lights(env, max_lights=m), 2)
+            rows["extract"].append(
+                {"lights": len(split.lights), "error": error(approx), "seconds": seconds}
+            )
+        for rounds in range(0, 9):
+            lights = median_cut_lights(env, rounds)
+            approx = sum(light.irradiance_at(normals) for light in lights)
+            seconds = best_time(lambda r=rounds: median_cut_lights(env, r), 2)
+            rows["median_cut"].append(
+                {"lights": len(lights), "error": error(approx), "seconds": seconds}
+            )
+        for lmax in (2, 4, 8):
+            approx = irradiance_from_sh(env.project(lmax), normals)
+            seconds = best_time(lambda m=lmax: env.project(m), 3)
+            rows["sh"].append({"lmax": lmax, "error": error(approx), "seconds": seconds})
+        out[name] = rows
+    return out
+
+
 def _charts(results: dict, out_dir: Path) -> list[Path]:
     paths = []
     t = results["time"]
@@ -196,6 +248,28 @@ def _charts(results: dict, out_dir: Path) -> list[Path]:
     )
     ax.legend(fontsize=7)
     paths.append(save_figure(fig, out_dir / "env_irradiance.png"))
+
+    fig, axes = new_figure(len(results["lights"]))
+    for ax, (name, rows) in zip(axes, results["lights"].items(), strict=True):
+        for key, style, label in (
+            ("extract", "o-", "extract_lights + residual SH l=2"),
+            ("median_cut", "s--", "median cut (Debevec 2005)"),
+        ):
+            ax.loglog(
+                [max(r["lights"], 0.8) for r in rows[key]],
+                [r["error"] for r in rows[key]],
+                style,
+                label=label,
+            )
+        for r, ls in zip(rows["sh"], (":", "-.", "--"), strict=True):
+            ax.axhline(r["error"], color="grey", ls=ls, label=f"pure SH l={r['lmax']}")
+        ax.set(
+            xlabel="directional lights",
+            ylabel="mean |E - E_ref| / mean E_ref",
+            title=f"unshadowed irradiance, {name}",
+        )
+        ax.legend(fontsize=7)
+    paths.append(save_figure(fig, out_dir / "env_lights.png"))
     return paths
 
 
@@ -206,6 +280,7 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
         "time": bench_time(quick),
         "speed_accuracy": bench_speed_accuracy(quick),
         "irradiance": bench_irradiance(quick),
+        "lights": bench_lights(quick),
         "quick": quick,
     }
     results["summary"] = {

@@ -125,3 +125,23 @@ def test_a_source_across_the_pole_is_one_light():
     split = extract_lights(Environment.from_array(image, "latlong"))
     assert len(split.lights) == 1
     assert angle_deg(split.lights[0].direction, (0, 1, 0)) < 5.0  # centred on the pole
+
+
+def test_median_cut_keeps_the_flux_and_finds_a_lone_sun():
+    from shvis.lighting.median_cut import median_cut_lights
+
+    env = sun_map((0.3, 0.8, 0.5))
+    h, w, _ = env.data.shape
+    omega = latlong_row_solid_angles(h, w)[:, None, None]
+    total = (env.data.astype(float) * omega).sum(axis=(0, 1))
+    lights = median_cut_lights(env, 6)
+    assert len(lights) == 64
+    np.testing.assert_allclose(sum(l.irradiance for l in lights), total, rtol=1e-9)
+    black_sun = (S.cap(unit((0.3, 0.8, 0.5)), 2.0, 5000.0)).to_environment(256)
+    (only,) = median_cut_lights(black_sun, 0)
+    assert angle_deg(only.direction, (0.3, 0.8, 0.5)) < 0.5
+    # a constant sky of radiance 1: E(n) = pi for every normal; 256 lights get close
+    flat = median_cut_lights(S.constant(1.0).to_environment(256), 8)
+    normals = np.array([[0, 1, 0], [1, 0, 0], [0, 0, -1], [0, -1, 0]], float)
+    e = sum(l.irradiance_at(normals) for l in flat)[:, 0]
+    np.testing.assert_allclose(e, np.pi, rtol=0.03)
