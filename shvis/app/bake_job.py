@@ -5,24 +5,25 @@ A :class:`BakeJob` runs in a ``QThread``: it reads the mesh file when given a lo
 :func:`shvis.bake.bake_cached` into the cache folder. The bake traces with one thread
 fewer than the machine has cores (at least one), so the view keeps a core and stays
 interactive (Embree releases the GIL). Cancelling raises ``BakeCancelled`` inside the
-bake: nothing is written and the model keeps its old result. What loading and baking
-warn about (:class:`~shvis.bake.MeshWarning` and the like) is collected in
-:attr:`BakeJob.warnings` and sent, line by line, through :attr:`BakeJob.warned`.
+bake: nothing is written and the model keeps its old result. What loading warned about
+(:func:`shvis.bake.mesh_io.warnings_of`; the loader is asked not to warn, since Python's
+warning filters are process-wide) is collected in :attr:`BakeJob.warnings` and sent,
+line by line, through :attr:`BakeJob.warned`.
 """
 
 from __future__ import annotations
 
 import os
 import time
-import warnings
 from collections.abc import Callable
 from dataclasses import asdict
 
 import pyvista as pv
 from PyQt5.QtCore import QThread, pyqtSignal
 
-from shvis.bake import BakeCancelled, MeshWarning, bake_cached
+from shvis.bake import BakeCancelled, bake_cached
 from shvis.bake.cache import cache_path
+from shvis.bake.mesh_io import warnings_of
 from shvis.bake.settings import BakeSettings
 from shvis.bake.transfer import mesh_hash
 
@@ -70,23 +71,20 @@ class BakeJob(QThread):
             self.progress.emit(done, total, eta)
 
         try:
-            with warnings.catch_warnings(record=True) as seen:
-                warnings.simplefilter("always")
-                mesh = self.mesh() if callable(self.mesh) else self.mesh
-                self.stage = "bake"
-                path = cache_path(self.name, mesh_hash(mesh), self.settings)
-                baked, _ = bake_cached(
-                    mesh,
-                    path,
-                    progress=progress,
-                    cancel=lambda: self._cancel,
-                    threads=gui_bake_threads(),
-                    **asdict(self.settings),
-                )
-            for w in seen:  # the record is process-wide: keep what the mesh said
-                if issubclass(w.category, MeshWarning):
-                    self.warnings.append(str(w.message))
-                    self.warned.emit(str(w.message))
+            mesh = self.mesh() if callable(self.mesh) else self.mesh
+            for line in warnings_of(mesh):
+                self.warnings.append(line)
+                self.warned.emit(line)
+            self.stage = "bake"
+            path = cache_path(self.name, mesh_hash(mesh), self.settings)
+            baked, _ = bake_cached(
+                mesh,
+                path,
+                progress=progress,
+                cancel=lambda: self._cancel,
+                threads=gui_bake_threads(),
+                **asdict(self.settings),
+            )
         except BakeCancelled:
             self.cancelled.emit()
         except (ValueError, OSError) as exc:  # bad input: the message names the file

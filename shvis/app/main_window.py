@@ -467,7 +467,7 @@ class MainWindow(QMainWindow):
             return entry
         options = dict(self.import_options)
         return self.start_bake(
-            lambda: load_mesh(path, **options), Path(path).stem, settings, source=path
+            lambda: load_mesh(path, warn=False, **options), Path(path).stem, settings, source=path
         )
 
     @staticmethod

@@ -41,7 +41,9 @@ class MeshWarning(UserWarning):
     """A mesh loaded, but with degenerate faces, zero or flipped normals, or open edges."""
 
 
-def load_mesh(path: Path | str, orient: str = "auto", up: str = "y") -> pv.PolyData:
+def load_mesh(
+    path: Path | str, orient: str = "auto", up: str = "y", warn: bool = True
+) -> pv.PolyData:
     """Read a mesh file into a triangulated PolyData with ``Normals`` and ``part_id``.
 
     ``orient`` and ``up`` are those of :mod:`shvis.bake.orient`: closed shells wound
@@ -51,7 +53,9 @@ def load_mesh(path: Path | str, orient: str = "auto", up: str = "y") -> pv.PolyD
     Raises ``FileNotFoundError`` or ``ValueError`` naming the file for missing, unknown,
     unreadable, empty (no faces), or non-finite input. Problems that do not stop a bake
     (degenerate triangles, zero or flipped normals, non-manifold edges) are counted in
-    ``mesh.field_data["report"]`` and in a :class:`MeshWarning`.
+    ``mesh.field_data["report"]`` and in a :class:`MeshWarning`. What the warning says is
+    also kept, line by line, in :func:`warnings_of` -- with ``warn=False`` only there (a
+    worker thread reports it itself: Python's warning filters are process-wide).
     """
     path = Path(path)
     if not path.exists():
@@ -61,25 +65,42 @@ def load_mesh(path: Path | str, orient: str = "auto", up: str = "y") -> pv.PolyD
         raise ValueError(
             f"{path}: unknown mesh type {suffix!r}; expected one of {', '.join(MESH_SUFFIXES)}"
         )
-    raw = _read_vrml(path) if suffix in (".wrl", ".vrml") else read_mesh_file(path)
-    return prepare_mesh(raw, str(path), keep_order=suffix in ORDER_PRESERVING, orient=orient, up=up)
+    if suffix in (".wrl", ".vrml"):
+        raw, note = _read_vrml(path)
+    else:
+        raw, note = read_mesh_file(path), None
+    mesh = prepare_mesh(
+        raw, str(path), keep_order=suffix in ORDER_PRESERVING, orient=orient, up=up, warn=warn
+    )
+    if note is not None:
+        mesh.field_data["warnings"] = [note, *warnings_of(mesh)]
+        if warn:
+            warnings.warn(note, MeshWarning, stacklevel=2)
+    return mesh
 
 
-def _read_vrml(path: Path) -> pv.DataSet:
-    """VTK's importer (in a child process) where it imports something, else shvis' reader."""
+def warnings_of(mesh: pv.PolyData) -> list[str]:
+    """What loading ``mesh`` warned about (empty when nothing), one string per warning."""
+    if "warnings" not in mesh.field_data:
+        return []
+    return [str(line) for line in mesh.field_data["warnings"]]
+
+
+def _read_vrml(path: Path) -> tuple[pv.DataSet, str | None]:
+    """VTK's importer (in a child process) where it imports something, else shvis' reader.
+
+    Returns the geometry and, when shvis' reader took the file, the warning to give.
+    """
     read_text(path)  # empty, VRML 1.0 or no header: say so before starting anything
     try:
-        return _import_with_vtk(path)
+        return _import_with_vtk(path), None
     except _NothingImported as exc:
         why = str(exc)
     mesh, notes = read_vrml(path)
-    warnings.warn(
-        f"{path}: {why}; read with shvis' VRML reader"
-        + (f" (skipped {'; '.join(notes)})" if notes else ""),
-        MeshWarning,
-        stacklevel=3,
+    note = f"{path}: {why}; read with shvis' VRML reader" + (
+        f" (skipped {'; '.join(notes)})" if notes else ""
     )
-    return mesh
+    return mesh, note
 
 
 class _NothingImported(Exception):
@@ -116,10 +137,13 @@ def prepare_mesh(
     keep_order: bool = True,
     orient: str = "auto",
     up: str = "y",
+    warn: bool = True,
 ) -> pv.PolyData:
     """Triangulate, validate, split shared part points, orient, and attach normals and a report.
 
     Normals are the point data's active normals (``Normals``), as VTK's filters expect.
+    The :class:`MeshWarning` (given unless ``warn`` is False) is kept in
+    :func:`warnings_of` either way.
     """
     if orient not in ORIENT_MODES:
         raise ValueError(f"orient must be one of {', '.join(ORIENT_MODES)}, got {orient!r}")
@@ -170,7 +194,10 @@ def prepare_mesh(
     if said:
         lines.append(said)
     if lines:
-        warnings.warn(f"{source}: " + "; ".join(lines), MeshWarning, stacklevel=3)
+        message = f"{source}: " + "; ".join(lines)
+        mesh.field_data["warnings"] = [message]
+        if warn:
+            warnings.warn(message, MeshWarning, stacklevel=3)
     return mesh
 
 

@@ -147,3 +147,18 @@ def test_sheets_facing_each_other_are_kept():
         mesh = pv.PolyData(scene.points, scene.faces)
         _, said = prepare(mesh, "auto")
         assert not any("right side out" in s for s in said), said
+
+
+def test_warn_false_keeps_the_warning_on_the_mesh_only(tmp_path):
+    from shvis.bake.mesh_io import warnings_of
+
+    reversed_faces(sphere()).save(tmp_path / "inside_out.ply")
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        quiet = load_mesh(tmp_path / "inside_out.ply", warn=False)
+    assert not [w for w in seen if issubclass(w.category, MeshWarning)]
+    (line,) = warnings_of(quiet)
+    assert "inside_out.ply" in line and "right side out" in line
+    with pytest.warns(MeshWarning, match="right side out"):
+        loud = load_mesh(tmp_path / "inside_out.ply")
+    assert warnings_of(loud) == [line]
