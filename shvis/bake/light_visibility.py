@@ -1,0 +1,80 @@
+"""Shadows of the lights taken out of a map: per-vertex visibility of each light's disc.
+
+For a :class:`~shvis.lighting.DirectionalLight` of angular radius ``r`` the visibility
+``V_k(v)`` is the fraction of ``samples`` shadow rays from vertex ``v`` that leave the
+mesh, the rays spread evenly over the light's disc (a spherical-Fibonacci spiral in
+``cos`` over the cone of half-angle ``r``: equal solid angle each). A vertex turned away
+from the light (``n . d <= 0``) gets 0 without tracing. The direct irradiance of the lights
+is then ``sum_k irradiance_k max(0, n . d_k) V_k`` (:func:`light_irradiance`), to which the
+residual environment's SH shading is added for the hybrid picture.
+
+Ray origins are lifted by ``offset`` (fraction of the bounding-box diagonal) along the
+vertex normal, as in the transfer bake.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pyvista as pv
+
+from shvis.bake.embree import RayScene
+from shvis.bake.transfer import tangent_frames
+from shvis.lighting.lights import DirectionalLight
+
+GOLDEN_ANGLE = np.pi * (3.0 - np.sqrt(5.0))
+
+
+def cone_directions(direction: np.ndarray, radius: float, samples: int) -> np.ndarray:
+    """``samples`` unit directions (S, 3) spread evenly over the cone about ``direction``."""
+    k = np.arange(samples) + 0.5
+    cos_t = 1.0 - (1.0 - np.cos(radius)) * k / samples
+    sin_t = np.sqrt(np.maximum(1.0 - cos_t**2, 0.0))
+    phi = GOLDEN_ANGLE * np.arange(samples)
+    d = np.asarray(direction, float)[None, :]
+    t, b = tangent_frames(d, np.zeros(1))
+    return (
+        sin_t[:, None] * (np.cos(phi)[:, None] * t + np.sin(phi)[:, None] * b) + cos_t[:, None] * d
+    )
+
+
+def light_visibility(
+    mesh: pv.PolyData,
+    lights: Sequence[DirectionalLight],
+    samples: int = 16,
+    offset: float = 1e-4,
+) -> np.ndarray:
+    """(N, K) float: the visible fraction of each light's disc from each vertex."""
+    if samples < 1:
+        raise ValueError(f"samples must be >= 1, got {samples}")
+    points = np.asarray(mesh.points, dtype=np.float64)
+    normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
+    faces = np.asarray(mesh.regular_faces, dtype=np.int64)
+    diagonal = float(np.linalg.norm(np.ptp(points, axis=0))) or 1.0
+    origins = points + offset * diagonal * normals
+    out = np.zeros((len(points), len(lights)))
+    scene = RayScene(points, faces)
+    try:
+        for k, light in enumerate(lights):
+            facing = np.flatnonzero(normals @ light.direction > 0)
+            if facing.size == 0:
+                continue
+            dirs = cone_directions(light.direction, max(light.radius, 0.0), samples)
+            starts = np.repeat(origins[facing], samples, axis=0)
+            rays = np.tile(dirs, (facing.size, 1))
+            free = ~scene.occluded(starts, rays)
+            out[facing, k] = free.reshape(facing.size, samples).mean(axis=1)
+    finally:
+        scene.close()
+    return out
+
+
+def light_irradiance(
+    normals: np.ndarray, lights: Sequence[DirectionalLight], visibility: np.ndarray
+) -> np.ndarray:
+    """Direct irradiance (N, 3) of the lights: ``sum_k E_k max(0, n . d_k) V_k``."""
+    total = np.zeros((len(normals), 3))
+    for k, light in enumerate(lights):
+        total += light.irradiance_at(normals) * visibility[:, k : k + 1]
+    return total
