@@ -65,3 +65,14 @@ def test_warnings_are_one_line_each(tmp_path):
     assert len(said) == 1 and "turned 1 of 1 closed shells right side out" in said[0]
     assert not [x for x in lines if "load_mesh(" in x]  # no Python source lines
     assert "AO mean 1.000" in res.stdout  # baked right side out: nothing occludes a sphere
+
+
+def test_bench_hybrid_quick_beats_pure_sh_under_a_sun(tmp_path):
+    """Against the every-texel reference (Embree visibility per texel): the sun's shadow."""
+    res = run_shvis("bench", "hybrid", "--quick", "--out-dir", str(tmp_path))
+    assert res.returncode == 0, res.stderr
+    data = json.loads((tmp_path / "hybrid.json").read_text())
+    assert len(data["lights"]) == 1 and (tmp_path / "hybrid_error.png").stat().st_size > 0
+    for row in data["bakes"]:
+        assert row["hybrid"]["mean"] < 0.25 * row["pure_sh"]["mean"]
+        assert row["hybrid"]["mean"] < 0.01
