@@ -15,12 +15,13 @@ import numpy as np
 
 from shvis.lighting.environment import Environment
 from shvis.lighting.irradiance import irradiance_from_sh, irradiance_reference, irradiance_sh
+from shvis.lighting.tonemap import REC709
 from shvis.sh import reconstruct
 from shvis.sh.conventions import band_and_order, check_coeffs, check_lmax
 from shvis.sh.sampling import sample_sphere
 from shvis.sh.windowing import dering
 
-LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
+LUMINANCE = REC709  # Rec. 709 weights of linear RGB
 
 
 @dataclass(frozen=True)

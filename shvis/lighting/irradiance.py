@@ -10,8 +10,10 @@ from __future__ import annotations
 import numpy as np
 
 from shvis.lighting.environment import Environment
+from shvis.lighting.tonemap import REC709
 from shvis.sh import clamped_cosine_zh, convolve_zonal, reconstruct
 from shvis.sh.conventions import check_coeffs, check_dirs, lmax_of
+from shvis.sh.sampling import sample_sphere
 
 #: Normals per chunk in the brute-force sum (bounds the texels x normals block).
 REFERENCE_CHUNK = 16
@@ -60,7 +62,9 @@ KEY_VALUE = 0.18
 METER_NORMALS = 2048
 
 
-def auto_exposure(light: np.ndarray, albedo: float = 0.8, key: float = KEY_VALUE) -> float:
+def auto_exposure(
+    light: np.ndarray, albedo: float | tuple[float, float, float] = 0.8, key: float = KEY_VALUE
+) -> float:
     """Exposure (stops) that meters a diffuse surface under ``light`` to ``key``.
 
     Like a camera's averaging meter, on what the scene will show: the outgoing radiance
@@ -69,17 +73,13 @@ def auto_exposure(light: np.ndarray, albedo: float = 0.8, key: float = KEY_VALUE
     over 99 % of a diffuse surface's irradiance), its Rec. 709 luminance ``Y``, the
     log-average ``exp(mean(ln(1e-6 + Y)))`` (Reinhard et al. 2002's key), and
     ``log2(key / log-average)``. ``light``: radiance coefficients (n^2, 3) of the
-    world-frame environment. A black environment gives 0.
+    world-frame environment; ``albedo`` one value or RGB. A black environment gives 0.
     """
     c = check_coeffs(light)
     low = c[: min(9, c.shape[0])]
-    k = np.arange(METER_NORMALS) + 0.5
-    z = 1.0 - 2.0 * k / METER_NORMALS
-    phi = np.pi * (1.0 + 5**0.5) * k
-    r = np.sqrt(1.0 - z * z)
-    normals = np.stack([r * np.cos(phi), z, r * np.sin(phi)], axis=1)
-    radiance = albedo * np.maximum(irradiance_from_sh(low, normals), 0.0) / np.pi
-    luminance = radiance @ np.array([0.2126, 0.7152, 0.0722])[: radiance.shape[1]]
+    normals, _ = sample_sphere("fibonacci", METER_NORMALS)
+    radiance = np.asarray(albedo) * np.maximum(irradiance_from_sh(low, normals), 0.0) / np.pi
+    luminance = radiance @ REC709
     if not np.any(luminance > 0):
         return 0.0
     log_average = float(np.exp(np.mean(np.log(1e-6 + luminance))))

@@ -37,8 +37,8 @@ from scipy.sparse.csgraph import connected_components
 
 from shvis.lighting.environment import Environment
 from shvis.lighting.frames import latlong_directions, latlong_row_solid_angles
+from shvis.lighting.tonemap import REC709
 
-REC709 = np.array([0.2126, 0.7152, 0.0722])
 #: Threshold = this many times the solid-angle-weighted median luminance.
 THRESHOLD_FACTOR = 20.0
 #: Width (texels) of the ring the fill is taken from.

@@ -16,7 +16,8 @@ import numpy as np
 
 from shvis.lighting.environment import Environment
 from shvis.lighting.frames import latlong_row_solid_angles
-from shvis.lighting.lights import REC709, DirectionalLight
+from shvis.lighting.lights import DirectionalLight
+from shvis.lighting.tonemap import REC709
 
 
 def median_cut_lights(env: Environment, rounds: int) -> tuple[DirectionalLight, ...]:

@@ -143,3 +143,17 @@ def test_seeded_random_interaction_raises_nothing(window, tmp_path, qtbot):
     assert not report.exceptions, report.exceptions[0][1]
     assert len(report.actions) == 200
     assert report.error_messages > 0  # the bad files were reported, not swallowed
+
+
+def test_each_new_environment_is_metered_until_the_user_sets_an_exposure():
+    from shvis.app.model import SceneModel
+    from shvis.lighting import synthetic as S
+
+    model = SceneModel()
+    model.set_environment(S.constant(1.0).to_environment(64))
+    assert model.display.exposure == pytest.approx(np.log2(0.18), abs=0.01)  # albedo 1
+    model.set_environment(S.constant(4.0).to_environment(64))
+    assert model.display.exposure == pytest.approx(np.log2(0.18) - 2, abs=0.01)
+    model.set_display(exposure=-1.0)
+    model.set_environment(S.constant(1.0).to_environment(64))
+    assert model.display.exposure == -1.0 and not model.auto_exposure

@@ -83,3 +83,14 @@ def test_choose_lmax_bad_arguments():
         choose_lmax(env, purpose="shadow")
     with pytest.raises(ValueError, match="tol"):
         choose_lmax(env, tol=0)
+
+
+def test_auto_exposure_meters_a_constant_sky_to_middle_grey():
+    """L = 1 everywhere: E = pi for every normal, B = albedo, EV = log2(0.18 / albedo)."""
+    from shvis.lighting.irradiance import auto_exposure
+
+    light = S.constant(1.0).coefficients(2)
+    assert auto_exposure(light, 0.8) == pytest.approx(np.log2(0.18 / 0.8), abs=1e-5)
+    assert auto_exposure(4.0 * light, 0.8) == pytest.approx(np.log2(0.18 / 3.2), abs=1e-5)
+    assert auto_exposure(light, (0.5, 0.5, 0.5)) == pytest.approx(np.log2(0.36), abs=1e-5)
+    assert auto_exposure(np.zeros((9, 3))) == 0.0
