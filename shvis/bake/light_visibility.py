@@ -20,10 +20,17 @@ import numpy as np
 import pyvista as pv
 
 from shvis.bake.embree import RayScene
-from shvis.bake.transfer import tangent_frames
 from shvis.lighting.lights import DirectionalLight
 
 GOLDEN_ANGLE = np.pi * (3.0 - np.sqrt(5.0))
+
+
+def _tangent_frame(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit tangent and bitangent of the unit vector ``d`` (3,), with ``t x b = d``."""
+    helper = np.array([1.0, 0.0, 0.0]) if abs(d[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    t = np.cross(helper, d)
+    t /= np.linalg.norm(t)
+    return t, np.cross(d, t)
 
 
 def cone_directions(direction: np.ndarray, radius: float, samples: int) -> np.ndarray:
@@ -32,8 +39,8 @@ def cone_directions(direction: np.ndarray, radius: float, samples: int) -> np.nd
     cos_t = 1.0 - (1.0 - np.cos(radius)) * k / samples
     sin_t = np.sqrt(np.maximum(1.0 - cos_t**2, 0.0))
     phi = GOLDEN_ANGLE * np.arange(samples)
-    d = np.asarray(direction, float)[None, :]
-    t, b = tangent_frames(d, np.zeros(1))
+    d = np.asarray(direction, float)
+    t, b = _tangent_frame(d)
     return (
         sin_t[:, None] * (np.cos(phi)[:, None] * t + np.sin(phi)[:, None] * b) + cos_t[:, None] * d
     )

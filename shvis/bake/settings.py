@@ -29,10 +29,10 @@ SCHEMES: tuple[str, ...] = ("stratified", "fibonacci")
 #: Largest transfer a bake may write: ``vertices x (lmax+1)^2`` float32 values.
 MAX_TRANSFER_BYTES = 2 << 30
 
-#: Largest per-vertex basis work of a traced bake: ``rays x (lmax+1)^2`` values. lmax 10
-#: at 1024 rays is 124k; lmax 100 at 256 rays (2.6M, minutes for a few thousand
-#: vertices) is refused.
-MAX_RAY_COEFFS = 1 << 18
+#: Largest per-vertex SH work of a traced bake: ``rays x (lmax+1)^2`` multiply-adds (the
+#: visibility times the pattern's basis table, whose size this is too). lmax 10 at 1024
+#: rays is 124k; lmax 40 at 4096 rays (6.9M: minutes for the demo mesh) is refused.
+MAX_RAY_COEFFS = 1 << 22
 
 
 @dataclass(frozen=True)
@@ -101,8 +101,8 @@ def check_bake_size(settings: BakeSettings, n_vertices: int) -> None:
     if settings.mode in ("shadowed", "interreflected") and settings.rays * n > MAX_RAY_COEFFS:
         limit = int(np.sqrt(MAX_RAY_COEFFS / settings.rays)) - 1
         raise ValueError(
-            f"lmax {settings.lmax} with {settings.rays} rays needs {settings.rays * n} basis "
-            f"values per vertex; the limit here is {MAX_RAY_COEFFS} (lmax <= {limit} at "
+            f"lmax {settings.lmax} with {settings.rays} rays needs {settings.rays * n} SH "
+            f"multiply-adds per vertex; the limit here is {MAX_RAY_COEFFS} (lmax <= {limit} at "
             f"{settings.rays} rays): more bands need more rays, and both cost time linearly"
         )
 

@@ -16,7 +16,12 @@ Modes:
                   turned by a random angle about each normal); with density ``cos / pi``
                   the estimators are ``T_i = (1/N) sum_k V_k Y_i(w_k)``,
                   ``AO = (1/N) sum_k V_k``, bent ~ ``sum_k V_k w_k`` -- one ray pass gives
-                  all three.
+                  all three. Every vertex traces the same local pattern ``d_k`` turned by
+                  its frame ``R_v`` (``w_k = R_v d_k``), so the basis is evaluated once, on
+                  the pattern: ``T(v) = D(R_v) t(v)`` with ``t(v) = (1/N) sum_k V_k Y(d_k)``
+                  -- one (vertices x N) . (N x n) product per chunk, then each vertex's
+                  band rotation (:func:`shvis.sh.batch_rotation.rotate_zyz`). Exact: it
+                  equals the sum over the turned rays to rounding (tested).
 ``"interreflected"`` the shadowed pass with first-hit queries; every occluded ray that hits
                   the front of a face brings the transfer of the hit point (barycentric
                   mix of its triangle's vertices) times ``albedo`` (Sloan et al. 2002):
@@ -40,16 +45,18 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import pyvista as pv
+from threadpoolctl import threadpool_limits
 
 from shvis.bake.embree import RayScene
 from shvis.bake.settings import BakeSettings, settings_of
 from shvis.sh import n_coeffs
-from shvis.sh.basis import eval_basis_trusted
+from shvis.sh.basis import eval_basis
+from shvis.sh.batch_rotation import rotate_zyz, zyz_matrices
 from shvis.sh.sampling import sample_cosine_hemisphere
 from shvis.sh.zonal import clamped_cosine_zh, rotate_zonal
 
-#: Bytes of basis values one worker holds at a time (sets the vertex chunk size).
-CHUNK_BYTES = 48 << 20
+#: Rays one worker traces at a time (sets the vertex chunk size; 24 bytes of ray each).
+CHUNK_RAYS = 1 << 18
 
 ProgressFn = Callable[[int, int], None]
 CancelFn = Callable[[], bool]
@@ -92,9 +99,7 @@ def bake(
     lmax, mode, rays, seed, scheme, offset, bounces, albedo
         See :class:`BakeSettings` and the module docstring.
     threads : int, optional
-        Worker threads tracing vertex chunks (default: two per core -- Embree and numpy
-        both release the GIL, and a second worker per core keeps the rays flowing while
-        the first evaluates its basis: 74 % instead of 70 % of the bare ray rate here).
+        Worker threads tracing vertex chunks (default: :func:`default_threads`).
     progress : callable(done, total), optional
         Called from the calling thread with vertices finished so far.
     cancel : callable() -> bool, optional
@@ -139,16 +144,6 @@ def _unshadowed(normals: np.ndarray, lmax: int) -> tuple[np.ndarray, np.ndarray,
     return transfer, valid.astype(float), np.where(valid[:, None], normals, 0.0)
 
 
-def tangent_frames(normals: np.ndarray, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit tangents (N, 3) and bitangents with ``t x b = n``, turned by ``angles`` about n."""
-    helper = np.where(np.abs(normals[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    t = np.cross(helper, normals)
-    t /= np.maximum(np.linalg.norm(t, axis=1), 1e-300)[:, None]
-    b = np.cross(normals, t)
-    c, s = np.cos(angles)[:, None], np.sin(angles)[:, None]
-    return c * t + s * b, -s * t + c * b
-
-
 def twist_angles(seed: int, vertices: np.ndarray) -> np.ndarray:
     """Angles in [0, 2 pi) per vertex id: splitmix64 of ``(seed, id)``, uniform, stateless."""
     with np.errstate(over="ignore"):
@@ -164,19 +159,39 @@ def twist_angles(seed: int, vertices: np.ndarray) -> np.ndarray:
     return (z >> np.uint64(11)).astype(np.float64) * (2.0 * np.pi / 2.0**53)
 
 
-def chunk_size(n_rays: int, n_c: int) -> int:
-    """Vertices per work item: bounded by ``CHUNK_BYTES`` of basis values."""
-    return int(np.clip(CHUNK_BYTES // (n_rays * n_c * 8), 8, 4096))
+def chunk_size(n_rays: int) -> int:
+    """Vertices per work item: ``CHUNK_RAYS`` rays.
+
+    Independent of lmax: a lower-lmax bake traces the very rays of a higher one.
+    """
+    return int(np.clip(CHUNK_RAYS // n_rays, 8, 8192))
+
+
+def vertex_angles(
+    normals: np.ndarray, seed: int, vertices: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """ZYZ angles ``(alpha, beta, gamma)`` of the vertices' frames ``R_v``.
+
+    ``R_v = Rz(alpha) Ry(beta) Rz(gamma)`` maps +Z to the normal (``alpha``, ``beta`` its
+    azimuth and polar angle) and turns the pattern about it by ``gamma`` =
+    :func:`twist_angles` ``(seed, v)``. At the poles ``alpha`` is arbitrary (0 when the
+    normal has no xy part); the frame is still exact, being built from the angles.
+    """
+    n = np.asarray(normals, np.float64)
+    alpha = np.arctan2(n[:, 1], n[:, 0])
+    beta = np.arccos(np.clip(n[:, 2], -1.0, 1.0))
+    return alpha, beta, twist_angles(seed, vertices)
 
 
 @dataclass
 class RayPlan:
     """The rays of a bake: the one place they are made (bake, GUI picking, benchmarks).
 
-    Vertex ``v`` traces the cosine pattern of ``settings.scheme`` turned about its normal
-    by the angle :func:`twist_angles` ``(seed, v)`` -- a hash of the vertex id, so the rays
-    do not depend on how vertices are chunked or on the thread count. Origins sit
-    ``offset * diag`` off the surface along the normal.
+    Vertex ``v`` traces the cosine pattern of ``settings.scheme`` turned by its frame
+    ``R_v`` (:func:`vertex_angles`: +Z to the normal, then a twist :func:`twist_angles`
+    ``(seed, v)`` -- a hash of the vertex id, so the rays depend neither on how vertices
+    are chunked, nor on the thread count, nor on lmax). Origins sit ``offset * diag`` off
+    the surface along the normal.
     """
 
     points: np.ndarray  # (N, 3) float64
@@ -191,7 +206,7 @@ class RayPlan:
             self.settings.scheme, self.settings.rays, seed=self.settings.seed
         )
         self.pattern = pattern.astype(np.float32)
-        self.chunk = chunk_size(len(pattern), n_coeffs(self.settings.lmax))
+        self.chunk = chunk_size(len(pattern))
         ptp = self.points.max(axis=0) - self.points.min(axis=0) if len(self.points) else 0.0
         self.diag = float(np.linalg.norm(ptp)) or 1.0
 
@@ -213,13 +228,22 @@ class RayPlan:
         """First vertex of every chunk."""
         return list(range(0, len(self.points), self.chunk))
 
+    def indices(self, start: int) -> np.ndarray:
+        """Vertex ids of the chunk beginning at ``start``."""
+        return np.arange(start, min(start + self.chunk, len(self.points)))
+
+    def angles(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:func:`vertex_angles` of the vertices ``idx``."""
+        return vertex_angles(self.normals[idx], self.settings.seed, idx)
+
     def rays(self, start: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Chunk ``start``'s ``(vertex ids (C,), origins (C, 3), dirs (C, R, 3))``, float32."""
-        idx = np.arange(start, min(start + self.chunk, len(self.points)))
+        idx = self.indices(start)
+        frames = zyz_matrices(*self.angles(idx)).astype(np.float32)  # (C, 3, 3): R_v
+        dirs = np.empty((len(idx), self.n_rays, 3), np.float32)  # w_k = R_v d_k
+        for i in range(3):  # three (C x 3) . (3 x R) products beat one batched 3 x 3 one
+            dirs[:, :, i] = frames[:, i, :] @ self.pattern.T
         n = self.normals[idx]
-        t, b = tangent_frames(n, twist_angles(self.settings.seed, idx))
-        frames = np.stack([t, b, n], axis=1).astype(np.float32)  # (C, 3, 3): rows t, b, n
-        dirs = np.matmul(self.pattern[None], frames)  # (C, R, 3) float32, unit to ~1e-7
         origins = (self.points[idx] + self.settings.offset * self.diag * n).astype(np.float32)
         return idx, origins, dirs
 
@@ -263,11 +287,18 @@ def _traced(points, normals, faces, settings: BakeSettings, threads, progress, c
     want_hits = settings.mode == "interreflected"
     want_basis = settings.mode != "unshadowed+ao"
 
+    # the basis once, on the local pattern, beside the pattern itself (for bent normals)
+    columns = [plan.pattern.astype(np.float64)]
+    if want_basis:
+        columns.insert(0, eval_basis(plan.pattern.astype(np.float64), settings.lmax))
+    local_table = np.ascontiguousarray(np.concatenate(columns, axis=1))  # (R, n + 3)
+
     def work(start: int) -> tuple[int, _Chunk]:
         idx, start_at, dirs = plan.rays(start)
         n = normals[idx]
         flat = dirs.reshape(-1, 3)
-        origins = np.repeat(start_at, n_rays, axis=0)
+        # each origin once per ray; a broadcast copy releases the GIL, np.repeat does not
+        origins = np.broadcast_to(start_at[:, None, :], dirs.shape).reshape(-1, 3)
         hits = None
         if want_hits:
             res = scene.intersect(origins, flat)
@@ -286,23 +317,27 @@ def _traced(points, normals, faces, settings: BakeSettings, threads, progress, c
             hits = (idx[which // n_rays], prim[which], u, v)
         else:
             blocked = scene.occluded(origins, flat)
-        visible = (~blocked).reshape(len(idx), n_rays).astype(np.float32)
-        dead = np.linalg.norm(n, axis=1) < 0.5
+        visible = (~blocked).reshape(len(idx), n_rays)
+        ao = np.count_nonzero(visible, axis=1) / n_rays
+        local = visible.astype(np.float64) @ local_table  # (C, n + 3): sums in the local frame
+        alpha, beta, gamma = plan.angles(idx)
+        bent = np.einsum("cij,cj->ci", zyz_matrices(alpha, beta, gamma), local[:, -3:])
         transfer = None
         if want_basis:
-            values, signs = eval_basis_trusted(flat, settings.lmax)
-            values = values.reshape(len(idx), n_rays, -1)
-            transfer = np.matmul(visible[:, None, :], values)[:, 0, :] * (signs / n_rays)
-            transfer[dead] = 0.0
-        ao = visible.mean(axis=1, dtype=np.float64)
-        bent = np.matmul(visible[:, None, :], dirs)[:, 0, :].astype(np.float64)
+            transfer = rotate_zyz(local[:, :-3], alpha, beta, gamma) / n_rays
         norm = np.linalg.norm(bent, axis=1)
         bent = np.where(norm[:, None] > 1e-12, bent / np.maximum(norm, 1e-300)[:, None], n)
+        dead = np.linalg.norm(n, axis=1) < 0.5
+        if transfer is not None:
+            transfer[dead] = 0.0
         ao[dead], bent[dead] = 0.0, 0.0
         return start, _Chunk(transfer, ao, bent, hits)
 
     try:
-        results = _run_chunks(work, starts, threads, len(points), plan.chunk, progress, cancel)
+        # the workers are the parallelism: BLAS threads of their own would spin on the cores
+        # Embree traces on (process-wide while the bake runs)
+        with threadpool_limits(1, user_api="blas"):
+            results = _run_chunks(work, starts, threads, len(points), plan.chunk, progress, cancel)
     finally:
         scene.close()  # now, in this thread -- not whenever a traceback lets go of it
     transfer = np.concatenate([results[s].transfer for s in starts]) if want_basis else None
@@ -332,9 +367,19 @@ def _bounce(direct, faces, src, prim, u, v, n_rays, settings):
     return current
 
 
+def default_threads() -> int:
+    """Bake workers unless told otherwise: one per core.
+
+    Embree and numpy release the GIL, so the workers overlap one chunk's numpy work with
+    another's tracing; measured on 2 cores (``shvis bench bake``), a second worker per core
+    only adds contention once BLAS is held to one thread.
+    """
+    return os.cpu_count() or 1
+
+
 def _run_chunks(work, starts, threads, total, chunk, progress, cancel):
     """Run ``work(start)`` for every chunk on a pool; poll ``cancel``; report progress."""
-    workers = max(1, threads or 2 * (os.cpu_count() or 1))
+    workers = max(1, threads or default_threads())
     results: dict[int, _Chunk] = {}
     stop = threading.Event()
     pending: set[Future] = set()

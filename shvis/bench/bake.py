@@ -20,92 +20,115 @@ from shvis.bake import bake
 from shvis.bake import generate as G
 from shvis.bake.embree import RayScene
 from shvis.bake.settings import BakeSettings
-from shvis.bake.transfer import RayPlan
-from shvis.bench.common import new_figure, save_figure, write_json
+from shvis.bake.transfer import RayPlan, default_threads
+from shvis.bench.common import loglog_slope, new_figure, save_figure, time_stats, write_json
 
 
-def _bake_seconds(mesh, **kw) -> float:
-    start = time.perf_counter()
-    bake(mesh, **kw)
-    return time.perf_counter() - start
+def bare_embree_stats(mesh, rays: int, threads: int, repeat: int = 3) -> dict[str, float]:
+    """Seconds of embreex alone tracing the bake's very rays: min / median / max.
 
-
-def bare_embree_rate(mesh, rays: int, n_vertices: int, threads: int) -> float:
-    """Occlusion rays per second of embreex alone on the bake's own rays.
-
-    The rays of the first ``n_vertices`` come from the bake's :class:`RayPlan` (same
-    pattern, twists, origins and chunks as ``bake(mesh, 4, "shadowed", rays)``), made
-    before the clock starts; the chunks are traced on ``threads`` threads.
+    Every chunk's rays come from the bake's :class:`RayPlan` (same pattern, frames,
+    origins and chunks as ``bake(mesh, 4, "shadowed", rays)``), made before the clock
+    starts, and the chunks are traced on ``threads`` threads as the bake's workers do.
     """
     scene = RayScene(np.asarray(mesh.points), np.asarray(mesh.regular_faces))
     plan = RayPlan.of_mesh(mesh, BakeSettings(lmax=4, mode="shadowed", rays=rays))
     parts = []
     for start in plan.starts():
-        if start >= n_vertices:
-            break
         _, origins, dirs = plan.rays(start)
         parts.append((np.repeat(origins, plan.n_rays, axis=0), dirs.reshape(-1, 3)))
-    total = sum(len(d) for _, d in parts)
     scene.occluded(parts[0][0][:10], parts[0][1][:10])  # commit the BVH outside the timing
-    start = time.perf_counter()
-    if threads == 1:
-        for o, d in parts:
-            scene.occluded(o, d)
-    else:
+
+    def trace() -> None:
         with ThreadPoolExecutor(threads) as pool:
             list(pool.map(lambda p: scene.occluded(*p), parts))
-    seconds = time.perf_counter() - start
-    scene.close()
-    return total / seconds
+
+    try:
+        return time_stats(trace, repeat=repeat, warmup=False)
+    finally:
+        scene.close()
+
+
+def _bake_stats(mesh, repeat: int, **kw) -> dict[str, float]:
+    return time_stats(lambda: bake(mesh, **kw), repeat=repeat, warmup=False)
 
 
 def bench_rates(quick: bool) -> dict:
-    """The 200k goal mesh: bake time and ray rate per thread count, beside bare Embree."""
-    n = 50_000 if quick else 200_000
-    mesh = G.blob(n, seed=0)
-    rays = 256
-    out = {
+    """The 200k goal mesh: bake and bare Embree on the same rays, per thread count."""
+    mesh = G.blob(20_000 if quick else 200_000, seed=0)
+    rays, repeat = 256, 1 if quick else 3
+    cores = os.cpu_count() or 1
+    rows = []
+    # one worker, one per core, and the default (see bake's ``threads``)
+    for threads in (1, cores, default_threads()):
+        if any(r["threads"] == threads for r in rows):
+            continue
+        bake_s = _bake_stats(mesh, repeat, lmax=4, mode="shadowed", rays=rays, threads=threads)
+        bare_s = bare_embree_stats(mesh, rays, threads, repeat)
+        total = mesh.n_points * rays
+        rows.append(
+            {
+                "threads": threads,
+                "bake_seconds": bake_s,
+                "bare_seconds": bare_s,
+                "bake_rays_per_s": total / bake_s["min"],
+                "bare_rays_per_s": total / bare_s["min"],
+                # same rays, same threads, best of each
+                "fraction_of_bare": bare_s["min"] / bake_s["min"],
+            }
+        )
+    unshadowed = _bake_stats(mesh, repeat, lmax=8, mode="unshadowed")
+    default = next(r for r in rows if r["threads"] == default_threads())
+    return {
         "vertices": mesh.n_points,
         "rays": rays,
-        "threads": [],
-        "bake_seconds": [],
-        "bake_rays_per_s": [],
-        "bare_rays_per_s": [],
+        "repeat": repeat,
+        "rows": rows,
+        "default_threads": default_threads(),
+        "fraction_of_bare_default": default["fraction_of_bare"],
+        # conservative: the best bake rate against the best bare rate of any thread count
+        "fraction_of_best_bare": max(r["bake_rays_per_s"] for r in rows)
+        / max(r["bare_rays_per_s"] for r in rows),
+        "unshadowed_lmax8_seconds": unshadowed,
     }
-    sample = min(mesh.n_points, 50_000)
-    cores = os.cpu_count() or 1
-    # bake workers 1, one per core, and the default (two per core); bare Embree on at
-    # most one thread per core (more does not trace faster)
-    for threads in (1, cores, 2 * cores):
-        seconds = _bake_seconds(mesh, lmax=4, mode="shadowed", rays=rays, threads=threads)
-        out["threads"].append(threads)
-        out["bake_seconds"].append(seconds)
-        out["bake_rays_per_s"].append(mesh.n_points * rays / seconds)
-        out["bare_rays_per_s"].append(bare_embree_rate(mesh, rays, sample, min(threads, cores)))
-    start = time.perf_counter()
-    bake(mesh, lmax=8, mode="unshadowed")
-    out["unshadowed_lmax8_seconds"] = time.perf_counter() - start
-    # conservative: the best bake rate against the best bare rate of any row
-    out["fraction_of_bare"] = max(out["bake_rays_per_s"]) / max(out["bare_rays_per_s"])
-    return out
+
+
+#: The thesis' meshes (tables 2 and 3): name, vertices, sashimi's AO + SH seconds, samples.
+THESIS_MESHES = (
+    ("bunny", 10_000, 5.0, 2.0, 1000),
+    ("beethoven", 29_000, 12.0, 50.0, 10_000),
+    ("harley", 68_000, 70.0, 90.0, 5000),
+    ("VW Polo", 198_000, 317.0, 460.0, 10_000),
+)
 
 
 def bench_scaling(quick: bool) -> dict:
-    """Shadowed bake time vs vertex count (64 rays, lmax 4): it must be linear."""
-    sizes = [10_000, 40_000, 160_000] if quick else [10_000, 40_000, 160_000, 400_000, 1_000_000]
+    """Bake time vs vertices (the thesis' sizes, 256 and 1024 rays) and vs rays (50k)."""
+    repeat = 1 if quick else 3
+    sizes = [10_000, 29_000] if quick else [m[1] for m in THESIS_MESHES]
+    cases = [(n, 256) for n in sizes] + [(n, 1024) for n in sizes[:1] + sizes[2:3]]
     rows = []
-    for n in sizes:
+    for n, rays in cases:
         mesh = G.blob(n, seed=1)
-        rows.append(
-            {
-                "vertices": mesh.n_points,
-                "seconds": _bake_seconds(mesh, lmax=4, mode="shadowed", rays=64),
-            }
-        )
-    v = np.array([r["vertices"] for r in rows], float)
-    s = np.array([r["seconds"] for r in rows])
-    slope = float(np.polyfit(np.log(v), np.log(s), 1)[0])
-    return {"rays": 64, "rows": rows, "loglog_slope": slope}
+        stats = _bake_stats(mesh, repeat, lmax=4, mode="shadowed", rays=rays)
+        rows.append({"target": n, "vertices": mesh.n_points, "rays": rays, "seconds": stats})
+    by_rays = []
+    mesh = G.blob(10_000 if quick else 50_000, seed=3)
+    for rays in (16, 64, 256) if quick else (16, 64, 256, 1024):
+        stats = _bake_stats(mesh, repeat, lmax=4, mode="shadowed", rays=rays)
+        by_rays.append({"rays": rays, "seconds": stats})
+    at256 = [r for r in rows if r["rays"] == 256]
+    return {
+        "rows": rows,
+        "vertices_slope_256": loglog_slope(
+            [r["vertices"] for r in at256], [r["seconds"]["min"] for r in at256]
+        ),
+        "rays_vertices": mesh.n_points,
+        "by_rays": by_rays,
+        "rays_slope": loglog_slope(
+            [r["rays"] for r in by_rays], [r["seconds"]["min"] for r in by_rays]
+        ),
+    }
 
 
 def bench_accuracy(quick: bool) -> dict:
@@ -152,22 +175,47 @@ def _charts(results: dict, out_dir: Path) -> list[Path]:
     paths = []
     r = results["rates"]
     fig, (ax,) = new_figure()
-    x = np.arange(len(r["threads"]))
-    ax.bar(x - 0.2, np.array(r["bake_rays_per_s"]) / 1e6, 0.4, label="shvis bake (everything)")
-    ax.bar(x + 0.2, np.array(r["bare_rays_per_s"]) / 1e6, 0.4, label="bare embreex, same rays")
-    ax.set_xticks(x, [f"{t} worker(s)" for t in r["threads"]])
-    ax.set(ylabel="M rays / s", title=f"{r['vertices']:,} vertices, {r['rays']} rays, lmax 4")
-    ax.legend(fontsize=8)
+    x = np.arange(len(r["rows"]))
+    for shift, key, label in (
+        (-0.2, "bake_seconds", "shvis bake (everything)"),
+        (0.2, "bare_seconds", "bare embreex, the same rays"),
+    ):
+        total = r["vertices"] * r["rays"] / 1e6
+        best = np.array([total / row[key]["min"] for row in r["rows"]])
+        worst = np.array([total / row[key]["max"] for row in r["rows"]])
+        ax.bar(x + shift, best, 0.4, yerr=[best - worst, 0 * best], capsize=3, label=label)
+    ax.set_xticks(x, [f"{row['threads']} thread(s)" for row in r["rows"]])
+    ax.set(
+        ylabel="M rays / s (best; bar to slowest of the runs)",
+        title=f"{r['vertices']:,} vertices, {r['rays']} rays, lmax 4, shadowed + AO + bent",
+    )
+    ax.legend(fontsize=8, loc="lower right")
     paths.append(save_figure(fig, out_dir / "bake_rays_per_second.png"))
 
     sc = results["scaling"]
-    fig, (ax,) = new_figure()
-    v = [row["vertices"] for row in sc["rows"]]
-    s = [row["seconds"] for row in sc["rows"]]
-    ax.loglog(v, s, "o-", label=f"bake, {sc['rays']} rays (slope {sc['loglog_slope']:.2f})")
-    ax.loglog(v, np.array(v) * s[0] / v[0], "k:", label="linear")
-    ax.set(xlabel="vertices", ylabel="seconds", title="bake time vs mesh size")
-    ax.legend(fontsize=8)
+    fig, axes = new_figure(2)
+    for rays, style in ((256, "o-"), (1024, "s--")):
+        rows = [row for row in sc["rows"] if row["rays"] == rays]
+        v = [row["vertices"] for row in rows]
+        s = [row["seconds"]["min"] for row in rows]
+        label = f"{rays} rays"
+        if rays == 256:
+            label += f" (slope {sc['vertices_slope_256']:.2f})"
+            memory = results.get("memory_2m")
+            if memory:
+                v, s = v + [memory["vertices"]], s + [memory["seconds"]]
+        axes[0].loglog(v, s, style, label=label)
+    axes[0].set(xlabel="vertices", ylabel="seconds (best of runs)", title="bake time vs mesh size")
+    rows = sc["by_rays"]
+    axes[1].loglog(
+        [row["rays"] for row in rows],
+        [row["seconds"]["min"] for row in rows],
+        "o-",
+        label=f"{sc['rays_vertices']:,} vertices (slope {sc['rays_slope']:.2f})",
+    )
+    axes[1].set(xlabel="rays per vertex", ylabel="seconds", title="bake time vs rays")
+    for ax in axes:
+        ax.legend(fontsize=8)
     paths.append(save_figure(fig, out_dir / "bake_scaling.png"))
 
     acc = results["accuracy"]
@@ -210,10 +258,13 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     r = results["rates"]
     results["summary"] = {
         "vertices": r["vertices"],
-        "bake_seconds": r["bake_seconds"][-1],
-        "fraction_of_bare_embree": r["fraction_of_bare"],
-        "unshadowed_lmax8_seconds": r["unshadowed_lmax8_seconds"],
-        "scaling_slope": results["scaling"]["loglog_slope"],
+        "bake_seconds_default": next(
+            row["bake_seconds"] for row in r["rows"] if row["threads"] == r["default_threads"]
+        ),
+        "fraction_of_bare_default": r["fraction_of_bare_default"],
+        "fraction_of_best_bare": r["fraction_of_best_bare"],
+        "vertices_slope_256": results["scaling"]["vertices_slope_256"],
+        "rays_slope": results["scaling"]["rays_slope"],
         "memory_2m": results.get("memory_2m"),
     }
     return [write_json(out_dir / "bake.json", results), *_charts(results, out_dir)]

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402 - the backend must be chosen first
@@ -37,9 +38,13 @@ def best_time(fn: Callable[[], Any], repeat: int = 5, number: int = 1) -> float:
 LIBRARIES = ("numpy", "scipy", "vtk", "pyvista", "embreex", "OpenEXR", "PyQt5", "matplotlib")
 
 
-def time_stats(fn: Callable[[], Any], repeat: int = 3) -> dict[str, float]:
-    """Seconds per call of ``fn`` over ``repeat`` runs after a warm-up: min, median, max."""
-    fn()
+def time_stats(fn: Callable[[], Any], repeat: int = 3, warmup: bool = True) -> dict[str, float]:
+    """Seconds per call of ``fn`` over ``repeat`` runs: min, median, max.
+
+    A warm-up call comes first unless ``warmup`` is False.
+    """
+    if warmup:
+        fn()
     times = []
     for _ in range(repeat):
         start = time.perf_counter()
@@ -105,6 +110,11 @@ def write_json(path: Path, data: dict[str, Any]) -> Path:
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps({"machine": machine_info(), **data}, indent=2, default=float))
     return path
+
+
+def loglog_slope(x, y) -> float:
+    """Least-squares slope of log y against log x: how cost grows (1 = linear)."""
+    return float(np.polyfit(np.log(np.asarray(x, float)), np.log(np.asarray(y, float)), 1)[0])
 
 
 def save_figure(fig: plt.Figure, path: Path) -> Path:

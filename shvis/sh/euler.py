@@ -88,7 +88,7 @@ def rotation_blocks_quadrature(R: np.ndarray, lmax: int) -> list[np.ndarray]:
 
 
 @functools.lru_cache(maxsize=8)
-def _x90_blocks(lmax: int) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
+def x90_blocks(lmax: int) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
     """Blocks of ``Rx(+90)`` and ``Rx(-90)``, by quadrature, cached per lmax."""
     return tuple(
         tuple(rotation_blocks_quadrature(axis_rotation("x", angle), lmax))
@@ -99,7 +99,7 @@ def _x90_blocks(lmax: int) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ..
 def rotation_blocks_euler(alpha: float, beta: float, gamma: float, lmax: int) -> list[np.ndarray]:
     """Blocks of ``Rz(alpha) Ry(beta) Rz(gamma)`` as ``Z(a) X(-90) Z(b) X(90) Z(g)``."""
     lmax = check_lmax(lmax)
-    xp, xm = _x90_blocks(lmax)
+    xp, xm = x90_blocks(lmax)
     return [
         z_rotation_block(l, alpha)
         @ xm[l]

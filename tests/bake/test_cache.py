@@ -115,8 +115,10 @@ def test_lmax_0_bakes_round_trip_as_one_column(small, tmp_path):
 
 
 def test_bake_size_limits_say_why(small):
-    with pytest.raises(ValueError, match=r"lmax 100 with 256 rays needs 2611456 basis values"):
-        bake(small, 100, "shadowed", 256)
+    with pytest.raises(
+        ValueError, match=r"lmax 100 with 1024 rays needs 10445824 SH multiply-adds"
+    ):
+        bake(small, 100, "shadowed", 1024)
     from shvis.bake.settings import BakeSettings, check_bake_size
 
     with pytest.raises(ValueError, match=r"lmax 60 needs 3721 coefficients per vertex = \d+ MB"):

@@ -114,14 +114,46 @@ def test_threads_and_chunks_do_not_change_the_result(monkeypatch):
 
     mesh = G.blob(3000, seed=2)
     a = bake(mesh, 2, "shadowed", 64, threads=1)
-    assert T.chunk_size(64, 9) >= 3000  # one chunk at the default size
-    monkeypatch.setattr(T, "CHUNK_BYTES", 64 * 9 * 8 * 37)  # chunks of 37 vertices
-    assert T.chunk_size(64, 9) == 37
+    assert T.chunk_size(64) >= 3000  # one chunk at the default size
+    monkeypatch.setattr(T, "CHUNK_RAYS", 64 * 37)  # chunks of 37 vertices
+    assert T.chunk_size(64) == 37
     b = bake(mesh, 2, "shadowed", 64, threads=3)
     np.testing.assert_array_equal(a["sh_transfer"], b["sh_transfer"])
     np.testing.assert_array_equal(a["ao"], b["ao"])
     c = bake(mesh, 2, "shadowed", 64, seed=1, threads=1)
     assert np.abs(c["ao"] - a["ao"]).max() > 0.01  # the seed does change the rays
+
+
+def test_rotated_local_sums_equal_the_basis_at_every_ray():
+    """T = D(R_v) t_local equals (1/N) sum_k V_k Y(w_k) over the bake's own turned rays."""
+    from shvis.bake.embree import RayScene
+    from shvis.bake.settings import BakeSettings
+    from shvis.bake.transfer import RayPlan
+
+    mesh = G.blob(2000, seed=4)
+    for scheme in ("stratified", "fibonacci"):
+        baked = bake(mesh, 6, "shadowed", 128, seed=3, scheme=scheme)
+        plan = RayPlan.of_mesh(mesh, BakeSettings(6, "shadowed", 128, 3, scheme))
+        scene = RayScene(plan.points, np.asarray(mesh.regular_faces))
+        idx, origins, dirs = plan.rays(0)
+        flat = dirs.reshape(-1, 3).astype(np.float64)
+        visible = ~scene.occluded(np.repeat(origins, plan.n_rays, axis=0), dirs.reshape(-1, 3))
+        scene.close()
+        per_ray = eval_basis(flat, 6) * visible[:, None]
+        expected = per_ray.reshape(len(idx), plan.n_rays, -1).mean(axis=1)
+        np.testing.assert_allclose(baked["sh_transfer"][idx], expected, atol=2e-7)
+        # every ray is a unit vector of the cosine lobe about its normal
+        normals = plan.normals[idx]
+        assert np.all(np.einsum("crk,ck->cr", dirs, normals) > -1e-6)
+        np.testing.assert_allclose(np.linalg.norm(dirs, axis=2), 1.0, atol=1e-6)
+
+
+def test_a_lower_lmax_bake_is_a_truncation_of_a_higher_one():
+    mesh = G.blob(2000, seed=5)
+    high = bake(mesh, 6, "shadowed", 64, seed=2)
+    low = bake(mesh, 2, "shadowed", 64, seed=2)
+    np.testing.assert_allclose(low["sh_transfer"], high["sh_transfer"][:, :9], atol=2e-7)
+    np.testing.assert_array_equal(low["ao"], high["ao"])
 
 
 def spherical_cavity(cap_degrees=60.0, res=90):

@@ -92,8 +92,8 @@ def test_lmax_beyond_the_machine_is_refused_before_any_work(tmp_path):
     assert res.returncode == 2
     assert "lmax 100 needs 10201 coefficients" in res.stderr and "lmax <=" in res.stderr
     assert not out.exists() and not list((tmp_path / "cache").rglob("*.vtp"))
-    res = run("demo", "-o", str(out), "--lmax", "40", "--rays", "256", env=env)
-    assert res.returncode == 2 and "basis values per vertex" in res.stderr  # the bake's limit
+    res = run("demo", "-o", str(out), "--lmax", "40", "--rays", "4096", env=env)
+    assert res.returncode == 2 and "SH multiply-adds per vertex" in res.stderr  # the bake's limit
     assert not out.exists()
 
 
