@@ -3,8 +3,8 @@
 Projection speed and accuracy, L2 irradiance error, and ``extract_lights`` + residual SH
 against Debevec's median cut and pure SH.
 
-Writes ``env.json``, ``env_projection_time.png``, ``env_speed_accuracy.png``,
-``env_irradiance.png`` and ``env_lights.png``.
+Writes ``env.json``, ``env_projection_time.png``, ``env_scaling.png``,
+``env_speed_accuracy.png``, ``env_irradiance.png`` and ``env_lights.png``.
 """
 
 from __future__ import annotations
@@ -13,7 +13,14 @@ from pathlib import Path
 
 import numpy as np
 
-from shvis.bench.common import best_time, new_figure, save_figure, time_stats, write_json
+from shvis.bench.common import (
+    best_time,
+    loglog_slope,
+    new_figure,
+    save_figure,
+    time_stats,
+    write_json,
+)
 from shvis.lighting import synthetic as S
 from shvis.lighting.irradiance import irradiance_from_sh, irradiance_reference
 from shvis.lighting.lights import extract_lights
@@ -75,6 +82,31 @@ def bench_time(quick: bool) -> dict:
     ):
         out["goal"][f"{key}_stats_ms"] = {k: v * 1e3 for k, v in time_stats(call, repeat=5).items()}
     return out
+
+
+def bench_scaling(quick: bool) -> dict:
+    """Default projection time vs texels (lmax 8) and vs lmax (1024 x 512), with slopes."""
+    widths = [256, 512, 1024] if quick else [256, 512, 1024, 2048, 4096]
+    by_size = []
+    for width in widths:
+        img = _map(width).data
+        stats = time_stats(lambda: project_latlong(img, 8), repeat=3)
+        by_size.append({"width": width, "texels": width * width // 2, "seconds": stats})
+    img = _map(1024).data
+    by_lmax = []
+    for lmax in (2, 4, 8) if quick else (2, 4, 8, 16, 32):
+        stats = time_stats(lambda: project_latlong(img, lmax), repeat=3)
+        by_lmax.append({"lmax": lmax, "seconds": stats})
+    return {
+        "by_size": by_size,
+        "texels_slope": loglog_slope(
+            [r["texels"] for r in by_size], [r["seconds"]["min"] for r in by_size]
+        ),
+        "by_lmax": by_lmax,
+        "lmax_slope": loglog_slope(
+            [r["lmax"] for r in by_lmax], [r["seconds"]["min"] for r in by_lmax]
+        ),
+    }
 
 
 def bench_speed_accuracy(quick: bool, lmax: int = 4) -> dict:
@@ -181,8 +213,31 @@ def bench_lights(quick: bool) -> dict:
     return out
 
 
+def _scaling_chart(sc: dict, out_dir: Path) -> Path:
+    fig, axes = new_figure(2)
+    rows = sc["by_size"]
+    axes[0].loglog(
+        [r["texels"] for r in rows],
+        [r["seconds"]["min"] * 1e3 for r in rows],
+        "o-",
+        label=f"lmax 8 (slope {sc['texels_slope']:.2f})",
+    )
+    axes[0].set(xlabel="texels", ylabel="ms (best of 3)", title="projection vs resolution")
+    rows = sc["by_lmax"]
+    axes[1].loglog(
+        [r["lmax"] for r in rows],
+        [r["seconds"]["min"] * 1e3 for r in rows],
+        "o-",
+        label=f"1024 x 512 (slope {sc['lmax_slope']:.2f})",
+    )
+    axes[1].set(xlabel="lmax", ylabel="ms (best of 3)", title="projection vs band limit")
+    for ax in axes:
+        ax.legend(fontsize=8)
+    return save_figure(fig, out_dir / "env_scaling.png")
+
+
 def _charts(results: dict, out_dir: Path) -> list[Path]:
-    paths = []
+    paths = [_scaling_chart(results["scaling"], out_dir)]
     t = results["time"]
     fig, axes = new_figure(2)
     for lmax in t["lmax"]:
@@ -278,6 +333,7 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     out_dir = Path(out_dir)
     results = {
         "time": bench_time(quick),
+        "scaling": bench_scaling(quick),
         "speed_accuracy": bench_speed_accuracy(quick),
         "irradiance": bench_irradiance(quick),
         "lights": bench_lights(quick),
@@ -285,6 +341,8 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     }
     results["summary"] = {
         "projection_goal": results["time"]["goal"],
+        "projection_texels_slope": results["scaling"]["texels_slope"],
+        "projection_lmax_slope": results["scaling"]["lmax_slope"],
         "irradiance_l2": {k: v["2"] for k, v in results["irradiance"].items()},
     }
     return [write_json(out_dir / "env.json", results), *_charts(results, out_dir)]

@@ -1,8 +1,8 @@
 """``shvis bench render``: SH frame time vs plain PyVista shading, and the per-frame CPU work.
 
-Writes ``render.json`` and ``render_frame_time.png``. Frames are rendered offscreen at
-1024 x 768 through EGL (Mesa llvmpipe here), each followed by ``WaitForCompletion`` so the
-time covers the GPU work; the camera turns a little every frame.
+Writes ``render.json``, ``render_frame_time.png`` and ``render_scaling.png``. Frames are
+rendered offscreen at 1024 x 768 through EGL (Mesa llvmpipe here), each followed by
+``WaitForCompletion`` so the time covers the GPU work; the camera turns a little every frame.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import numpy as np
 
 from shvis.bake import bake
 from shvis.bake import generate as G
-from shvis.bench.common import best_time, new_figure, save_figure, write_json
+from shvis.bench.common import best_time, loglog_slope, new_figure, save_figure, write_json
 from shvis.lighting import synthetic as S
 from shvis.render.offscreen import offscreen_plotter
 from shvis.render.scene import set_view
@@ -24,8 +24,8 @@ from shvis.sh.sampling import random_rotation
 SIZE = (1024, 768)
 
 
-def _frame_seconds(plotter, frames: int) -> float:
-    """Median seconds per frame over ``frames`` renders with a slowly turning camera."""
+def _frame_seconds(plotter, frames: int) -> dict[str, float]:
+    """Seconds per frame over ``frames`` renders with a slowly turning camera (min/median/max)."""
     plotter.render()
     plotter.screenshot()  # first render: shader compile, uploads
     times = []
@@ -35,11 +35,11 @@ def _frame_seconds(plotter, frames: int) -> float:
         plotter.ren_win.Render()
         plotter.ren_win.WaitForCompletion()
         times.append(time.perf_counter() - start)
-    return float(np.median(times))
+    return {"min": min(times), "median": float(np.median(times)), "max": max(times)}
 
 
 def frame_times(mesh, baked_by_lmax: dict, light, frames: int, multisamples: int) -> dict:
-    """Plain PyVista shading vs SH shading of the same mesh, per lmax."""
+    """Plain PyVista shading vs SH shading of the same mesh, per lmax (frame stats)."""
     plain = offscreen_plotter(SIZE, multisamples)
     plain.add_mesh(mesh, color="white", smooth_shading=True)
     set_view(plain, mesh, "iso")
@@ -66,9 +66,7 @@ def rotation_upload_times(baked_by_lmax: dict, light) -> dict:
 
         def step():
             state["i"] += 1
-            ctrl._rotation = rotations[state["i"] % 16]  # what set_rotation stores
-            ctrl._dirty_light = True
-            ctrl.upload_light()
+            ctrl.set_rotation(rotations[state["i"] % 16], render=False)  # rotate + upload
 
         out[str(lmax)] = best_time(step, repeat=5, number=50)
         p.close()
@@ -94,8 +92,20 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
         results["meshes"][str(n)] = row
     results["rotation_upload_seconds"] = upload
     r200 = results["meshes"]["200000"]["no_msaa"]
+    verts = [row["vertices"] for row in results["meshes"].values()]
+    results["vertices_slope"] = {
+        key: loglog_slope(
+            verts, [row["no_msaa"][key]["median"] for row in results["meshes"].values()]
+        )
+        for key in ["plain", *(f"sh_l{lmax}" for lmax in lmaxes)]
+    }
+    results["lmax_slope_200k"] = loglog_slope(
+        lmaxes, [r200[f"sh_l{lmax}"]["median"] for lmax in lmaxes]
+    )
     results["summary"] = {
-        "ratio_sh_l4_to_plain_200k": r200["sh_l4"] / r200["plain"],
+        "ratio_sh_l4_to_plain_200k": r200["sh_l4"]["median"] / r200["plain"]["median"],
+        "vertices_slope": results["vertices_slope"],
+        "lmax_slope_200k": results["lmax_slope_200k"],
         "rotation_upload_ms": {k: v * 1e3 for k, v in (upload or {}).items()},
     }
     fig, axes = new_figure(2)
@@ -103,12 +113,12 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
         t = row["no_msaa"]
         axes[0].plot(
             lmaxes,
-            [t[f"sh_l{lmax}"] * 1e3 for lmax in lmaxes],
+            [t[f"sh_l{lmax}"]["median"] * 1e3 for lmax in lmaxes],
             "o-",
             label=f"SH, {row['vertices']:,} vtx",
         )
         axes[0].axhline(
-            t["plain"] * 1e3,
+            t["plain"]["median"] * 1e3,
             ls=":",
             color=axes[0].lines[-1].get_color(),
             label=f"plain PyVista, {row['vertices']:,} vtx",
@@ -126,4 +136,32 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     return [
         write_json(out_dir / "render.json", results),
         save_figure(fig, out_dir / "render_frame_time.png"),
+        _scaling_chart(results, lmaxes, out_dir),
     ]
+
+
+def _scaling_chart(results: dict, lmaxes: list[int], out_dir: Path) -> Path:
+    """Frame time vs vertices per shading, and vs lmax at 200k, log-log with slopes."""
+    fig, axes = new_figure(2)
+    rows = list(results["meshes"].values())
+    verts = [row["vertices"] for row in rows]
+    for key in ["plain", *(f"sh_l{lmax}" for lmax in lmaxes)]:
+        label = "plain PyVista" if key == "plain" else f"SH l={key[4:]}"
+        axes[0].loglog(
+            verts,
+            [row["no_msaa"][key]["median"] * 1e3 for row in rows],
+            "o-" if key != "plain" else "k:",
+            label=f"{label} (slope {results['vertices_slope'][key]:.2f})",
+        )
+    axes[0].set(xlabel="vertices", ylabel="ms per frame (median)", title="frame time vs mesh size")
+    r200 = results["meshes"]["200000"]["no_msaa"]
+    axes[1].loglog(
+        lmaxes,
+        [r200[f"sh_l{lmax}"]["median"] * 1e3 for lmax in lmaxes],
+        "o-",
+        label=f"200k vertices (slope {results['lmax_slope_200k']:.2f})",
+    )
+    axes[1].set(xlabel="lmax", ylabel="ms per frame (median)", title="frame time vs band limit")
+    for ax in axes:
+        ax.legend(fontsize=7)
+    return save_figure(fig, out_dir / "render_scaling.png")
