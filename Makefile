@@ -23,8 +23,9 @@ test: system-deps $(STAMP)
 	$(VENV)/bin/lint-imports
 	$(PY) -m pytest
 
-bench: system-deps $(STAMP)
-	$(VENV)/bin/shvis bench all
+bench: system-deps $(STAMP)  # re-measure everything, then the committed report from it
+	$(VENV)/bin/shvis bench all --out-dir docs/benchmarks
+	$(VENV)/bin/shvis bench report --out-dir docs/benchmarks
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check shvis tests examples

@@ -246,6 +246,11 @@ def _bench(args: argparse.Namespace) -> None:
         for path in run_fuzz_suite(args.out_dir, args.fuzz):
             print(f"wrote {path}")
         return
+    if args.suite == "report":
+        from shvis.bench.report import write_report
+
+        print(f"wrote {write_report(args.out_dir, args.report)}")
+        return
     suites = BENCH_SUITES if args.suite == "all" else (args.suite,)
     for suite in suites:
         run_suite = importlib.import_module(f"shvis.bench.{suite}").run
@@ -412,12 +417,22 @@ def build_parser() -> argparse.ArgumentParser:
     render.set_defaults(func=_render)
 
     bench = sub.add_parser("bench", help="speed/accuracy benchmarks writing JSON + PNG charts")
-    bench.add_argument("suite", choices=(*BENCH_SUITES, "all"))
+    bench.add_argument(
+        "suite",
+        choices=(*BENCH_SUITES, "all", "report"),
+        help="a suite, all of them, or `report`: the Markdown report from the JSON in --out-dir",
+    )
     bench.add_argument(
         "--out-dir",
         type=Path,
         default=Path("bench") / "results",
-        help="where JSON and charts go (default: %(default)s)",
+        help="where JSON and charts go, and where `report` reads them (default: %(default)s)",
+    )
+    bench.add_argument(
+        "--report",
+        type=Path,
+        default=Path("docs") / "benchmarks.md",
+        help="report only: the Markdown file written (default: %(default)s)",
     )
     bench.add_argument(
         "--quick",

@@ -39,7 +39,7 @@ BAKES = ((2, 256), (4, 256), (8, 1024))
 SHADOW_SAMPLES = 32
 
 
-def reference_irradiance(mesh, env, vertices: np.ndarray) -> np.ndarray:
+def every_texel_irradiance(mesh, env, vertices: np.ndarray) -> np.ndarray:
     """Direct irradiance (V, 3) at ``vertices``: every texel, with visibility (Embree)."""
     h, w, _ = env.data.shape
     dirs = latlong_directions(h, w).reshape(-1, 3) @ env.orientation.T
@@ -69,7 +69,7 @@ def measure(quick: bool) -> dict:
     env = env.rotated(axis_rotation("y", np.radians(160.0)))  # the demo's sun
     vertices = np.random.default_rng(1).choice(mesh.n_points, 60 if quick else 300, replace=False)
     start = time.perf_counter()
-    ref = reference_irradiance(mesh, env, vertices)
+    ref = every_texel_irradiance(mesh, env, vertices)
     ref_seconds = time.perf_counter() - start
     normals = np.asarray(mesh.point_data["Normals"])[vertices]
 

@@ -1,0 +1,171 @@
+"""Shadowed irradiance per vertex by ray-traced Monte Carlo: the reference that uses no SH.
+
+``E(v) = int L(w) V_v(w) max(0, n_v . w) dw`` (the map's radiance units times
+steradians), estimated per vertex by multiple importance sampling with the balance
+heuristic (Veach 1997, 9.2): ``rays / 2`` samples from each of
+
+* ``p_cos = max(0, n . w) / pi`` (cosine about the normal), good for broad skies;
+* ``p_map`` picks a texel with probability proportional to its luminance (Rec. 709) times
+  its solid angle, then a direction uniformly inside it (texels are rows of equal
+  ``cos theta`` steps and columns of equal ``phi`` steps, so uniform in ``(cos theta,
+  phi)`` is uniform in solid angle): ``p_map = P(texel) / Omega(texel)``, good for suns.
+
+and ``E = mean_cos(t) + mean_map(t)`` with ``t = L V cos / (p_cos + p_map)``. The standard
+error is ``sqrt(s_cos^2 + s_map^2) / sqrt(rays / 2)`` from the two sample variances.
+The map is the piecewise-constant function of its texels (no filtering), so a lat-long
+map's own every-texel sum is exactly what this converges to. Visibility rays start
+``offset x bbox diagonal`` off the surface along the normal, as the bake's do; Embree
+tests both faces.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pyvista as pv
+
+from shvis.bake.embree import RayScene
+from shvis.lighting.environment import Environment
+from shvis.lighting.frames import latlong_row_solid_angles, latlong_theta_edges
+from shvis.lighting.tonemap import REC709
+from shvis.sh.batch_rotation import zyz_matrices
+
+#: Vertices whose samples are drawn and traced at once (bounds memory: 24 B per ray).
+VERTICES_PER_CHUNK = 256
+
+
+@dataclass(frozen=True)
+class ReferenceIrradiance:
+    """Per-vertex Monte Carlo irradiance: ``irradiance`` and ``stderr`` (V, 3) at ``vertices``."""
+
+    vertices: np.ndarray
+    irradiance: np.ndarray
+    stderr: np.ndarray
+    rays: int
+
+
+class _MapSampler:
+    """Luminance x solid-angle sampling of a lat-long map's texels (world directions)."""
+
+    def __init__(self, env: Environment) -> None:
+        latlong = env if env.kind == "latlong" else env.to_latlong()
+        self.data = np.asarray(latlong.data, dtype=np.float64)
+        self.orientation = np.asarray(latlong.orientation, dtype=np.float64)
+        self.h, self.w = self.data.shape[:2]
+        self.cos_edges = np.cos(latlong_theta_edges(self.h))
+        omega = np.repeat(latlong_row_solid_angles(self.h, self.w), self.w)
+        power = np.maximum(self.data.reshape(-1, 3) @ REC709, 0.0) * omega
+        total = power.sum()
+        # a black map: fall back to solid-angle sampling (the estimate is 0 either way)
+        self.p_texel = power / total if total > 0 else omega / omega.sum()
+        self.cdf = np.cumsum(self.p_texel)
+        self.cdf[-1] = 1.0
+        self.pdf_texel = self.p_texel / omega  # density per steradian inside each texel
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """``n`` world directions drawn from ``p_map``."""
+        texel = np.minimum(
+            np.searchsorted(self.cdf, rng.random(n), side="right"), self.cdf.size - 1
+        )
+        row, col = np.divmod(texel, self.w)
+        a, b = self.cos_edges[row], self.cos_edges[row + 1]
+        cos_t = a + (b - a) * rng.random(n)
+        u = (col + rng.random(n)) / self.w
+        sin_t = np.sqrt(np.maximum(1.0 - cos_t**2, 0.0))
+        local = np.stack(
+            [sin_t * np.sin(2 * np.pi * u), cos_t, -sin_t * np.cos(2 * np.pi * u)], axis=1
+        )
+        return local @ self.orientation.T
+
+    def texel_of(self, dirs: np.ndarray) -> np.ndarray:
+        """Flat texel index of world directions (the map's own frame, no filtering)."""
+        local = dirs @ self.orientation
+        theta = np.arccos(np.clip(local[:, 1], -1.0, 1.0))
+        u = np.mod(np.arctan2(local[:, 0], -local[:, 2]) / (2 * np.pi), 1.0)
+        row = np.minimum((theta / np.pi * self.h).astype(np.int64), self.h - 1)
+        col = np.minimum((u * self.w).astype(np.int64), self.w - 1)
+        return row * self.w + col
+
+    def radiance_and_pdf(self, dirs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Texel radiance (N, 3) and ``p_map`` (N,) at world directions."""
+        texel = self.texel_of(dirs)
+        return self.data.reshape(-1, 3)[texel], self.pdf_texel[texel]
+
+
+def reference_irradiance(
+    mesh: pv.PolyData,
+    env: Environment,
+    rays: int = 1024,
+    seed: int = 0,
+    *,
+    vertices: np.ndarray | None = None,
+    offset: float = 1e-4,
+) -> ReferenceIrradiance:
+    """Shadowed irradiance ``E`` (V, 3) and its standard error at ``vertices`` (default all).
+
+    Parameters
+    ----------
+    mesh : pyvista.PolyData
+        Triangles with point ``Normals`` (as :func:`shvis.bake.load_mesh` returns).
+    env : Environment
+        The light; a cube map is resampled to lat-long first.
+    rays : int
+        Samples per vertex (each one visibility ray when above the horizon).
+    seed : int
+        Seeds the sampler: the same seed gives the same estimate.
+    offset : float
+        Ray start off the surface, in bounding-box diagonals.
+    """
+    if rays < 4 or rays % 2:
+        raise ValueError(f"rays must be even and >= 4 (half per strategy), got {rays}")
+    if "Normals" not in mesh.point_data:
+        raise ValueError("mesh has no point 'Normals': load it with shvis.bake.load_mesh")
+    points = np.asarray(mesh.points, dtype=np.float64)
+    normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
+    ids = np.arange(mesh.n_points) if vertices is None else np.asarray(vertices, dtype=np.int64)
+    diag = float(np.linalg.norm(np.ptp(points, axis=0))) or 1.0
+    sampler = _MapSampler(env)
+    rng = np.random.default_rng(seed)
+    mean = np.zeros((len(ids), 3))
+    stderr = np.zeros((len(ids), 3))
+    scene = RayScene(points, np.asarray(mesh.regular_faces))
+    try:
+        for start in range(0, len(ids), VERTICES_PER_CHUNK):
+            chunk = ids[start : start + VERTICES_PER_CHUNK]
+            terms = _terms(scene, sampler, rng, points[chunk], normals[chunk], rays, offset * diag)
+            half = rays // 2
+            by_cos, by_map = terms[:, :half], terms[:, half:]
+            mean[start : start + len(chunk)] = by_cos.mean(axis=1) + by_map.mean(axis=1)
+            variance = by_cos.var(axis=1, ddof=1) + by_map.var(axis=1, ddof=1)
+            stderr[start : start + len(chunk)] = np.sqrt(variance / half)
+    finally:
+        scene.close()
+    return ReferenceIrradiance(ids, mean, stderr, rays)
+
+
+def _terms(scene, sampler, rng, points, normals, rays, lift) -> np.ndarray:
+    """Terms ``L V cos / (p_cos + p_map)`` (C, rays, 3): cosine samples, then map samples."""
+    c, half = len(points), rays // 2
+    # cosine samples about each normal: frames Rz(a) Ry(b) Rz(random twist) map +Z to n
+    z = np.sqrt(rng.random((c, half)))
+    phi = 2 * np.pi * rng.random((c, half))
+    r = np.sqrt(np.maximum(1.0 - z**2, 0.0))
+    local = np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=-1)
+    alpha = np.arctan2(normals[:, 1], normals[:, 0])
+    beta = np.arccos(np.clip(normals[:, 2], -1.0, 1.0))
+    frames = zyz_matrices(alpha, beta, 2 * np.pi * rng.random(c))
+    cosine_dirs = np.einsum("cij,ckj->cki", frames, local)
+    map_dirs = sampler.sample(rng, c * (rays - half)).reshape(c, rays - half, 3)
+    dirs = np.concatenate([cosine_dirs, map_dirs], axis=1)
+    cos = np.einsum("ckj,cj->ck", dirs, normals)
+    radiance, p_map = sampler.radiance_and_pdf(dirs.reshape(-1, 3))
+    pdf = np.maximum(cos, 0.0) / np.pi + p_map.reshape(c, rays)
+    above = (cos > 0) & (pdf > 0)
+    visible = np.zeros((c, rays), dtype=bool)
+    flat = np.flatnonzero(above.ravel())
+    if flat.size:
+        origins = np.repeat(points + lift * normals, rays, axis=0)[flat]
+        visible.ravel()[flat] = ~scene.occluded(origins, dirs.reshape(-1, 3)[flat])
+    weight = np.where(visible, cos / np.where(above, pdf, 1.0), 0.0)
+    return radiance.reshape(c, rays, 3) * weight[..., None]

@@ -1,0 +1,496 @@
+"""``shvis bench report``: the benchmark JSON files turned into one Markdown report.
+
+Every number in the report is read from a suite's JSON (``sh.json``, ``env.json``,
+``bake.json``, ``render.json``, ``app.json``, ``hybrid.json``); nothing is measured here,
+so the same JSON always gives the same bytes. Charts are linked from the results folder,
+relative to the report. The thesis' own timings (sashimi, 2004) are the only constants.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Callable, Iterable
+from pathlib import Path
+from typing import Any
+
+from shvis.bench.bake import THESIS_MESHES
+from shvis.io_utils import atomic_path
+
+#: The suites in report order, with the JSON each one writes.
+SUITES = ("sh", "env", "bake", "render", "app", "hybrid")
+
+
+def sig(x: float, digits: int = 3) -> str:
+    """``x`` with ``digits`` significant figures (exponent form below 1e-3)."""
+    x = float(x)
+    if x == 0:
+        return "0"
+    if abs(x) < 1e-3:
+        return f"{x:.{digits - 1}e}"
+    decimals = max(0, digits - 1 - math.floor(math.log10(abs(x))))
+    return f"{x:.{decimals}f}"
+
+
+def ms(seconds: float) -> str:
+    """Seconds as milliseconds, 3 significant figures."""
+    return f"{sig(seconds * 1e3)} ms"
+
+
+def secs(seconds: float) -> str:
+    """Seconds, 3 significant figures."""
+    return f"{sig(seconds)} s"
+
+
+def pct(fraction: float, digits: int = 2) -> str:
+    """A fraction as per cent."""
+    return f"{sig(fraction * 100, digits)} %"
+
+
+def stats(s: dict[str, float], unit: Callable[[float], str] = ms) -> str:
+    """``min / median / max`` of a :func:`~shvis.bench.common.time_stats` dict."""
+    return " / ".join(unit(s[k]) for k in ("min", "median", "max"))
+
+
+def table(header: Iterable[str], rows: Iterable[Iterable[Any]]) -> list[str]:
+    """A Markdown table."""
+    header = list(header)
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return lines + [""]
+
+
+def _machine(data: dict) -> list[str]:
+    m = data.get("machine", {})
+    libs = ", ".join(f"{k} {v}" for k, v in sorted(m.get("libraries", {}).items()) if v)
+    quick = " — **quick run, not for quoting**" if data.get("quick") else ""
+    return [
+        f"Measured {m.get('time', '?')} at commit `{m.get('commit', '?')}` on "
+        f"{m.get('cpu', '?')} ({m.get('cpus', '?')} CPUs), Python {m.get('python', '?')}; "
+        f"{libs}{quick}.",
+        "",
+    ]
+
+
+def _charts(rel: str, names: Iterable[str]) -> list[str]:
+    return [f"![{name}]({rel}/{name})" for name in names] + [""]
+
+
+def _sh(d: dict, rel: str) -> list[str]:
+    out = ["## SH core — `shvis bench sh`", "", *_machine(d)]
+    goal = d["basis"]["goal"]
+    rows = []
+    for lmax in ("4", "8"):
+        for threads, label in (("one_thread", "one thread"), ("all_threads", "all cores")):
+            t = goal[lmax][threads]
+            rows.append(
+                [
+                    f"lmax {lmax}, {label}",
+                    ms(t["recurrence"]),
+                    ms(t["auto"]),
+                    ms(t["sphericart_raw"]),
+                    f"{sig(t['recurrence'] / t['sphericart_raw'])}×",
+                    f"{sig(t['auto'] / t['sphericart_raw'])}×",
+                ]
+            )
+    n = d["basis"]["n_directions"]
+    out += table(
+        [
+            f"basis, {n:,} directions",
+            "recurrence",
+            "auto",
+            "sphericart raw",
+            "recurrence / sphericart",
+            "auto / sphericart",
+        ],
+        rows,
+    )
+    rot = d["rotation"]
+    rows = []
+    for lmax in (4, 10, 20):
+        if lmax in rot["lmax"]:
+            i = rot["lmax"].index(lmax)
+            rows.append(
+                [
+                    f"lmax {lmax}",
+                    ms(rot["ivanic_ruedenberg"][i]),
+                    ms(rot["euler_reference"][i]),
+                    ms(rot["rotate_rgb"][i]),
+                ]
+            )
+    out += table(
+        ["SH rotation", "Ivanic–Ruedenberg blocks", "Euler zxzxz reference", "apply to RGB"], rows
+    )
+    proj = d["projection"]
+    wanted = [4096, 65536]
+    rows = []
+    for scheme, entries in proj["schemes"].items():
+        cells = []
+        for target in wanted:
+            best = min(entries, key=lambda e, t=target: abs(e["n"] - t))
+            cells.append(f"{sig(best['rel_error'], 2)} (N = {best['n']})")
+        rows.append([scheme, *cells])
+    out += table(
+        [f"projection error, lmax {proj['lmax']}", "N ≈ 4096", "N ≈ 65536"],
+        rows,
+    )
+    return out + _charts(
+        rel, ["sh_basis.png", "sh_rotation.png", "sh_projection.png", "sh_failures.png"]
+    )
+
+
+def _env(d: dict, rel: str) -> list[str]:
+    out = ["## Environments — `shvis bench env`", "", *_machine(d)]
+    t = d["time"]
+    labels = {
+        "separable": "separable, float32 row product (default)",
+        "separable_float64": "separable, float64 row product",
+        "dense": "dense texel × coefficient product",
+        "cube": "cube map, cached basis (face = W/4)",
+        "montecarlo_16k": "Monte Carlo, 16k samples",
+    }
+    widths = t["widths"]
+    out += table(
+        ["projection, lmax 8", *(f"{w}×{w // 2}" for w in widths)],
+        [[label, *(ms(x) for x in t[key]["8"])] for key, label in labels.items()],
+    )
+    goal = t["goal"]
+    s32, s64 = goal["separable_stats_ms"], goal["separable_float64_stats_ms"]
+    out += [
+        f"Goal case {goal['width']}×{goal['width'] // 2}, lmax {goal['lmax']}, 5 runs "
+        f"(min / median / max): default {stats(s32, lambda x: f'{sig(x)} ms')}; float64 row "
+        f"product {stats(s64, lambda x: f'{sig(x)} ms')}; dense product "
+        f"{sig(goal['dense_ms'])} ms, {sig(goal['speedup'])}× the default's best.",
+        "",
+    ]
+    if "scaling" in d:
+        sc = d["scaling"]
+        out += table(
+            ["default projection", *(f"{r['width']}×{r['width'] // 2}" for r in sc["by_size"])],
+            [["lmax 8, best of 3", *(ms(r["seconds"]["min"]) for r in sc["by_size"])]],
+        )
+        out += table(
+            ["default projection, 1024×512", *(f"lmax {r['lmax']}" for r in sc["by_lmax"])],
+            [["best of 3", *(ms(r["seconds"]["min"]) for r in sc["by_lmax"])]],
+        )
+        out += [
+            f"Log-log slopes: time ∝ texels^{sig(sc['texels_slope'])}, "
+            f"∝ lmax^{sig(sc['lmax_slope'])}.",
+            "",
+        ]
+    irr = d["irradiance"]
+    out += table(
+        ["L2 irradiance vs every texel (mean / max relative)", "lmax 2", "lmax 4", "lmax 8"],
+        [
+            [sky, *(f"{pct(r[l]['mean'])} / {pct(r[l]['max'])}" for l in ("2", "4", "8"))]
+            for sky, r in irr.items()
+        ],
+    )
+    lights = d.get("lights")
+    if lights:
+        rows = []
+        for sky, r in lights.items():
+            ex = r["extract"][-1]
+            cut = {e["lights"]: e["error"] for e in r["median_cut"]}
+            sh = {e["lmax"]: e["error"] for e in r["sh"]}
+            rows.append(
+                [
+                    sky,
+                    f"{pct(ex['error'])} ({ex['lights']} light(s), {ms(ex['seconds'])})",
+                    " / ".join(pct(cut[k]) for k in (16, 64, 256) if k in cut),
+                    " / ".join(pct(sh[k]) for k in (2, 4, 8)),
+                ]
+            )
+        out += table(
+            [
+                "unshadowed irradiance, mean error",
+                "extract_lights + residual SH lmax 2",
+                "median cut 16 / 64 / 256 lights",
+                "pure SH lmax 2 / 4 / 8",
+            ],
+            rows,
+        )
+    return out + _charts(
+        rel,
+        [
+            "env_projection_time.png",
+            "env_scaling.png",
+            "env_speed_accuracy.png",
+            "env_irradiance.png",
+            "env_lights.png",
+        ],
+    )
+
+
+def _bake(d: dict, rel: str) -> list[str]:
+    out = ["## Baking — `shvis bench bake`", "", *_machine(d)]
+    r = d["rates"]
+    out += [
+        f"{r['vertices']:,} vertices, {r['rays']} rays, lmax 4, shadowed transfer + AO + bent "
+        f"normals in one pass, {r['repeat']} runs each (min / median / max); bare embreex "
+        "traces the bake's very rays (same origins, directions, chunks and threads):",
+        "",
+    ]
+    rows = []
+    for row in r["rows"]:
+        rows.append(
+            [
+                f"{row['threads']}"
+                + (" (default)" if row["threads"] == r["default_threads"] else ""),
+                stats(row["bake_seconds"], secs),
+                stats(row["bare_seconds"], secs),
+                f"{sig(row['bake_rays_per_s'] / 1e6)} / {sig(row['bare_rays_per_s'] / 1e6)}",
+                pct(row["fraction_of_bare"]),
+            ]
+        )
+    out += table(
+        ["threads", "bake", "bare embreex", "M rays/s bake / bare (best)", "bake / bare"], rows
+    )
+    out += [
+        f"Best bake rate against the best bare rate of any thread count: "
+        f"{pct(r['fraction_of_best_bare'])}. Unshadowed (closed form, no rays), lmax 8: "
+        f"{stats(r['unshadowed_lmax8_seconds'], secs)}.",
+        "",
+    ]
+    sc = d["scaling"]
+    by_case = {(row["target"], row["rays"]): row for row in sc["rows"]}
+    rows = []
+    for name, n, ao_s, sh_s, samples in THESIS_MESHES:
+        cells = []
+        for rays in (256, 1024):
+            row = by_case.get((n, rays))
+            cells.append(
+                f"{secs(row['seconds']['min'])} ({row['vertices']:,} vertices)" if row else "—"
+            )
+        rows.append(
+            [f"{name} {n // 1000}k", f"{sig(ao_s)} s + {sig(sh_s)} s ({samples:,})", *cells]
+        )
+    memory = d.get("memory_2m")
+    if memory:
+        rows.append(
+            [
+                "2M",
+                "—",
+                f"{secs(memory['seconds'])} ({memory['vertices']:,} vertices, one run; "
+                f"peak memory {sig(memory['peak_rss_mb'] / 1024)} GB)",
+                "—",
+            ]
+        )
+    out += table(
+        [
+            "mesh (generated, thesis sizes)",
+            "sashimi 2004: AO + SH (samples)",
+            "shvis, 256 rays (best of runs)",
+            "shvis, 1024 rays",
+        ],
+        rows,
+    )
+    out += [
+        f"Log-log slopes: time ∝ vertices^{sig(sc['vertices_slope_256'])} (256 rays), "
+        f"∝ rays^{sig(sc['rays_slope'])} ({sc['rays_vertices']:,} vertices; "
+        f"{', '.join(str(x['rays']) for x in sc['by_rays'])} rays: "
+        f"{', '.join(secs(x['seconds']['min']) for x in sc['by_rays'])}).",
+        "",
+    ]
+    acc = d["accuracy"]
+    rows = []
+    for scheme, entries in acc["schemes"].items():
+        by_rays = {e["rays"]: e for e in entries}
+        rows.append(
+            [scheme]
+            + [
+                f"{sig(by_rays[k]['ao_rms'], 2)} / {sig(by_rays[k]['transfer_rms'], 2)}"
+                if k in by_rays
+                else "—"
+                for k in (64, 256, 1024)
+            ]
+        )
+    out += table(
+        [
+            f"RMS error vs a {acc['reference_rays']}-ray bake ({acc['vertices']:,} vertices), "
+            "AO / T",
+            "64 rays",
+            "256 rays",
+            "1024 rays",
+        ],
+        rows,
+    )
+    return out + _charts(
+        rel, ["bake_rays_per_second.png", "bake_scaling.png", "bake_speed_accuracy.png"]
+    )
+
+
+def _render(d: dict, rel: str) -> list[str]:
+    out = ["## Rendering — `shvis bench render`", "", *_machine(d)]
+    w, h = d["size"]
+    meshes = list(d["meshes"].values())
+    keys = [k for k in meshes[0]["no_msaa"] if k == "plain" or k.startswith("sh_l")]
+    header = ["vertices", *("plain PyVista" if k == "plain" else f"SH l={k[4:]}" for k in keys)]
+    rows = []
+    for row in meshes:
+        t = row["no_msaa"]
+        rows.append(
+            [
+                f"{row['vertices']:,}",
+                *(
+                    ms(t[k]["median"])
+                    + ("" if k == "plain" else f" ({t.get('path_l' + k[4:], '')})")
+                    for k in keys
+                ),
+            ]
+        )
+    out += [
+        f"Frame time at {w}×{h}, each frame waited for, no MSAA, median of {d['frames']} "
+        "frames (the mesh's path in brackets):",
+        "",
+    ]
+    out += table(header, rows)
+    s = d["summary"]
+    r200 = d["meshes"]["200000"]
+    msaa = r200.get("msaa8")
+    upload = s.get("rotation_upload_ms") or {}
+    out += [
+        f"200k vertices: SH l=4 / plain = {sig(s['ratio_sh_l4_to_plain_200k'])}×"
+        + (
+            f"; with 8× MSAA plain {ms(msaa['plain']['median'])}, SH l=4 "
+            f"{ms(msaa['sh_l4']['median'])}"
+            if msaa
+            else ""
+        )
+        + ". Rotating the light and uploading every uniform (best of 5 × 50): "
+        + ", ".join(f"{sig(v)} ms at lmax {k}" for k, v in upload.items())
+        + ".",
+        "",
+        "Log-log slopes vs vertices: "
+        + ", ".join(
+            f"{'plain' if k == 'plain' else 'SH l=' + k[4:]} {sig(v)}"
+            for k, v in s["vertices_slope"].items()
+        )
+        + f"; vs lmax at 200k: {sig(s['lmax_slope_200k'])}.",
+        "",
+    ]
+    return out + _charts(rel, ["render_frame_time.png", "render_scaling.png"])
+
+
+def _app(d: dict, rel: str) -> list[str]:
+    out = ["## The workbench — `shvis bench app`", "", *_machine(d)]
+    rows = [
+        [
+            name,
+            f"{s['vertices']:,}",
+            f"{s['view_size'][0]}×{s['view_size'][1]}",
+            ms(s["env_rotation_frame_s"]),
+            ms(s["bare_frame_s"]),
+            f"{sig(s['ratio'])}×",
+        ]
+        for name, s in d["scenes"].items()
+    ]
+    out += table(
+        [
+            f"scene (lmax {d['lmax']})",
+            "vertices",
+            "view",
+            "env rotation, per frame",
+            "bare render",
+            "ratio",
+        ],
+        rows,
+    )
+    gaps = d.get("frame_gaps")
+    if gaps:
+        b = gaps["bake"]
+        out += table(
+            [
+                f"frame gaps, {gaps['vertices']:,} vertices",
+                "frames",
+                "median",
+                "p99",
+                "max",
+            ],
+            [
+                [
+                    label,
+                    g["frames"],
+                    f"{sig(g['median_ms'])} ms",
+                    f"{sig(g['p99_ms'])} ms",
+                    f"{sig(g['max_ms'])} ms",
+                ]
+                for label, g in (
+                    ("idle", gaps["idle"]),
+                    (
+                        f"during a bake (lmax {b['lmax']}, {b['rays']} {b['scheme']} rays, "
+                        f"{b['threads']} of {b['cores']} cores, {secs(b['seconds'])})",
+                        gaps["during_bake"],
+                    ),
+                )
+            ],
+        )
+    return out + _charts(rel, ["app_frame_time.png", "app_frame_gaps.png"])
+
+
+def _hybrid(d: dict, rel: str) -> list[str]:
+    out = ["## Hybrid lighting — `shvis bench hybrid`", "", *_machine(d)]
+    lights = ", ".join(f"{sig(x['radius_deg'])}°" for x in d["lights"])
+    out += [
+        f"The demo scene ({d['mesh_vertices']:,} vertices) under the built-in sun; "
+        f"{d['vertices_sampled']} vertices against a reference summing every texel of the "
+        f"{d['map'][1]}×{d['map'][0]} map with an Embree visibility ray each "
+        f"({secs(d['reference_seconds'])}); extracted light(s) of radius {lights}, "
+        f"{d['shadow_samples']} shadow rays each (all vertices: {secs(d['lights_seconds'])}).",
+        "",
+    ]
+    rows = [
+        [
+            f"lmax {r['lmax']}, {r['rays']} rays",
+            secs(r["bake_seconds"]),
+            f"{pct(r['pure_sh']['mean'])} / {pct(r['pure_sh']['p99'])}",
+            f"{pct(r['hybrid']['mean'])} / {pct(r['hybrid']['p99'])}",
+        ]
+        for r in d["bakes"]
+    ]
+    out += table(
+        ["shadowed transfer", "bake", "pure SH: mean / p99", "1 light + residual SH: mean / p99"],
+        rows,
+    )
+    return out + _charts(rel, ["hybrid_error.png"])
+
+
+_SECTIONS: dict[str, Callable[[dict, str], list[str]]] = {
+    "sh": _sh,
+    "env": _env,
+    "bake": _bake,
+    "render": _render,
+    "app": _app,
+    "hybrid": _hybrid,
+}
+
+
+def build_report(results_dir: Path, report_path: Path) -> str:
+    """The Markdown of the report at ``report_path`` from the JSON in ``results_dir``."""
+    rel = Path(os.path.relpath(results_dir, report_path.parent)).as_posix()
+    lines = [
+        "# shvis benchmarks",
+        "",
+        f"<!-- Generated by `shvis bench report` from the JSON files in `{rel}/`; do not edit. -->",
+        "",
+        "Every number below is read from the suites' JSON files beside the charts; "
+        "`shvis bench SUITE --out-dir "
+        f"{rel}` re-measures one suite and `shvis bench report` rewrites this file.",
+        "",
+    ]
+    for suite in SUITES:
+        path = Path(results_dir) / f"{suite}.json"
+        if not path.exists():
+            lines += [f"## `shvis bench {suite}`", "", "Not run.", ""]
+            continue
+        lines += _SECTIONS[suite](json.loads(path.read_text()), rel)
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def write_report(results_dir: Path, report_path: Path) -> Path:
+    """Write :func:`build_report` to ``report_path`` atomically; returns the path."""
+    text = build_report(results_dir, report_path)
+    with atomic_path(report_path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return report_path
