@@ -176,6 +176,83 @@ def _bake(args: argparse.Namespace) -> None:
     )
 
 
+def _fraction(text: str) -> float:
+    """``1%`` -> 0.01, ``0.01`` -> 0.01."""
+    try:
+        value = float(text[:-1]) / 100 if text.endswith("%") else float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a fraction like 1% or 0.01, got {text!r}"
+        ) from None
+    if not 0 < value < 1:
+        raise argparse.ArgumentTypeError(f"expected a fraction in (0, 1), got {text!r}")
+    return value
+
+
+def _plan(args: argparse.Namespace) -> int:
+    import json
+
+    from shvis.bake import load_mesh, save_baked
+    from shvis.bake.generate import demo_scene
+    from shvis.bake.plan import plan
+    from shvis.lighting.report import load_environment
+    from shvis.sh.euler import euler_yaw_pitch_roll
+
+    mesh = (
+        demo_scene()
+        if args.mesh == "demo"
+        else load_mesh(args.mesh, orient=args.orient, up=args.up)
+    )
+    env = load_environment(args.env).rotated(euler_yaw_pitch_roll(*args.rotate_env))
+    result = plan(mesh, env, args.tol, sample=args.sample, seed=args.seed)
+    if args.json:
+        rows = [
+            {
+                **e.candidate.__dict__,
+                "mean_error": e.mean_error,
+                "p99_error": e.p99_error,
+                "bake_seconds": e.bake_seconds,
+                "frame_seconds": e.frame_seconds,
+                "cost": e.cost,
+            }
+            for e in result.evaluations
+        ]
+        print(
+            json.dumps(
+                {
+                    "chosen": rows[result.evaluations.index(result.chosen)],
+                    "met": result.met,
+                    "candidates": rows,
+                },
+                indent=2,
+            )
+        )
+    else:
+        print(
+            f"{args.mesh}: {mesh.n_points} vertices; {env.source}: "
+            f"{len(result.split.lights)} light(s) found"
+        )
+        print(("chosen: " if result.met else "no candidate meets tol; best: ") + result.summary())
+        best = {}
+        for e in result.evaluations:
+            key = e.candidate.lights
+            if e.mean_error <= args.tol and (key not in best or e.cost < best[key].cost):
+                best[key] = e
+        for lights, e in sorted(best.items()):
+            print(
+                f"  cheapest with {lights} light(s): {e.candidate.describe()} -- mean "
+                f"{e.mean_error:.2%}, p99 {e.p99_error:.2%}, cost {e.cost:.2f} s"
+            )
+    if args.output is not None:
+        bar, progress = _progress_bar("bake", mesh.n_points)
+        try:
+            baked = result.bake(progress=progress)
+        finally:
+            bar.close()
+        print(f"wrote {save_baked(baked, args.output)}")
+    return 0 if result.met else 1
+
+
 def _render(args: argparse.Namespace) -> None:
 
     from shvis.render.scene import render_file
@@ -375,6 +452,30 @@ def build_parser() -> argparse.ArgumentParser:
     bake.add_argument("--threads", type=int, default=None, help="default: all cores")
     _add_mesh_options(bake)
     bake.set_defaults(func=_bake)
+
+    plan = sub.add_parser(
+        "plan", help="the cheapest light model (lights + SH lmax + rays) for a target error"
+    )
+    plan.add_argument("mesh", help="mesh file or 'demo'")
+    plan.add_argument("--env", default="sky", help="EXR/.hdr file or 'sky' (default)")
+    plan.add_argument(
+        "--tol", type=_fraction, default=0.01, help="mean relative error, e.g. 1%% (default)"
+    )
+    plan.add_argument(
+        "--rotate-env",
+        type=_triple,
+        default=(0.0, 0.0, 0.0),
+        metavar="YAW,PITCH,ROLL",
+        help="degrees: Ry(yaw) Rx(pitch) Rz(roll)",
+    )
+    plan.add_argument("--sample", type=int, default=256, help="vertices judged (default: 256)")
+    plan.add_argument("--seed", type=int, default=0)
+    plan.add_argument("--json", action="store_true", help="every candidate as JSON")
+    plan.add_argument(
+        "-o", "--output", type=Path, default=None, help="bake the chosen model to this .vtp"
+    )
+    _add_mesh_options(plan)
+    plan.set_defaults(func=_plan)
 
     render = sub.add_parser("render", help="offscreen screenshot of an SH-lit mesh (EGL)")
     render.add_argument("mesh", help="mesh file, a baked .vtp, or 'demo'")

@@ -51,17 +51,26 @@ def light_visibility(
     lights: Sequence[DirectionalLight],
     samples: int = 16,
     offset: float = 1e-4,
+    vertices: np.ndarray | None = None,
+    scene: RayScene | None = None,
 ) -> np.ndarray:
-    """(N, K) float: the visible fraction of each light's disc from each vertex."""
+    """(N, K) float: the visible fraction of each light's disc from each vertex.
+
+    With ``vertices`` only those rows, (V, K), in that order; ``scene`` reuses a built
+    Embree scene of ``mesh``.
+    """
     if samples < 1:
         raise ValueError(f"samples must be >= 1, got {samples}")
     points = np.asarray(mesh.points, dtype=np.float64)
     normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
     faces = np.asarray(mesh.regular_faces, dtype=np.int64)
     diagonal = float(np.linalg.norm(np.ptp(points, axis=0))) or 1.0
-    origins = points + offset * diagonal * normals
-    out = np.zeros((len(points), len(lights)))
-    scene = RayScene(points, faces)
+    ids = np.arange(len(points)) if vertices is None else np.asarray(vertices, dtype=np.int64)
+    normals = normals[ids]
+    origins = points[ids] + offset * diagonal * normals
+    out = np.zeros((len(ids), len(lights)))
+    own_scene = scene is None
+    scene = RayScene(points, faces) if own_scene else scene
     try:
         for k, light in enumerate(lights):
             facing = np.flatnonzero(normals @ light.direction > 0)
@@ -73,7 +82,8 @@ def light_visibility(
             free = ~scene.occluded(starts, rays)
             out[facing, k] = free.reshape(facing.size, samples).mean(axis=1)
     finally:
-        scene.close()
+        if own_scene:
+            scene.close()
     return out
 
 

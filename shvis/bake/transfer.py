@@ -197,6 +197,9 @@ class RayPlan:
     points: np.ndarray  # (N, 3) float64
     normals: np.ndarray  # (N, 3) float64, unit (or zero: dead vertices)
     settings: BakeSettings
+    #: The vertices traced (default: all), in this order; each gets the rays it gets in a
+    #: bake of the whole mesh.
+    ids: np.ndarray | None = None
     pattern: np.ndarray = field(init=False)  # (R, 3) float32, cosine-distributed about +Z
     chunk: int = field(init=False)
     diag: float = field(init=False)
@@ -206,6 +209,8 @@ class RayPlan:
             self.settings.scheme, self.settings.rays, seed=self.settings.seed
         )
         self.pattern = pattern.astype(np.float32)
+        if self.ids is None:
+            self.ids = np.arange(len(self.points))
         self.chunk = chunk_size(len(pattern))
         ptp = self.points.max(axis=0) - self.points.min(axis=0) if len(self.points) else 0.0
         self.diag = float(np.linalg.norm(ptp)) or 1.0
@@ -225,12 +230,12 @@ class RayPlan:
         return len(self.pattern)
 
     def starts(self) -> list[int]:
-        """First vertex of every chunk."""
-        return list(range(0, len(self.points), self.chunk))
+        """Position (in ``ids``) of every chunk's first vertex."""
+        return list(range(0, len(self.ids), self.chunk))
 
     def indices(self, start: int) -> np.ndarray:
-        """Vertex ids of the chunk beginning at ``start``."""
-        return np.arange(start, min(start + self.chunk, len(self.points)))
+        """Vertex ids of the chunk beginning at position ``start``."""
+        return self.ids[start : start + self.chunk]
 
     def angles(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:func:`vertex_angles` of the vertices ``idx``."""
@@ -279,9 +284,44 @@ class _Chunk:
     hits: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
 
 
-def _traced(points, normals, faces, settings: BakeSettings, threads, progress, cancel):
-    scene = RayScene(points, faces)
-    plan = RayPlan(points, normals, settings)
+def bake_vertices(
+    mesh: pv.PolyData,
+    settings: BakeSettings,
+    vertices: np.ndarray,
+    *,
+    scene: RayScene | None = None,
+    threads: int | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Transfer (V, n), AO (V,) and bent normals (V, 3) of a traced bake at ``vertices`` only.
+
+    Each vertex traces exactly the rays of a bake of the whole mesh (the frames hash the
+    vertex id), so the rows equal :func:`bake`'s at those vertices -- what
+    :func:`shvis.bake.plan.plan` judges candidates on. ``scene`` reuses a built Embree
+    scene of ``mesh``. Interreflection needs every vertex and is refused.
+    """
+    settings.validate()
+    if settings.mode not in ("shadowed", "unshadowed+ao"):
+        raise ValueError(
+            f"bake_vertices traces shadowed or unshadowed+ao bakes, not {settings.mode!r}"
+        )
+    points = np.asarray(mesh.points, dtype=np.float64)
+    normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
+    faces = np.asarray(mesh.regular_faces, dtype=np.int64)
+    ids = np.asarray(vertices, dtype=np.int64)
+    transfer, ao, bent = _traced(
+        points, normals, faces, settings, threads, None, None, ids=ids, scene=scene
+    )
+    if settings.mode == "unshadowed+ao":
+        transfer = _unshadowed(normals[ids], settings.lmax)[0]
+    return transfer, ao, bent
+
+
+def _traced(
+    points, normals, faces, settings: BakeSettings, threads, progress, cancel, ids=None, scene=None
+):
+    own_scene = scene is None
+    scene = RayScene(points, faces) if own_scene else scene
+    plan = RayPlan(points, normals, settings, ids)
     n_rays = plan.n_rays
     starts = plan.starts()
     want_hits = settings.mode == "interreflected"
@@ -323,8 +363,8 @@ def _traced(points, normals, faces, settings: BakeSettings, threads, progress, c
         alpha, beta, gamma = plan.angles(idx)
         bent = np.einsum("cij,cj->ci", zyz_matrices(alpha, beta, gamma), local[:, -3:])
         transfer = None
-        if want_basis:
-            transfer = rotate_zyz(local[:, :-3], alpha, beta, gamma) / n_rays
+        if want_basis:  # float32 as stored: half the memory of a 2M-vertex bake's parts
+            transfer = (rotate_zyz(local[:, :-3], alpha, beta, gamma) / n_rays).astype(np.float32)
         norm = np.linalg.norm(bent, axis=1)
         bent = np.where(norm[:, None] > 1e-12, bent / np.maximum(norm, 1e-300)[:, None], n)
         dead = np.linalg.norm(n, axis=1) < 0.5
@@ -337,9 +377,12 @@ def _traced(points, normals, faces, settings: BakeSettings, threads, progress, c
         # the workers are the parallelism: BLAS threads of their own would spin on the cores
         # Embree traces on (process-wide while the bake runs)
         with threadpool_limits(1, user_api="blas"):
-            results = _run_chunks(work, starts, threads, len(points), plan.chunk, progress, cancel)
+            results = _run_chunks(
+                work, starts, threads, len(plan.ids), plan.chunk, progress, cancel
+            )
     finally:
-        scene.close()  # now, in this thread -- not whenever a traceback lets go of it
+        if own_scene:
+            scene.close()  # now, in this thread -- not whenever a traceback lets go of it
     transfer = np.concatenate([results[s].transfer for s in starts]) if want_basis else None
     ao = np.concatenate([results[s].ao for s in starts])
     bent = np.concatenate([results[s].bent for s in starts])

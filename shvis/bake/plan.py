@@ -1,0 +1,302 @@
+"""The cheapest light model that meets a target error: ``plan(mesh, env, tol)``.
+
+A model is a :class:`Candidate`: how many lights are taken out of the map
+(:func:`shvis.lighting.lights.extract_lights`, shadowed per vertex by
+:func:`shvis.bake.light_visibility.light_visibility`; 0 = pure SH), the band limit of the
+(residual) SH, and the rays and scheme of the shadowed bake. Every candidate is judged on a
+vertex subsample against :func:`shvis.bake.reference.reference_irradiance` (no SH), by the
+relative error of the shadowed irradiance ``|E - E_ref|`` (mean over RGB, the reference's
+own noise taken out: see :func:`_denoised_error`) / mean ``E_ref``: its mean and 99th
+percentile over the subsample.
+
+Jointly, because they interact: noise grows with lmax at a fixed ray count, and a sun
+pushes pure SH's truncation error up. The bakes behind the candidates are shared: the
+bake's rays do not depend on lmax, so one bake per (rays, scheme) at the highest lmax gives
+every lower lmax by truncation, exactly; and the subsample's rays are those the whole
+mesh's bake traces at those vertices.
+
+Cost (seconds) = predicted bake time of the whole mesh + :data:`FRAMES` times the
+measured per-frame CPU work
+(turning the light: SH rotation and the per-vertex dot products, scaled to the mesh; each
+light's direct term). The bake time is the measured Embree scene build plus the mesh's rays
+(and each light's shadow rays) at the seconds per ray measured on the subsample's bakes.
+The cheapest candidate whose mean error is within ``tol`` wins; when none is, the most
+accurate one is returned with ``met=False``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import pyvista as pv
+
+from shvis.bake.embree import RayScene
+from shvis.bake.light_visibility import light_irradiance, light_visibility
+from shvis.bake.reference import ReferenceIrradiance, reference_irradiance
+from shvis.bake.settings import BakeSettings
+from shvis.bake.transfer import bake, bake_vertices
+from shvis.lighting.environment import Environment
+from shvis.lighting.lights import LightSplit, extract_lights
+from shvis.sh import n_coeffs
+from shvis.sh.rotation import rotate, rotation_blocks
+from shvis.sh.sampling import random_rotation
+
+#: Frames a model is used for, weighing per-frame cost against bake time (30 s at 30 fps).
+FRAMES = 900
+LMAXES = (1, 2, 3, 4, 6, 8)
+RAYS = (64, 128, 256, 512, 1024)
+SCHEMES = ("fibonacci", "stratified")
+#: Shadow rays per vertex and light (spread over the light's disc).
+SHADOW_SAMPLES = 32
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One light model: extracted lights, SH band limit, and the shadowed bake's rays."""
+
+    lights: int
+    lmax: int
+    rays: int
+    scheme: str
+
+    def describe(self) -> str:
+        """One line, e.g. ``1 light + SH lmax 2, 256 fibonacci rays``."""
+        lights = "pure SH" if not self.lights else f"{self.lights} light(s) + SH"
+        return f"{lights} lmax {self.lmax}, {self.rays} {self.scheme} rays"
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """A candidate's predicted error and measured cost on the subsample."""
+
+    candidate: Candidate
+    mean_error: float
+    p99_error: float
+    bake_seconds: float
+    frame_seconds: float
+
+    @property
+    def cost(self) -> float:
+        """Bake seconds plus :data:`FRAMES` frames of per-frame work."""
+        return self.bake_seconds + FRAMES * self.frame_seconds
+
+
+@dataclass
+class Plan:
+    """What :func:`plan` chose, with every candidate it weighed."""
+
+    mesh: pv.PolyData
+    env: Environment
+    tol: float
+    split: LightSplit
+    chosen: Evaluation
+    met: bool
+    evaluations: list[Evaluation]
+    reference: ReferenceIrradiance
+    seconds: float = 0.0
+    seed: int = 0
+    shadow_samples: int = SHADOW_SAMPLES
+    _residual_cache: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def candidate(self) -> Candidate:
+        """The chosen model."""
+        return self.chosen.candidate
+
+    @property
+    def lights(self):
+        """The chosen model's extracted lights (world frame)."""
+        return self.split.lights[: self.candidate.lights]
+
+    def light_coefficients(self) -> np.ndarray:
+        """World-frame SH (n, 3) of the chosen model: the residual when lights are taken."""
+        c = self.candidate
+        source = self.split.residual if c.lights else self.env
+        key = (c.lights > 0, c.lmax)
+        if key not in self._residual_cache:
+            self._residual_cache[key] = source.project(c.lmax)
+        return self._residual_cache[key]
+
+    def bake(self, **kwargs) -> pv.PolyData:
+        """Bake the chosen model on the whole mesh (``kwargs``: progress, cancel, threads)."""
+        c = self.candidate
+        return bake(self.mesh, c.lmax, "shadowed", c.rays, self.seed, scheme=c.scheme, **kwargs)
+
+    def irradiance(self, baked: pv.PolyData) -> np.ndarray:
+        """The model's shadowed irradiance (N, 3) per vertex of ``baked`` (its own bake).
+
+        ``pi sum_i L_i T_i`` (the residual's SH, T holding the 1/pi) plus each light's
+        ``E_k max(0, n . d_k) V_k`` -- what the shader shows, divided by the albedo.
+        """
+        transfer = np.asarray(baked.point_data["sh_transfer"], dtype=np.float64)
+        n = n_coeffs(self.candidate.lmax)
+        out = np.pi * transfer[:, :n] @ self.light_coefficients()[:n]
+        if self.lights:
+            normals = np.asarray(baked.point_data["Normals"], dtype=np.float64)
+            visibility = light_visibility(baked, self.lights, self.shadow_samples)
+            out += light_irradiance(normals, self.lights, visibility)
+        return out
+
+    def summary(self) -> str:
+        """What was chosen, its predicted errors and cost, and whether ``tol`` was met."""
+        e = self.chosen
+        verdict = "meets" if self.met else "does NOT meet (the most accurate one is given)"
+        return (
+            f"{e.candidate.describe()}: predicted mean error {e.mean_error:.2%}, p99 "
+            f"{e.p99_error:.2%}; bake {e.bake_seconds:.2f} s, frame work "
+            f"{e.frame_seconds * 1e3:.2f} ms; {verdict} tol {self.tol:.2%} "
+            f"({len(self.evaluations)} candidates on {len(self.reference.vertices)} vertices, "
+            f"reference noise {self.reference_noise():.2%}, planned in {self.seconds:.1f} s)"
+        )
+
+    def reference_noise(self) -> float:
+        """Mean standard error of the reference relative to its mean irradiance."""
+        return float(self.reference.stderr.mean() / max(self.reference.irradiance.mean(), 1e-300))
+
+
+def plan(
+    mesh: pv.PolyData,
+    env: Environment,
+    tol: float = 0.01,
+    *,
+    sample: int = 256,
+    reference_rays: int = 4096,
+    max_lights: int = 8,
+    lmaxes: Sequence[int] = LMAXES,
+    rays: Sequence[int] = RAYS,
+    schemes: Sequence[str] = SCHEMES,
+    seed: int = 0,
+) -> Plan:
+    """The cheapest :class:`Candidate` whose predicted mean error is within ``tol``.
+
+    ``sample`` vertices (seeded, uniformly over the mesh) are baked for every (rays,
+    scheme) and compared with a ``reference_rays`` Monte Carlo reference; see the module
+    docstring for the error (relative to the subsample's mean irradiance, so fully
+    shadowed vertices count by their absolute error) and the cost.
+    """
+    if not 0 < tol < 1:
+        raise ValueError(f"tol must be a fraction in (0, 1), e.g. 0.01, got {tol}")
+    start = time.perf_counter()
+    rng = np.random.default_rng(seed)
+    ids = np.sort(rng.choice(mesh.n_points, min(sample, mesh.n_points), replace=False))
+    reference = reference_irradiance(mesh, env, rays=reference_rays, seed=seed, vertices=ids)
+    ref = reference.irradiance
+    ref_scale = max(float(ref.mean()), 1e-300)
+    normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)[ids]
+
+    t0 = time.perf_counter()
+    scene = RayScene(np.asarray(mesh.points), np.asarray(mesh.regular_faces))
+    scene.occluded(np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]))  # builds the BVH
+    scene_seconds = time.perf_counter() - t0  # every real bake pays it once
+    evaluations = []
+    try:
+        split = extract_lights(env, max_lights=max_lights)
+        light_options = sorted({0, len(split.lights)})
+        top = max(lmaxes)
+        residual_sh = split.residual.project(top) if split.lights else None
+        env_sh = env.project(top)
+        direct, light_seconds, light_frame = np.zeros_like(ref), 0.0, 0.0
+        if split.lights:
+            visibility = light_visibility(
+                mesh, split.lights, SHADOW_SAMPLES, vertices=ids, scene=scene
+            )
+            direct = light_irradiance(normals, split.lights, visibility)
+            light_frame = _light_frame_seconds(split.lights, mesh.n_points)
+        baked = {}  # (scheme, rays) -> (transfer, seconds)
+        for scheme in schemes:
+            for n_rays in rays:
+                settings = BakeSettings(top, "shadowed", n_rays, seed, scheme)
+                t0 = time.perf_counter()
+                transfer, _, _ = bake_vertices(mesh, settings, ids, scene=scene)
+                baked[scheme, n_rays] = (transfer.astype(np.float64), time.perf_counter() - t0)
+        # seconds per traced ray, from the bakes with the most rays (least overhead per ray)
+        most = max(rays)
+        per_ray = min(baked[s, most][1] for s in schemes) / (len(ids) * most)
+        if split.lights:
+            light_seconds = mesh.n_points * SHADOW_SAMPLES * len(split.lights) * per_ray
+        frames = {lmax: _frame_seconds(lmax, mesh.n_points) for lmax in lmaxes}
+        for (scheme, n_rays), (transfer, _) in baked.items():
+            bake_seconds = scene_seconds + mesh.n_points * n_rays * per_ray
+            for lmax in lmaxes:
+                n = n_coeffs(lmax)
+                for lights in light_options:
+                    sh = residual_sh if lights else env_sh
+                    estimate = np.pi * transfer[:, :n] @ sh[:n] + (direct if lights else 0.0)
+                    rel = _denoised_error(estimate, reference) / ref_scale
+                    evaluations.append(
+                        Evaluation(
+                            Candidate(lights, lmax, n_rays, scheme),
+                            float(rel.mean()),
+                            float(np.percentile(rel, 99)),
+                            bake_seconds + (light_seconds if lights else 0.0),
+                            frames[lmax] + (light_frame if lights else 0.0),
+                        )
+                    )
+    finally:
+        scene.close()
+    meeting = [e for e in evaluations if e.mean_error <= tol]
+    chosen = (
+        min(meeting, key=lambda e: (e.cost, e.mean_error))
+        if meeting
+        else min(evaluations, key=lambda e: (e.mean_error, e.cost))
+    )
+    return Plan(
+        mesh,
+        env,
+        tol,
+        split,
+        chosen,
+        bool(meeting),
+        evaluations,
+        reference,
+        seconds=time.perf_counter() - start,
+        seed=seed,
+    )
+
+
+def _denoised_error(estimate: np.ndarray, reference: ReferenceIrradiance) -> np.ndarray:
+    """Per-vertex ``|E - E_true|`` (mean over RGB) with the reference's own noise taken out.
+
+    ``E[(E - E_ref)^2] = (E - E_true)^2 + stderr^2``, so ``sqrt(max(0, (E - E_ref)^2 -
+    stderr^2))`` estimates the model's error without charging it the reference's noise
+    (at 4096 rays, ~1 % of the mean irradiance on a sun-lit scene: as large as the target).
+    """
+    squared = (estimate - reference.irradiance) ** 2 - reference.stderr**2
+    return np.sqrt(np.maximum(squared, 0.0)).mean(axis=1)
+
+
+#: Rows on which per-vertex work is timed before scaling to the mesh.
+TIMING_ROWS = 20_000
+
+
+def _frame_seconds(lmax: int, n_vertices: int) -> float:
+    """Measured per-frame CPU work of turning the light at ``lmax``, scaled to the mesh.
+
+    The rotation blocks of a new light orientation, the rotated RGB light, and one dot
+    product per vertex (the shader's work, timed in numpy on ``TIMING_ROWS`` rows).
+    """
+    R = random_rotation(1)
+    light = np.ones((n_coeffs(lmax), 3))
+    rows = np.ones((TIMING_ROWS, n_coeffs(lmax)))
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        local = rotate(light, R, rotation_blocks(R, lmax))
+        rows @ local
+        best = min(best, time.perf_counter() - t0)
+    return best * max(n_vertices, TIMING_ROWS) / TIMING_ROWS
+
+
+def _light_frame_seconds(lights, n_vertices: int) -> float:
+    """Measured per-frame CPU work of the lights' direct term, scaled to the mesh."""
+    normals = np.tile([[0.0, 1.0, 0.0]], (TIMING_ROWS, 1))
+    visibility = np.ones((TIMING_ROWS, len(lights)))
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        light_irradiance(normals, lights, visibility)
+        best = min(best, time.perf_counter() - t0)
+    return best * max(n_vertices, TIMING_ROWS) / TIMING_ROWS

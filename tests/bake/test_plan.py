@@ -1,0 +1,77 @@
+"""``plan``: candidates judged against the SH-free reference; the cheapest that meets tol."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from shvis.bake import bake
+from shvis.bake import generate as G
+from shvis.bake.plan import plan
+from shvis.bake.reference import reference_irradiance
+from shvis.bake.settings import BakeSettings
+from shvis.bake.transfer import bake_vertices
+from shvis.lighting import synthetic as S
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return G.demo_scene(8000)
+
+
+def test_a_subsample_bake_traces_the_rays_of_the_whole_bake(scene):
+    ids = np.array([5, 77, 1234, 4000, 7000])
+    whole = bake(scene, 4, "shadowed", 64, seed=3, scheme="fibonacci")
+    transfer, ao, bent = bake_vertices(scene, BakeSettings(4, "shadowed", 64, 3, "fibonacci"), ids)
+    np.testing.assert_allclose(transfer, whole["sh_transfer"][ids], atol=1e-7)
+    np.testing.assert_array_equal(ao.astype(np.float32), whole["ao"][ids])
+    np.testing.assert_allclose(bent, whole["bent_normal"][ids], atol=1e-6)
+
+
+def test_under_a_sun_the_plan_takes_the_light_out_and_its_prediction_holds(scene):
+    env = S.sun_sky().to_environment(512)
+    result = plan(scene, env, tol=0.02, sample=96, rays=(64, 256), lmaxes=(2, 4))
+    assert result.met and result.candidate.lights == 1
+    assert result.chosen.mean_error <= 0.02
+    pure = [e for e in result.evaluations if e.candidate.lights == 0]
+    assert min(e.mean_error for e in pure) > 2 * result.chosen.mean_error  # SH alone is worse
+    # the chosen model on the whole mesh, checked on other vertices by another reference
+    baked = result.bake()
+    others = np.random.default_rng(9).choice(scene.n_points, 80, replace=False)
+    check = reference_irradiance(scene, env, rays=4096, seed=11, vertices=others)
+    model = result.irradiance(baked)[others]
+    rel = np.abs(model - check.irradiance).mean(axis=1) / check.irradiance.mean()
+    noise = check.stderr.mean() / check.irradiance.mean()
+    assert rel.mean() < 2 * result.chosen.mean_error + 2 * noise
+
+
+def test_without_a_sun_nothing_is_extracted_and_pure_sh_is_chosen(scene):
+    env = S.gradient().to_environment(256)
+    result = plan(scene, env, tol=0.05, sample=64, rays=(64,), lmaxes=(1, 2))
+    assert not result.split.lights and result.candidate.lights == 0 and result.met
+
+
+def test_an_unreachable_tol_says_so_and_gives_the_most_accurate(scene):
+    env = S.sun_sky().to_environment(256)
+    result = plan(scene, env, tol=1e-6, sample=48, rays=(64,), lmaxes=(1, 2))
+    assert not result.met
+    assert result.chosen.mean_error == min(e.mean_error for e in result.evaluations)
+    assert "does NOT meet" in result.summary()
+
+
+def test_the_cli_prints_the_choice(tmp_path):
+    res = subprocess.run(
+        [sys.executable, "-m", "shvis.cli", "plan", "demo", "--tol", "3%", "--sample", "48"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert res.returncode == 0, res.stderr
+    assert "chosen: 1 light(s) + SH" in res.stdout
+    bad = subprocess.run(
+        [sys.executable, "-m", "shvis.cli", "plan", "demo", "--tol", "150%"],
+        capture_output=True,
+        text=True,
+    )
+    assert bad.returncode == 2 and "fraction in (0, 1)" in bad.stderr
