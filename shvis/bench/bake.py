@@ -24,29 +24,37 @@ from shvis.bake.transfer import RayPlan, default_threads
 from shvis.bench.common import loglog_slope, new_figure, save_figure, time_stats, write_json
 
 
-def bare_embree_stats(mesh, rays: int, threads: int, repeat: int = 3) -> dict[str, float]:
-    """Seconds of embreex alone tracing the bake's very rays: min / median / max.
+class BareEmbree:
+    """embreex alone on the bake's very rays, made once before any clock starts.
 
-    Every chunk's rays come from the bake's :class:`RayPlan` (same pattern, frames,
-    origins and chunks as ``bake(mesh, 4, "shadowed", rays)``), made before the clock
-    starts, and the chunks are traced on ``threads`` threads as the bake's workers do.
+    Every chunk's rays come from the bake's :class:`RayPlan` (same pattern, frames, origins
+    and chunks as ``bake(mesh, 4, "shadowed", rays)``); :meth:`trace` traces the chunks on
+    ``threads`` threads as the bake's workers do.
     """
-    scene = RayScene(np.asarray(mesh.points), np.asarray(mesh.regular_faces))
-    plan = RayPlan.of_mesh(mesh, BakeSettings(lmax=4, mode="shadowed", rays=rays))
-    parts = []
-    for start in plan.starts():
-        _, origins, dirs = plan.rays(start)
-        parts.append((np.repeat(origins, plan.n_rays, axis=0), dirs.reshape(-1, 3)))
-    scene.occluded(parts[0][0][:10], parts[0][1][:10])  # commit the BVH outside the timing
 
-    def trace() -> None:
+    def __init__(self, mesh, rays: int) -> None:
+        self.scene = RayScene(np.asarray(mesh.points), np.asarray(mesh.regular_faces))
+        plan = RayPlan.of_mesh(mesh, BakeSettings(lmax=4, mode="shadowed", rays=rays))
+        self.parts = []
+        for start in plan.starts():
+            _, origins, dirs = plan.rays(start)
+            self.parts.append((np.repeat(origins, plan.n_rays, axis=0), dirs.reshape(-1, 3)))
+        self.scene.occluded(self.parts[0][0][:10], self.parts[0][1][:10])  # builds the BVH
+
+    def trace(self, threads: int) -> float:
+        """Seconds to trace every chunk on ``threads`` threads."""
+        start = time.perf_counter()
         with ThreadPoolExecutor(threads) as pool:
-            list(pool.map(lambda p: scene.occluded(*p), parts))
+            list(pool.map(lambda p: self.scene.occluded(*p), self.parts))
+        return time.perf_counter() - start
 
-    try:
-        return time_stats(trace, repeat=repeat, warmup=False)
-    finally:
-        scene.close()
+    def close(self) -> None:
+        """Release the Embree scene."""
+        self.scene.close()
+
+
+def _stats(times: list[float]) -> dict[str, float]:
+    return {"min": min(times), "median": float(np.median(times)), "max": max(times)}
 
 
 def _bake_stats(mesh, repeat: int, **kw) -> dict[str, float]:
@@ -54,29 +62,40 @@ def _bake_stats(mesh, repeat: int, **kw) -> dict[str, float]:
 
 
 def bench_rates(quick: bool) -> dict:
-    """The 200k goal mesh: bake and bare Embree on the same rays, per thread count."""
+    """The 200k goal mesh: bake and bare Embree on the same rays, per thread count.
+
+    Bake and bare runs alternate (bake, bare, bake, bare, ...), so a slow spell of a shared
+    machine hits both; each side's best and the ratio of each pair are recorded.
+    """
     mesh = G.blob(20_000 if quick else 200_000, seed=0)
     rays, repeat = 256, 1 if quick else 3
     cores = os.cpu_count() or 1
+    bare = BareEmbree(mesh, rays)
     rows = []
-    # one worker, one per core, and the default (see bake's ``threads``)
-    for threads in (1, cores, default_threads()):
-        if any(r["threads"] == threads for r in rows):
-            continue
-        bake_s = _bake_stats(mesh, repeat, lmax=4, mode="shadowed", rays=rays, threads=threads)
-        bare_s = bare_embree_stats(mesh, rays, threads, repeat)
-        total = mesh.n_points * rays
-        rows.append(
-            {
-                "threads": threads,
-                "bake_seconds": bake_s,
-                "bare_seconds": bare_s,
-                "bake_rays_per_s": total / bake_s["min"],
-                "bare_rays_per_s": total / bare_s["min"],
-                # same rays, same threads, best of each
-                "fraction_of_bare": bare_s["min"] / bake_s["min"],
-            }
-        )
+    try:
+        # one worker, one per core (the default), and two per core
+        for threads in sorted({1, cores, default_threads(), 2 * cores}):
+            bake_times, bare_times = [], []
+            for _ in range(repeat):
+                start = time.perf_counter()
+                bake(mesh, lmax=4, mode="shadowed", rays=rays, threads=threads)
+                bake_times.append(time.perf_counter() - start)
+                bare_times.append(bare.trace(threads))
+            total = mesh.n_points * rays
+            rows.append(
+                {
+                    "threads": threads,
+                    "bake_seconds": _stats(bake_times),
+                    "bare_seconds": _stats(bare_times),
+                    "bake_rays_per_s": total / min(bake_times),
+                    "bare_rays_per_s": total / min(bare_times),
+                    # same rays, same threads, best of each
+                    "fraction_of_bare": min(bare_times) / min(bake_times),
+                    "pair_fractions": [b / k for b, k in zip(bare_times, bake_times, strict=True)],
+                }
+            )
+    finally:
+        bare.close()
     unshadowed = _bake_stats(mesh, repeat, lmax=8, mode="unshadowed")
     default = next(r for r in rows if r["threads"] == default_threads())
     return {

@@ -228,8 +228,9 @@ def _bake(d: dict, rel: str) -> list[str]:
     r = d["rates"]
     out += [
         f"{r['vertices']:,} vertices, {r['rays']} rays, lmax 4, shadowed transfer + AO + bent "
-        f"normals in one pass, {r['repeat']} runs each (min / median / max); bare embreex "
-        "traces the bake's very rays (same origins, directions, chunks and threads):",
+        f"normals in one pass, {r['repeat']} runs each, bake and bare alternating (min / median / "
+        "max); bare embreex traces the bake's very rays (same origins, directions, chunks and "
+        "threads):",
         "",
     ]
     rows = []
@@ -242,10 +243,19 @@ def _bake(d: dict, rel: str) -> list[str]:
                 stats(row["bare_seconds"], secs),
                 f"{sig(row['bake_rays_per_s'] / 1e6)} / {sig(row['bare_rays_per_s'] / 1e6)}",
                 pct(row["fraction_of_bare"]),
+                " / ".join(pct(f) for f in row.get("pair_fractions", [])) or "—",
             ]
         )
     out += table(
-        ["threads", "bake", "bare embreex", "M rays/s bake / bare (best)", "bake / bare"], rows
+        [
+            "threads",
+            "bake",
+            "bare embreex",
+            "M rays/s bake / bare (best)",
+            "bare best / bake best",
+            "each run's pair (bake, then bare)",
+        ],
+        rows,
     )
     out += [
         f"Best bake rate against the best bare rate of any thread count: "
