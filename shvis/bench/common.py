@@ -63,6 +63,10 @@ def _cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
+#: Tracked folders a benchmark run writes (not counted when telling a dirty checkout).
+OUTPUT_PATHS = ("docs/benchmarks", "docs/benchmarks.md", "bench/results")
+
+
 def _git_commit() -> str:
     """The checkout's commit (``+dirty`` with uncommitted changes), or "unknown"."""
     root = Path(__file__).resolve().parents[2]
@@ -74,7 +78,9 @@ def _git_commit() -> str:
             timeout=10,
         )
         dirty = subprocess.run(
-            ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+            # the committed benchmark outputs are what a bench run rewrites: not code
+            ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no", "--", "."]
+            + [f":!{path}" for path in OUTPUT_PATHS],
             capture_output=True,
             text=True,
             timeout=10,
