@@ -357,6 +357,16 @@ def _add_mesh_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_rotate_env_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--rotate-env",
+        type=_triple,
+        default=(0.0, 0.0, 0.0),
+        metavar="YAW,PITCH,ROLL",
+        help="degrees: Ry(yaw) Rx(pitch) Rz(roll)",
+    )
+
+
 def _add_layout_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--layout",
@@ -461,13 +471,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument(
         "--tol", type=_fraction, default=0.01, help="mean relative error, e.g. 1%% (default)"
     )
-    plan.add_argument(
-        "--rotate-env",
-        type=_triple,
-        default=(0.0, 0.0, 0.0),
-        metavar="YAW,PITCH,ROLL",
-        help="degrees: Ry(yaw) Rx(pitch) Rz(roll)",
-    )
+    _add_rotate_env_option(plan)
     plan.add_argument("--sample", type=int, default=256, help="vertices judged (default: 256)")
     plan.add_argument("--seed", type=int, default=0)
     plan.add_argument("--json", action="store_true", help="every candidate as JSON")
@@ -490,13 +494,7 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--rays", type=int, default=256, help="rays per vertex when baking")
     render.add_argument("--bake-mode", choices=BAKE_MODES, default="shadowed")
     render.add_argument("--scheme", choices=SCHEMES, default="stratified", help="ray pattern")
-    render.add_argument(
-        "--rotate-env",
-        type=_triple,
-        default=(0.0, 0.0, 0.0),
-        metavar="YAW,PITCH,ROLL",
-        help="degrees: Ry(yaw) Rx(pitch) Rz(roll)",
-    )
+    _add_rotate_env_option(render)
     render.add_argument("--exposure", type=float, default=0.0, help="stops (EV)")
     render.add_argument("--operator", choices=OPERATORS, default="reinhard", help="tone curve")
     render.add_argument(
