@@ -457,7 +457,9 @@ def build_parser() -> argparse.ArgumentParser:
     bake.add_argument("--lmax", type=int, default=4, help="highest band (default: 4)")
     bake.add_argument("--mode", choices=BAKE_MODES, default="shadowed")
     bake.add_argument("--rays", type=int, default=256, help="rays per vertex (default: 256)")
-    bake.add_argument("--scheme", choices=SCHEMES, default="stratified")
+    bake.add_argument(
+        "--scheme", choices=SCHEMES, default="fibonacci", help="ray pattern (default: fibonacci)"
+    )
     bake.add_argument("--seed", type=int, default=0)
     bake.add_argument("--threads", type=int, default=None, help="default: all cores")
     _add_mesh_options(bake)
@@ -493,7 +495,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     render.add_argument("--rays", type=int, default=256, help="rays per vertex when baking")
     render.add_argument("--bake-mode", choices=BAKE_MODES, default="shadowed")
-    render.add_argument("--scheme", choices=SCHEMES, default="stratified", help="ray pattern")
+    render.add_argument(
+        "--scheme", choices=SCHEMES, default="fibonacci", help="ray pattern (default: fibonacci)"
+    )
     _add_rotate_env_option(render)
     render.add_argument("--exposure", type=float, default=0.0, help="stops (EV)")
     render.add_argument("--operator", choices=OPERATORS, default="reinhard", help="tone curve")

@@ -40,7 +40,8 @@ class BakeSettings:
     """Everything that determines a bake's result (stored in the output's field data).
 
     ``rays`` is the exact number of rays per vertex; ``scheme`` the pattern turned about
-    each normal (spherical Fibonacci has 0.55-0.6x the noise of stratified here);
+    each normal -- spherical Fibonacci by default: lower error than stratified at every ray
+    count for the same cost (``shvis bench bake``, ``bake_speed_accuracy.png``);
     ``offset`` is in units of the bounding-box diagonal.
     """
 
@@ -48,7 +49,7 @@ class BakeSettings:
     mode: str = "shadowed"
     rays: int = 256
     seed: int = 0
-    scheme: str = "stratified"
+    scheme: str = "fibonacci"
     offset: float = 1e-4
     bounces: int = 1
     albedo: float = 0.8

@@ -82,7 +82,7 @@ def bake(
     rays: int = 256,
     seed: int = 0,
     *,
-    scheme: str = "stratified",
+    scheme: str = "fibonacci",
     offset: float = 1e-4,
     bounces: int = 1,
     albedo: float = 0.8,

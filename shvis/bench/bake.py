@@ -101,6 +101,7 @@ def bench_rates(quick: bool) -> dict:
     return {
         "vertices": mesh.n_points,
         "rays": rays,
+        "scheme": BakeSettings().scheme,
         "repeat": repeat,
         "rows": rows,
         "default_threads": default_threads(),

@@ -227,7 +227,8 @@ def _bake(d: dict, rel: str) -> list[str]:
     out = ["## Baking — `shvis bench bake`", "", *_machine(d)]
     r = d["rates"]
     out += [
-        f"{r['vertices']:,} vertices, {r['rays']} rays, lmax 4, shadowed transfer + AO + bent "
+        f"{r['vertices']:,} vertices, {r['rays']} {r.get('scheme', 'stratified')} rays, lmax 4, "
+        "shadowed transfer + AO + bent "
         f"normals in one pass, {r['repeat']} runs each, bake and bare alternating (min / median / "
         "max); bare embreex traces the bake's very rays (same origins, directions, chunks and "
         "threads):",

@@ -145,7 +145,7 @@ def render_file(
     mode: str = "sh_ao",
     rays: int = 256,
     bake_mode: str = "shadowed",
-    scheme: str = "stratified",
+    scheme: str = "fibonacci",
     rotate_env=(0.0, 0.0, 0.0),
     exposure: float = 0.0,
     operator: str = "reinhard",
