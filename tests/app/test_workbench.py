@@ -314,7 +314,7 @@ def test_the_sample_panel_says_what_the_bake_traced(window, small_baked):
     window.model.set_selected(0)
     samples.flush()
     assert samples.bake_label.text() == (
-        "blob: 32 stratified rays per vertex (shadowed, lmax 4, seed 0)"
+        "blob: 32 fibonacci rays per vertex (shadowed, lmax 4, seed 0)"
     )
     window.model.add_mesh(MeshEntry("closed", bake(G.blob(600, seed=9), 2, "unshadowed")))
     samples.flush()
@@ -353,7 +353,7 @@ def test_the_mesh_list_selects_hides_and_removes(window, small_baked):
     assert f"second: {second.n_points:,} vertices" in win.mesh_list.info.text()
     rows.setCurrentRow(0)
     assert win.model.selected == 0
-    assert "bake: lmax 4, shadowed, 32 stratified rays" in win.mesh_list.info.text()
+    assert "bake: lmax 4, shadowed, 32 fibonacci rays" in win.mesh_list.info.text()
     win.model.set_selected(None)
     win.plotter.reset_camera()
     shown = view_pixels(win)
