@@ -244,13 +244,18 @@ class RayPlan:
     def rays(self, start: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Chunk ``start``'s ``(vertex ids (C,), origins (C, 3), dirs (C, R, 3))``, float32."""
         idx = self.indices(start)
-        frames = zyz_matrices(*self.angles(idx)).astype(np.float32)  # (C, 3, 3): R_v
+        origins, dirs = self.turned(idx, zyz_matrices(*self.angles(idx)))
+        return idx, origins, dirs
+
+    def turned(self, idx: np.ndarray, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Origins (C, 3) and the pattern turned by ``frames`` (C, 3, 3) of ``idx``, float32."""
+        frames = frames.astype(np.float32)
         dirs = np.empty((len(idx), self.n_rays, 3), np.float32)  # w_k = R_v d_k
         for i in range(3):  # three (C x 3) . (3 x R) products beat one batched 3 x 3 one
             dirs[:, :, i] = frames[:, i, :] @ self.pattern.T
         n = self.normals[idx]
         origins = (self.points[idx] + self.settings.offset * self.diag * n).astype(np.float32)
-        return idx, origins, dirs
+        return origins, dirs
 
 
 def vertex_rays(mesh: pv.PolyData, vertex: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -334,7 +339,10 @@ def _traced(
     local_table = np.ascontiguousarray(np.concatenate(columns, axis=1))  # (R, n + 3)
 
     def work(start: int) -> tuple[int, _Chunk]:
-        idx, start_at, dirs = plan.rays(start)
+        idx = plan.indices(start)
+        alpha, beta, gamma = plan.angles(idx)
+        frames = zyz_matrices(alpha, beta, gamma)  # R_v, once: rays, bent normals
+        start_at, dirs = plan.turned(idx, frames)
         n = normals[idx]
         flat = dirs.reshape(-1, 3)
         # each origin once per ray; a broadcast copy releases the GIL, np.repeat does not
@@ -360,8 +368,7 @@ def _traced(
         visible = (~blocked).reshape(len(idx), n_rays)
         ao = np.count_nonzero(visible, axis=1) / n_rays
         local = visible.astype(np.float64) @ local_table  # (C, n + 3): sums in the local frame
-        alpha, beta, gamma = plan.angles(idx)
-        bent = np.einsum("cij,cj->ci", zyz_matrices(alpha, beta, gamma), local[:, -3:])
+        bent = np.einsum("cij,cj->ci", frames, local[:, -3:])
         transfer = None
         if want_basis:  # float32 as stored: half the memory of a 2M-vertex bake's parts
             transfer = (rotate_zyz(local[:, :-3], alpha, beta, gamma) / n_rays).astype(np.float32)

@@ -123,6 +123,13 @@ def loglog_slope(x, y) -> float:
     return float(np.polyfit(np.log(np.asarray(x, float)), np.log(np.asarray(y, float)), 1)[0])
 
 
+def loglog_panel(ax, x, y, label: str, xlabel: str, ylabel: str, title: str, style="o-") -> None:
+    """One log-log curve with its legend entry and the axes' labels."""
+    ax.loglog(x, y, style, label=label)
+    ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
+    ax.legend(fontsize=8)
+
+
 def save_figure(fig: plt.Figure, path: Path) -> Path:
     """Save a matplotlib figure as PNG, atomically, and close it."""
     fig.tight_layout()

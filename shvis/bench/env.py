@@ -15,6 +15,7 @@ import numpy as np
 
 from shvis.bench.common import (
     best_time,
+    loglog_panel,
     loglog_slope,
     new_figure,
     save_figure,
@@ -215,24 +216,19 @@ def bench_lights(quick: bool) -> dict:
 
 def _scaling_chart(sc: dict, out_dir: Path) -> Path:
     fig, axes = new_figure(2)
-    rows = sc["by_size"]
-    axes[0].loglog(
-        [r["texels"] for r in rows],
-        [r["seconds"]["min"] * 1e3 for r in rows],
-        "o-",
-        label=f"lmax 8 (slope {sc['texels_slope']:.2f})",
-    )
-    axes[0].set(xlabel="texels", ylabel="ms (best of 3)", title="projection vs resolution")
-    rows = sc["by_lmax"]
-    axes[1].loglog(
-        [r["lmax"] for r in rows],
-        [r["seconds"]["min"] * 1e3 for r in rows],
-        "o-",
-        label=f"1024 x 512 (slope {sc['lmax_slope']:.2f})",
-    )
-    axes[1].set(xlabel="lmax", ylabel="ms (best of 3)", title="projection vs band limit")
-    for ax in axes:
-        ax.legend(fontsize=8)
+    for ax, rows, key, slope, label, title in (
+        (axes[0], sc["by_size"], "texels", sc["texels_slope"], "lmax 8", "resolution"),
+        (axes[1], sc["by_lmax"], "lmax", sc["lmax_slope"], "1024 x 512", "band limit"),
+    ):
+        loglog_panel(
+            ax,
+            [r[key] for r in rows],
+            [r["seconds"]["min"] * 1e3 for r in rows],
+            f"{label} (slope {slope:.2f})",
+            key,
+            "ms (best of 3)",
+            f"projection vs {title}",
+        )
     return save_figure(fig, out_dir / "env_scaling.png")
 
 

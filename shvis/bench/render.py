@@ -14,7 +14,14 @@ import numpy as np
 
 from shvis.bake import bake
 from shvis.bake import generate as G
-from shvis.bench.common import best_time, loglog_slope, new_figure, save_figure, write_json
+from shvis.bench.common import (
+    best_time,
+    loglog_panel,
+    loglog_slope,
+    new_figure,
+    save_figure,
+    write_json,
+)
 from shvis.lighting import synthetic as S
 from shvis.render.offscreen import offscreen_plotter
 from shvis.render.scene import set_view
@@ -154,14 +161,15 @@ def _scaling_chart(results: dict, lmaxes: list[int], out_dir: Path) -> Path:
             label=f"{label} (slope {results['vertices_slope'][key]:.2f})",
         )
     axes[0].set(xlabel="vertices", ylabel="ms per frame (median)", title="frame time vs mesh size")
+    axes[0].legend(fontsize=7)
     r200 = results["meshes"]["200000"]["no_msaa"]
-    axes[1].loglog(
+    loglog_panel(
+        axes[1],
         lmaxes,
         [r200[f"sh_l{lmax}"]["median"] * 1e3 for lmax in lmaxes],
-        "o-",
-        label=f"200k vertices (slope {results['lmax_slope_200k']:.2f})",
+        f"200k vertices (slope {results['lmax_slope_200k']:.2f})",
+        "lmax",
+        "ms per frame (median)",
+        "frame time vs band limit",
     )
-    axes[1].set(xlabel="lmax", ylabel="ms per frame (median)", title="frame time vs band limit")
-    for ax in axes:
-        ax.legend(fontsize=7)
     return save_figure(fig, out_dir / "render_scaling.png")
