@@ -1,7 +1,8 @@
 // sh_vertex_impl.glsl -- the per-vertex dot product and tonemap of the SH vertex shader.
 //
 // Replaces VTK::Color::Impl of VTK's polydata vertex shader (the tag is kept first).
-// Slots: T in 0 .. n-1, AO in n, the bent normal in n+1 .. n+3. The colour is tonemapped
+// Slots: T in 0 .. n-1, AO in n, the bent normal in n+1 .. n+3, then one visibility per
+// extracted light (${lights}: sh_lights_impl.glsl, empty without lights). The colour is tonemapped
 // per vertex and interpolated, as VTK colours vertex scalars; the AO mode shows AO itself
 // as the display value; band and coefficient views (signed) use the diverging map.
 //VTK::Color::Impl
@@ -20,7 +21,9 @@ ${gather}
     for (int i = 0; i < ${n_coeffs}; ++i) { shvisRadiance += shvisT[i] * shvisLightAt(i); }
   }
   float shvisAoFactor = shvisAoExponent > 0.0 ? pow(shvisAo, shvisAoExponent) : 1.0;
-  vec3 shvisExitant = shvisScale * shvisAlbedo * shvisRadiance * shvisAoFactor;
+  vec3 shvisDirect = vec3(0.0);
+${lights}
+  vec3 shvisExitant = shvisScale * shvisAlbedo * (shvisRadiance * shvisAoFactor + shvisDirect);
   vec3 shvisDisplay = shvisKind == 1
     ? vec3(min(shvisAo, 1.0))
     : shvisSigned == 1

@@ -18,7 +18,7 @@ from shvis.bake.settings import SCHEMES
 from shvis.lighting.tonemap import OPERATORS, SRGB
 
 LAYOUT_CHOICES = ("latlong", "hcross", "vcross", "vstrip", "hstrip")
-BENCH_SUITES = ("sh", "env", "bake", "render", "app", "hybrid")
+BENCH_SUITES = ("sh", "env", "bake", "render", "app", "hybrid", "accuracy")
 VIEW_CHOICES = ("+x", "-x", "+y", "-y", "+z", "-z", "iso")
 
 #: Options whose values may start with "-" (``--view -x``, ``--rotate-env -30,0,0``);
@@ -280,6 +280,9 @@ def _render(args: argparse.Namespace) -> None:
             progress=progress,
             orient=args.orient,
             up=args.up,
+            max_lights=args.lights,
+            reference_rays=args.reference_rays,
+            report=print,
         )
     finally:
         bar.close()
@@ -516,6 +519,20 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--view", choices=VIEW_CHOICES, default="iso")
     render.add_argument("--size", type=_size, default=(800, 600), metavar="WxH")
     render.add_argument("--no-skybox", action="store_true", help="plain background")
+    render.add_argument(
+        "--lights",
+        type=int,
+        default=0,
+        metavar="N",
+        help="take up to N suns/lamps out of the map as shadowed lights (default: 0, pure SH)",
+    )
+    render.add_argument(
+        "--reference-rays",
+        type=int,
+        default=256,
+        metavar="N",
+        help="rays per vertex of the ray-traced reference of --mode error (default: 256)",
+    )
     _add_mesh_options(render)
     render.set_defaults(func=_render)
 

@@ -14,14 +14,14 @@ line by line, through :attr:`BakeJob.warned`.
 from __future__ import annotations
 
 import os
-import time
 from collections.abc import Callable
 from dataclasses import asdict
 
 import pyvista as pv
-from PyQt5.QtCore import QThread, pyqtSignal
+from PyQt5.QtCore import pyqtSignal
 
-from shvis.bake import BakeCancelled, bake_cached
+from shvis.app.task_job import TaskJob
+from shvis.bake import bake_cached
 from shvis.bake.cache import cache_path
 from shvis.bake.mesh_io import warnings_of
 from shvis.bake.settings import BakeSettings
@@ -33,13 +33,9 @@ def gui_bake_threads() -> int:
     return max(1, (os.cpu_count() or 2) - 1)
 
 
-class BakeJob(QThread):
+class BakeJob(TaskJob):
     """One load-and-bake; signals carry the result or the reason it ended."""
 
-    progress = pyqtSignal(int, int, float)  # done, total, eta seconds
-    succeeded = pyqtSignal(object)  # the baked PolyData
-    failed = pyqtSignal(str)
-    cancelled = pyqtSignal()
     warned = pyqtSignal(str)
 
     def __init__(
@@ -49,47 +45,25 @@ class BakeJob(QThread):
         settings: BakeSettings,
         parent=None,
     ) -> None:
-        super().__init__(parent)
+        super().__init__(self._load_and_bake, name, parent)
         self.mesh = mesh
-        self.name = name
         self.settings = settings
         self.warnings: list[str] = []
         self.stage = "load"  # then "bake": where a failure happened
-        self._cancel = False
 
-    def cancel(self) -> None:
-        """Ask the bake to stop at its next chunk."""
-        self._cancel = True
-
-    def run(self) -> None:
-        """Load (if asked) and bake in this thread; exactly one result signal fires."""
-        start = time.perf_counter()
-
-        def progress(done: int, total: int) -> None:
-            elapsed = time.perf_counter() - start
-            eta = elapsed / done * (total - done) if done else float("nan")
-            self.progress.emit(done, total, eta)
-
-        try:
-            mesh = self.mesh() if callable(self.mesh) else self.mesh
-            for line in warnings_of(mesh):
-                self.warnings.append(line)
-                self.warned.emit(line)
-            self.stage = "bake"
-            path = cache_path(self.name, mesh_hash(mesh), self.settings)
-            baked, _ = bake_cached(
-                mesh,
-                path,
-                progress=progress,
-                cancel=lambda: self._cancel,
-                threads=gui_bake_threads(),
-                **asdict(self.settings),
-            )
-        except BakeCancelled:
-            self.cancelled.emit()
-        except (ValueError, OSError) as exc:  # bad input: the message names the file
-            self.failed.emit(str(exc))
-        except Exception as exc:  # reported to the user in a dialog, never a crash
-            self.failed.emit(f"{type(exc).__name__}: {exc}")
-        else:
-            self.succeeded.emit(baked)
+    def _load_and_bake(self, progress, cancel) -> pv.PolyData:
+        mesh = self.mesh() if callable(self.mesh) else self.mesh
+        for line in warnings_of(mesh):
+            self.warnings.append(line)
+            self.warned.emit(line)
+        self.stage = "bake"
+        path = cache_path(self.name, mesh_hash(mesh), self.settings)
+        baked, _ = bake_cached(
+            mesh,
+            path,
+            progress=progress,
+            cancel=cancel,
+            threads=gui_bake_threads(),
+            **asdict(self.settings),
+        )
+        return baked

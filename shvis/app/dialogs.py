@@ -60,11 +60,15 @@ class BakeSettingsDialog(QDialog):
 
 
 class BakeProgressDialog(QProgressDialog):
-    """Vertices done, ETA, and a Cancel button wired to a :class:`BakeJob`."""
+    """Vertices done, ETA, and a Cancel button wired to a bake (or other) job.
 
-    def __init__(self, job, name: str, parent=None) -> None:
-        super().__init__(f"Baking {name} ...", "Cancel", 0, 1000, parent)
-        self.setWindowTitle("Bake")
+    ``verb`` names the work (``"Baking"``, ``"Tracing the reference of"``, ...).
+    """
+
+    def __init__(self, job, name: str, parent=None, verb: str = "Baking") -> None:
+        super().__init__(f"{verb} {name} ...", "Cancel", 0, 1000, parent)
+        self.setWindowTitle("Bake" if verb == "Baking" else verb.split()[0])
+        self.verb = verb
         self.setWindowModality(Qt.NonModal)  # the view stays interactive
         self.setMinimumDuration(0)
         self.name = name
@@ -78,4 +82,4 @@ class BakeProgressDialog(QProgressDialog):
         """Show vertices done and the estimated time left."""
         self.setValue(int(1000 * done / max(total, 1)))
         eta_text = "" if math.isnan(eta) else f", about {eta:.0f} s left"
-        self.setLabelText(f"Baking {self.name}: {done:,} of {total:,} vertices{eta_text}")
+        self.setLabelText(f"{self.verb} {self.name}: {done:,} of {total:,} vertices{eta_text}")

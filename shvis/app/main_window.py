@@ -33,18 +33,21 @@ from shvis.app.dialogs import BakeProgressDialog, BakeSettingsDialog
 from shvis.app.interaction import Interaction
 from shvis.app.log_panel import LogPanel
 from shvis.app.mesh_list import MeshListPanel
-from shvis.app.model import MeshEntry, SceneModel
+from shvis.app.model import MAX_LIGHTS, MeshEntry, SceneModel
+from shvis.app.panels.accuracy import AccuracyPanel
 from shvis.app.panels.ao import AOPanel
 from shvis.app.panels.benchmarks import BenchmarksPanel
 from shvis.app.panels.lobes import LobesPanel
 from shvis.app.panels.samples import SamplesPanel
 from shvis.app.panels.sparsity import SparsityPanel
 from shvis.app.panels.spectrum import SpectrumPanel
+from shvis.app.task_job import TaskJob
 from shvis.app.view import SceneView
 from shvis.bake import load_mesh
 from shvis.bake.display import AUTO, PLAIN_MODES
 from shvis.bake.mesh_io import MESH_SUFFIXES
 from shvis.bake.orient import ORIENT_MODES, UP_AXES
+from shvis.bake.reference import reference_irradiance
 from shvis.bake.settings import BakeSettings
 from shvis.lighting import Environment
 from shvis.lighting.hdr_io import HDR_SUFFIXES
@@ -61,6 +64,10 @@ COMPACT_WIDTH = 1400
 #: Gamma box value standing for sRGB, AO^k box value standing for "auto".
 GAMMA_SRGB_VALUE = 0.0
 AO_AUTO_VALUE = -1.0
+#: Rays per vertex of the error view's reference (MIS; its noise is shown and taken out).
+GUI_REFERENCE_RAYS = 512
+#: Target mean error of the *Auto* button (:func:`shvis.bake.plan.plan`).
+AUTO_TOL = 0.01
 
 
 class MainWindow(QMainWindow):
@@ -111,6 +118,7 @@ class MainWindow(QMainWindow):
         right, bottom = Qt.RightDockWidgetArea, Qt.BottomDockWidgetArea
         layout = [
             (LobesPanel, right),
+            (AccuracyPanel, right),
             (SpectrumPanel, right),
             (BenchmarksPanel, right),
             (SparsityPanel, bottom),
@@ -126,6 +134,9 @@ class MainWindow(QMainWindow):
             self.addDockWidget(area, dock)
             docks[area].append(dock)
             self.panels[cls.title] = panel
+        self.panels[AccuracyPanel.title].trace_button.clicked.connect(
+            lambda _=False: self.trace_reference()
+        )
         for dock in docks[right][1:]:
             self.tabifyDockWidget(docks[right][0], dock)
         docks[right][0].raise_()
@@ -216,6 +227,11 @@ class MainWindow(QMainWindow):
         self.ao_box.valueChanged.connect(
             lambda v: self._change(ao_exponent=AUTO if v <= AO_AUTO_VALUE else v)
         )
+        self.lights_box = QSpinBox()
+        self.lights_box.setRange(0, MAX_LIGHTS)
+        self.lights_box.setSpecialValueText("none")
+        self.lights_box.setToolTip("Suns and lamps taken out of the map as shadowed lights")
+        self.lights_box.valueChanged.connect(self.model.set_max_lights)
         self.yaw = QSlider(Qt.Horizontal)
         self.yaw.setRange(-180, 180)
         self.pitch = QSlider(Qt.Horizontal)
@@ -231,6 +247,7 @@ class MainWindow(QMainWindow):
         for toolbar, label, widget in (
             (bar, "mode", self.mode_box),
             (bar, "lmax", self.lmax_box),
+            (bar, "lights", self.lights_box),
             (bar, "EV", self.exposure_box),
             (bar, "gamma", self.gamma_box),
             (bar, "tonemap", self.operator_box),
@@ -241,9 +258,14 @@ class MainWindow(QMainWindow):
         ):
             toolbar.addWidget(QLabel(f" {label} "))
             toolbar.addWidget(widget)
+        self.auto_action = self._action(bar, "Auto", self.auto_plan)
+        self.auto_action.setToolTip(
+            f"Choose the cheapest light model within {AUTO_TOL:.0%} mean error and bake it"
+        )
         self.toolbar_controls = (
             self.mode_box, self.lmax_box, self.exposure_box, self.gamma_box,
-            self.operator_box, self.scale_box, self.ao_box, self.yaw, self.pitch,
+            self.operator_box, self.scale_box, self.ao_box, self.lights_box, self.yaw,
+            self.pitch,
         )  # fmt: skip
 
     def _build_menus(self) -> None:
@@ -262,6 +284,7 @@ class MainWindow(QMainWindow):
         view_menu = self.menuBar().addMenu("&View")
         self._action(view_menu, "&Reset camera", self.reset_camera, "Home")
         self._action(view_menu, "&Frame selected", self.frame_selected, "Ctrl+F")
+        self._action(view_menu, "&Trace reference (error view)", self.trace_reference, "Ctrl+R")
         view_menu.addSeparator()
         for dock in self.findChildren(QDockWidget):
             view_menu.addAction(dock.toggleViewAction())
@@ -324,6 +347,8 @@ class MainWindow(QMainWindow):
             self.show_error("Display", str(exc))
             self._sync_controls()
             return False
+        if self.model.display.parsed.kind == "error":
+            self.trace_reference(missing_only=True)
         return True
 
     def _sync_controls(self) -> None:
@@ -338,6 +363,7 @@ class MainWindow(QMainWindow):
             (self.gamma_box, GAMMA_SRGB_VALUE if d.gamma == SRGB else d.gamma),
             (self.scale_box, d.sh_scale),
             (self.ao_box, AO_AUTO_VALUE if d.ao_exponent == AUTO else d.ao_exponent),
+            (self.lights_box, self.model.max_lights),
         )
         yaw, pitch, _ = self.model.env_angles
         controls = self.toolbar_controls
@@ -521,6 +547,99 @@ class MainWindow(QMainWindow):
         self._progress = dialog
         dialog.show()
         job.start()
+        return job
+
+    def start_task(self, work, name: str, verb: str) -> TaskJob:
+        """Run ``work(progress, cancel)`` off the GUI thread with a progress dialog."""
+        job = TaskJob(work, name, self)
+        dialog = BakeProgressDialog(job, name, self, verb=verb)
+        job.failed.connect(lambda msg: self.show_error(verb.split()[0], msg))
+        job.finished.connect(lambda: self.jobs.remove(job) if job in self.jobs else None)
+        for signal in (job.succeeded, job.failed, job.cancelled):
+            signal.connect(lambda *_: self.bake_finished.emit())
+        self.jobs.append(job)
+        self._progress = dialog
+        dialog.show()
+        job.start()
+        return job
+
+    def trace_reference(self, missing_only: bool = False) -> TaskJob | None:
+        """Ray-trace every mesh's reference irradiance at the current orientation.
+
+        The error view and the Accuracy panel compare with it. With ``missing_only`` only
+        meshes without a current reference are traced (None when there are none).
+        A reference finished after the orientation changed is dropped as stale.
+        """
+        if self.model.environment is None or not self.model.meshes:
+            self.show_error("Reference", "open a mesh and an environment first")
+            return None
+        todo = [
+            i
+            for i in range(len(self.model.meshes))
+            if not missing_only or self.model.reference(i) is None
+        ]
+        if not todo:
+            return None
+        env = self.model.oriented_environment()
+        entries = [self.model.meshes[i] for i in todo]
+        keys = [self.model.reference_key(i) for i in todo]
+        total = sum(e.baked.n_points for e in entries)
+
+        def work(progress, cancel):
+            done, out = 0, []
+            for entry in entries:
+                ref = reference_irradiance(
+                    entry.baked,
+                    env.rotated(entry.rotation.T),
+                    rays=GUI_REFERENCE_RAYS,
+                    progress=lambda d, _t, base=done: progress(base + d, total),
+                    cancel=cancel,
+                )
+                done += entry.baked.n_points
+                out.append(ref)
+            return out
+
+        def done(references) -> None:
+            for i, key, ref in zip(todo, keys, references, strict=True):
+                if i < len(self.model.meshes) and self.model.reference_key(i) == key:
+                    self.model.set_reference(i, ref)
+                else:
+                    self.warn("the orientation changed while tracing: reference dropped")
+
+        job = self.start_task(work, f"{len(todo)} mesh(es)", "Tracing the reference of")
+        job.succeeded.connect(done)
+        return job
+
+    def auto_plan(self) -> TaskJob | None:
+        """Plan the cheapest model within :data:`AUTO_TOL` for the selected mesh, apply it.
+
+        :func:`shvis.bake.plan.plan` on the mesh under the current orientation; then the
+        lights are taken out, the mesh re-baked with the chosen rays and scheme, and lmax set.
+        """
+        from shvis.bake.plan import plan
+
+        entry, index = self.model.selected_mesh(), self.model.selected
+        if entry is None or self.model.environment is None:
+            self.show_error("Auto", "open a mesh and an environment first")
+            return None
+        env = self.model.oriented_environment().rotated(entry.rotation.T)
+
+        def work(progress, cancel):
+            progress(0, entry.baked.n_points)
+            return plan(entry.baked, env, AUTO_TOL, max_lights=MAX_LIGHTS)
+
+        def apply(result) -> None:
+            c = result.candidate
+            self.log.add("info", f"Auto: {result.summary()}")
+            self.statusBar().showMessage(f"Auto: {c.describe()}", 15000)
+            self.model.set_max_lights(len(result.lights))
+            settings = BakeSettings(c.lmax, "shadowed", c.rays, result.seed, c.scheme)
+            bake = self.start_bake(entry.baked, entry.name, settings, entry.source, replace=index)
+            bake.succeeded.connect(lambda _: self.model.set_lmax(c.lmax))
+
+        job = self.start_task(work, entry.name, "Planning")
+        job.succeeded.connect(apply)
+        self.last_plan_job = job
         return job
 
     def bake_dialog(self) -> BakeJob | None:

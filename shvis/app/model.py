@@ -15,15 +15,19 @@ import pyvista as pv
 from psygnal import Signal, SignalGroup
 
 from shvis.bake.display import DisplayState, mode_fits
+from shvis.bake.reference import ReferenceIrradiance
 from shvis.bake.settings import transfer_lmax
 from shvis.lighting import Environment
 from shvis.lighting.bands import LmaxChoice, choose_lmax
 from shvis.lighting.irradiance import auto_exposure
+from shvis.lighting.lights import DirectionalLight, LightSplit, extract_lights
 from shvis.sh import rotate
 from shvis.sh.euler import euler_yaw_pitch_roll
 
 #: The live lmax when no mesh bounds it.
 DEFAULT_MAX_LMAX = 10
+#: Lights the workbench takes out of a map at most.
+MAX_LIGHTS = 8
 
 
 class SceneEvents(SignalGroup):
@@ -72,10 +76,14 @@ class SceneModel:
     #: Meter each new environment (:func:`shvis.lighting.irradiance.auto_exposure`)
     #: until the user sets an exposure.
     auto_exposure: bool = True
+    #: Suns and lamps taken out of the map as shadowed lights (0: pure SH).
+    max_lights: int = 0
 
     def __post_init__(self) -> None:
         self.events = SceneEvents()
         self._light_cache: dict[tuple, np.ndarray] = {}
+        self._split_cache: dict[tuple, LightSplit] = {}
+        self._references: dict[int, tuple[tuple, ReferenceIrradiance]] = {}
         self._choice: LmaxChoice | None = None
 
     # ------------------------------------------------------------------ queries
@@ -100,13 +108,51 @@ class SceneModel:
         return self.environment.rotated(self.env_rotation())
 
     def light(self) -> np.ndarray:
-        """World-frame light coefficients (n^2, 3) at the current lmax and rotation."""
+        """World-frame SH light (n^2, 3) at the current lmax and rotation.
+
+        With :attr:`max_lights` > 0, the residual's: the map less its extracted lights
+        (:meth:`~shvis.lighting.lights.LightSplit.residual_sh`).
+        """
         if self.environment is None:
             raise ValueError("no environment loaded")
-        key = (id(self.environment), self.lmax)
+        key = (id(self.environment), self.lmax, self.max_lights)
         if key not in self._light_cache:
-            self._light_cache = {key: self.environment.project(self.lmax)}
+            split = self.split()
+            self._light_cache = {
+                key: self.environment.project(self.lmax)
+                if split is None
+                else split.residual_sh(self.lmax)
+            }
         return rotate(self._light_cache[key], self.env_rotation())
+
+    def split(self) -> LightSplit | None:
+        """The environment (unrotated) split into :attr:`max_lights` lights; None at 0."""
+        if self.environment is None or not self.max_lights:
+            return None
+        key = (id(self.environment), self.max_lights)
+        if key not in self._split_cache:
+            self._split_cache = {key: extract_lights(self.environment, self.max_lights)}
+        return self._split_cache[key]
+
+    def lights(self) -> tuple[DirectionalLight, ...]:
+        """The extracted lights in the world frame (turned with the environment)."""
+        split = self.split()
+        if split is None:
+            return ()
+        R = self.env_rotation()
+        return tuple(light.rotated(R) for light in split.lights)
+
+    def reference(self, index: int) -> ReferenceIrradiance | None:
+        """Mesh ``index``'s ray-traced reference, if one holds for the current orientation."""
+        stored = self._references.get(id(self.meshes[index].baked))
+        if stored is None or stored[0] != self.reference_key(index):
+            return None
+        return stored[1]
+
+    def reference_key(self, index: int) -> tuple:
+        """What a reference of mesh ``index`` depends on: the map, its and the mesh's turn."""
+        entry = self.meshes[index]
+        return (id(self.environment), self.env_angles, entry.rotation.tobytes())
 
     def band_choice(self) -> LmaxChoice:
         """``choose_lmax`` of the current environment for irradiance at 1 % (cached)."""
@@ -147,6 +193,28 @@ class SceneModel:
                 self.display = self.display.replace(exposure=stops)
                 emits.append(self.events.display)
         self._transaction(undo, *emits)
+
+    def set_max_lights(self, count: int) -> None:
+        """Take up to ``count`` lights out of the map (0: pure SH)."""
+        count = int(count)
+        if not 0 <= count <= MAX_LIGHTS:
+            raise ValueError(f"lights must be in [0, {MAX_LIGHTS}], got {count}")
+        if count == self.max_lights:
+            return
+        old = self.max_lights
+        self.max_lights = count
+        self._transaction(lambda: setattr(self, "max_lights", old), self.events.light)
+
+    def set_reference(self, index: int, reference: ReferenceIrradiance) -> None:
+        """Keep ``reference`` for mesh ``index`` at the current orientation (the error view)."""
+        self._check_index(index)
+        if len(reference.vertices) != self.meshes[index].baked.n_points:
+            raise ValueError(
+                f"the reference covers {len(reference.vertices)} vertices, mesh {index} has "
+                f"{self.meshes[index].baked.n_points}"
+            )
+        self._references[id(self.meshes[index].baked)] = (self.reference_key(index), reference)
+        self.events.display.emit()
 
     def set_lmax(self, lmax: int) -> None:
         """Bands used for shading, clamped to ``[0, max_lmax]``."""

@@ -72,28 +72,66 @@ class SceneView:
         self._push()
         if self.skybox is not None:
             self.skybox.set_display(self.model.display)
-        self.legend.show(self.model.display)
+        self._show_legend()
         self._update_glyphs()
         self.plotter.render()
+
+    def mesh_state(self, index: int):
+        """The display state mesh ``index`` shows.
+
+        ``error`` needs the mesh's reference; without one (stale or not traced yet)
+        ``sh_ao`` stands in.
+        """
+        display = self.model.display
+        if display.parsed.kind == "error" and self.model.reference(index) is None:
+            return display.replace(mode="sh_ao")
+        return display
+
+    def _show_legend(self) -> None:
+        index = self.model.selected
+        state, top = self.model.display, 0.0
+        if state.parsed.kind == "error":
+            ctrl = self.meshes[index] if index is not None and index < len(self.meshes) else None
+            if ctrl is None or ctrl.mode != "error":
+                self.legend.hide()
+                return
+            top = ctrl.error_top
+        self.legend.show(state, top)
 
     def _push(self) -> None:
         if self.model.environment is None:
             return
-        light = self.model.light()
-        for ctrl, entry in zip(self.meshes, self.model.meshes, strict=True):
+        light, lights = self.model.light(), self.model.lights()
+        for index, (ctrl, entry) in enumerate(zip(self.meshes, self.model.meshes, strict=True)):
+            reference = self.model.reference(index)
             ctrl.update(
-                state=self.model.display, light=light, rotation=entry.rotation, render=False
+                state=self.mesh_state(index),
+                light=light,
+                rotation=entry.rotation,
+                lights=lights,
+                reference=reference,
+                render=False,
             )
+            if reference is None:
+                ctrl.clear_reference(render=False)
+        self._show_legend()
 
     def on_meshes(self) -> None:
         """Rebuild the SH actors for the model's meshes (all built before any is swapped)."""
         first = not self.meshes
         built: list[SHMeshController] = []
         if self.model.environment is not None:
-            light = self.model.light()
+            light, lights = self.model.light(), self.model.lights()
             try:
-                for entry in self.model.meshes:
-                    ctrl = SHMeshController(self.plotter, entry.baked, light, self.model.display)
+                for index, entry in enumerate(self.model.meshes):
+                    ctrl = SHMeshController(
+                        self.plotter,
+                        entry.baked,
+                        light,
+                        self.mesh_state(index),
+                        lights=lights,
+                        reference=self.model.reference(index),
+                    )
                     ctrl.set_rotation(entry.rotation, render=False)
                     built.append(ctrl)
             except Exception:
@@ -104,7 +142,7 @@ class SceneView:
         for ctrl in self.meshes:
             ctrl.remove()
         self.meshes = built
-        self.legend.show(self.model.display)
+        self._show_legend()
         self.on_visibility(render=False)
         if first and self.model.meshes:
             set_view(self.plotter, self.model.meshes[0].baked, "iso")

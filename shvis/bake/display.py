@@ -17,7 +17,15 @@ with ``L'`` the light in the object's frame, ``s`` the SH scale, ``rho`` the alb
 ``coeff:<i>``  ``s rho T_i L'_i`` (no AO)
 ``cpu_reference`` the ``sh_ao`` colours computed on the CPU (numpy + Python tonemap),
                drawn as vertex colours by plain VTK: the independent check of the GPU path
+``error``      the ``sh_ao`` model's relative error per vertex against a ray-traced
+               reference (:func:`shvis.bake.shade.relative_error`), on a colour scale
 ============== =========================================================================
+
+Lights taken out of the map (:class:`~shvis.lighting.DirectionalLight`, object frame
+``d_j``, irradiance ``E_j``, per-vertex visibility ``V_j``) add their direct term
+``s rho sum_j (E_j / pi) V_j max(0, n . d_j)`` to ``sh``, ``sh_ao``, ``bent`` and
+``cpu_reference`` (never times AO: each light's shadow is in ``V_j``); the SH light is then
+the residual's. Band, coefficient and AO views show the SH part alone.
 
 Colours then go through the tonemap (:mod:`shvis.lighting.tonemap`): exposure, operator,
 sRGB or a power law -- or a camera response curve in place of operator and encoding.
@@ -42,6 +50,7 @@ DISPLAY_MODES: tuple[str, ...] = (
     "band:<l>",
     "coeff:<i>",
     "cpu_reference",
+    "error",
 )
 #: Modes without an argument (the GUI lists these, then ``band:0 .. band:lmax``).
 PLAIN_MODES: tuple[str, ...] = tuple(m for m in DISPLAY_MODES if "<" not in m)
@@ -50,6 +59,8 @@ AUTO = "auto"
 
 #: Shader ids of the mode kinds (``shvisKind``): what the vertex shader computes.
 KIND_IDS = {"transfer": 0, "ao": 1, "bent": 2}
+#: Modes drawn from CPU colours by plain VTK (the GPU actor hidden).
+CPU_KINDS = ("cpu_reference", "error")
 
 
 @dataclass(frozen=True)
@@ -74,7 +85,12 @@ class ParsedMode:
     @property
     def uses_ao(self) -> bool:
         """Whether ``AO^k`` multiplies the result."""
-        return self.kind in ("sh_ao", "bent", "cpu_reference")
+        return self.kind in ("sh_ao", "bent", "cpu_reference", "error")
+
+    @property
+    def with_lights(self) -> bool:
+        """Whether extracted lights add their direct term (module docstring)."""
+        return self.kind in ("sh", "sh_ao", "bent", "cpu_reference", "error")
 
 
 def parse_mode(mode: str, lmax: int) -> ParsedMode:

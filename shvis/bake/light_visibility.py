@@ -95,3 +95,47 @@ def light_irradiance(
     for k, light in enumerate(lights):
         total += light.irradiance_at(normals) * visibility[:, k : k + 1]
     return total
+
+
+class LightShadows:
+    """Per-vertex visibility of lights for one mesh, traced again only when needed.
+
+    The mesh's Embree scene is built once; :meth:`visibility` traces each light whose
+    object-frame direction or radius changed since the last call and reuses the rest. Used
+    by the render path, which asks after every light or object rotation.
+    """
+
+    def __init__(self, mesh: pv.PolyData, samples: int = 16, offset: float = 1e-4) -> None:
+        self.mesh = mesh
+        self.samples = samples
+        self.offset = offset
+        self._scene: RayScene | None = None
+        self._cache: dict[tuple, np.ndarray] = {}
+        #: Lights traced by the last :meth:`visibility` call (0: every light was cached).
+        self.traced = 0
+
+    def visibility(self, lights: Sequence[DirectionalLight]) -> np.ndarray:
+        """(N, K) visible fraction of each object-frame light's disc from each vertex."""
+        out = np.zeros((self.mesh.n_points, len(lights)))
+        cache, self.traced = {}, 0
+        for k, light in enumerate(lights):
+            key = (*np.round(light.direction, 12), round(light.radius, 12))
+            if key not in self._cache:
+                if self._scene is None:
+                    self._scene = RayScene(
+                        np.asarray(self.mesh.points, dtype=np.float64),
+                        np.asarray(self.mesh.regular_faces, dtype=np.int64),
+                    )
+                self._cache[key] = light_visibility(
+                    self.mesh, [light], self.samples, self.offset, scene=self._scene
+                )[:, 0]
+                self.traced += 1
+            cache[key] = out[:, k] = self._cache[key]
+        self._cache = cache  # only the current lights stay cached
+        return out
+
+    def close(self) -> None:
+        """Release the Embree scene."""
+        if self._scene is not None:
+            self._scene.close()
+            self._scene = None

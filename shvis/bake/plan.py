@@ -6,8 +6,8 @@ A model is a :class:`Candidate`: how many lights are taken out of the map
 (residual) SH, and the rays and scheme of the shadowed bake. Every candidate is judged on a
 vertex subsample against :func:`shvis.bake.reference.reference_irradiance` (no SH), by the
 relative error of the shadowed irradiance ``|E - E_ref|`` (mean over RGB, the reference's
-own noise taken out: see :func:`_denoised_error`) / mean ``E_ref``: its mean and 99th
-percentile over the subsample.
+own noise taken out: see :func:`shvis.bake.shade.relative_error`) / mean ``E_ref``: its mean
+and 99th percentile over the subsample.
 
 Jointly, because they interact: noise grows with lmax at a fixed ray count, and a sun
 pushes pure SH's truncation error up. The bakes behind the candidates are shared: the
@@ -37,6 +37,7 @@ from shvis.bake.embree import RayScene
 from shvis.bake.light_visibility import light_irradiance, light_visibility
 from shvis.bake.reference import ReferenceIrradiance, reference_irradiance
 from shvis.bake.settings import BakeSettings
+from shvis.bake.shade import relative_error
 from shvis.bake.transfer import bake, bake_vertices
 from shvis.lighting.environment import Environment
 from shvis.lighting.lights import LightSplit, extract_lights
@@ -114,10 +115,11 @@ class Plan:
     def light_coefficients(self) -> np.ndarray:
         """World-frame SH (n, 3) of the chosen model: the residual when lights are taken."""
         c = self.candidate
-        source = self.split.residual if c.lights else self.env
         key = (c.lights > 0, c.lmax)
         if key not in self._residual_cache:
-            self._residual_cache[key] = source.project(c.lmax)
+            self._residual_cache[key] = (
+                self.split.residual_sh(c.lmax) if c.lights else self.env.project(c.lmax)
+            )
         return self._residual_cache[key]
 
     def bake(self, **kwargs) -> pv.PolyData:
@@ -184,7 +186,6 @@ def plan(
     ids = np.sort(rng.choice(mesh.n_points, min(sample, mesh.n_points), replace=False))
     reference = reference_irradiance(mesh, env, rays=reference_rays, seed=seed, vertices=ids)
     ref = reference.irradiance
-    ref_scale = max(float(ref.mean()), 1e-300)
     normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)[ids]
 
     t0 = time.perf_counter()
@@ -196,7 +197,7 @@ def plan(
         split = extract_lights(env, max_lights=max_lights)
         light_options = sorted({0, len(split.lights)})
         top = max(lmaxes)
-        residual_sh = split.residual.project(top) if split.lights else None
+        residual_sh = {lmax: split.residual_sh(lmax) for lmax in lmaxes} if split.lights else {}
         env_sh = env.project(top)
         direct, light_seconds, light_frame = np.zeros_like(ref), 0.0, 0.0
         if split.lights:
@@ -223,9 +224,9 @@ def plan(
             for lmax in lmaxes:
                 n = n_coeffs(lmax)
                 for lights in light_options:
-                    sh = residual_sh if lights else env_sh
+                    sh = residual_sh[lmax] if lights else env_sh
                     estimate = np.pi * transfer[:, :n] @ sh[:n] + (direct if lights else 0.0)
-                    rel = _denoised_error(estimate, reference) / ref_scale
+                    rel = relative_error(estimate, reference)
                     evaluations.append(
                         Evaluation(
                             Candidate(lights, lmax, n_rays, scheme),
@@ -255,17 +256,6 @@ def plan(
         seconds=time.perf_counter() - start,
         seed=seed,
     )
-
-
-def _denoised_error(estimate: np.ndarray, reference: ReferenceIrradiance) -> np.ndarray:
-    """Per-vertex ``|E - E_true|`` (mean over RGB) with the reference's own noise taken out.
-
-    ``E[(E - E_ref)^2] = (E - E_true)^2 + stderr^2``, so ``sqrt(max(0, (E - E_ref)^2 -
-    stderr^2))`` estimates the model's error without charging it the reference's noise
-    (at 4096 rays, ~1 % of the mean irradiance on a sun-lit scene: as large as the target).
-    """
-    squared = (estimate - reference.irradiance) ** 2 - reference.stderr**2
-    return np.sqrt(np.maximum(squared, 0.0)).mean(axis=1)
 
 
 #: Rows on which per-vertex work is timed before scaling to the mesh.

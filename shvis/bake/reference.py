@@ -20,12 +20,14 @@ tests both faces.
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 import pyvista as pv
 
 from shvis.bake.embree import RayScene
+from shvis.bake.transfer import BakeCancelled, default_threads
 from shvis.lighting.environment import Environment
 from shvis.lighting.frames import latlong_row_solid_angles, latlong_theta_edges
 from shvis.lighting.tonemap import REC709
@@ -101,6 +103,9 @@ def reference_irradiance(
     *,
     vertices: np.ndarray | None = None,
     offset: float = 1e-4,
+    threads: int | None = None,
+    progress=None,
+    cancel=None,
 ) -> ReferenceIrradiance:
     """Shadowed irradiance ``E`` (V, 3) and its standard error at ``vertices`` (default all).
 
@@ -116,6 +121,13 @@ def reference_irradiance(
         Seeds the sampler: the same seed gives the same estimate.
     offset : float
         Ray start off the surface, in bounding-box diagonals.
+    threads : int, optional
+        Chunks traced at once (default: the cores). Each chunk of
+        :data:`VERTICES_PER_CHUNK` vertices draws from its own generator (spawned from
+        ``seed`` by chunk index), so the result does not depend on ``threads``.
+    progress, cancel : callables, optional
+        ``progress(done, total)`` after each chunk; ``cancel()`` returning True stops with
+        :class:`~shvis.bake.transfer.BakeCancelled`.
     """
     if rays < 4 or rays % 2:
         raise ValueError(f"rays must be even and >= 4 (half per strategy), got {rays}")
@@ -126,19 +138,33 @@ def reference_irradiance(
     ids = np.arange(mesh.n_points) if vertices is None else np.asarray(vertices, dtype=np.int64)
     diag = float(np.linalg.norm(np.ptp(points, axis=0))) or 1.0
     sampler = _MapSampler(env)
-    rng = np.random.default_rng(seed)
+    starts = range(0, len(ids), VERTICES_PER_CHUNK)
+    generators = np.random.SeedSequence(seed).spawn(len(starts))
     mean = np.zeros((len(ids), 3))
     stderr = np.zeros((len(ids), 3))
+    half = rays // 2
     scene = RayScene(points, np.asarray(mesh.regular_faces))
+
+    def run(k: int) -> int:
+        if cancel is not None and cancel():
+            raise BakeCancelled("reference cancelled")
+        chunk = slice(starts[k], starts[k] + VERTICES_PER_CHUNK)
+        v = ids[chunk]
+        rng = np.random.default_rng(generators[k])
+        terms = _terms(scene, sampler, rng, points[v], normals[v], rays, offset * diag)
+        by_cos, by_map = terms[:, :half], terms[:, half:]
+        mean[chunk] = by_cos.mean(axis=1) + by_map.mean(axis=1)
+        variance = by_cos.var(axis=1, ddof=1) + by_map.var(axis=1, ddof=1)
+        stderr[chunk] = np.sqrt(variance / half)
+        return len(v)
+
     try:
-        for start in range(0, len(ids), VERTICES_PER_CHUNK):
-            chunk = ids[start : start + VERTICES_PER_CHUNK]
-            terms = _terms(scene, sampler, rng, points[chunk], normals[chunk], rays, offset * diag)
-            half = rays // 2
-            by_cos, by_map = terms[:, :half], terms[:, half:]
-            mean[start : start + len(chunk)] = by_cos.mean(axis=1) + by_map.mean(axis=1)
-            variance = by_cos.var(axis=1, ddof=1) + by_map.var(axis=1, ddof=1)
-            stderr[start : start + len(chunk)] = np.sqrt(variance / half)
+        with ThreadPoolExecutor(threads or default_threads()) as pool:
+            done = 0
+            for count in pool.map(run, range(len(starts))):
+                done += count
+                if progress is not None:
+                    progress(done, len(ids))
     finally:
         scene.close()
     return ReferenceIrradiance(ids, mean, stderr, rays)

@@ -3,17 +3,21 @@
 :func:`shade` is the PRT dot product ``c = albedo (T . L) AO^k`` per vertex and channel;
 :func:`shade_display` evaluates every display mode of :mod:`shvis.bake.display` and
 :func:`display_colors` tonemaps it to the 8-bit colours the ``cpu_reference`` actor draws.
-All light coefficients here are in the mesh's own (object) frame.
+All light coefficients and lights here are in the mesh's own (object) frame.
 """
 
 from __future__ import annotations
 
 import warnings
+from collections.abc import Sequence
 
 import numpy as np
 import pyvista as pv
+from matplotlib import colormaps
 
 from shvis.bake.display import DisplayState, auto_ao_exponent, coefficient_mask
+from shvis.bake.light_visibility import light_irradiance
+from shvis.bake.reference import ReferenceIrradiance
 from shvis.bake.settings import bake_mode_of, transfer_of
 from shvis.lighting.tonemap import diverging, to_uint8, tonemap
 from shvis.sh.conventions import check_coeffs, lmax_of
@@ -73,11 +77,19 @@ def bent_transfer(bent: np.ndarray, lmax: int) -> np.ndarray:
     return out
 
 
-def shade_display(mesh: pv.PolyData, light: np.ndarray, state: DisplayState) -> np.ndarray:
+def shade_display(
+    mesh: pv.PolyData,
+    light: np.ndarray,
+    state: DisplayState,
+    lights: Sequence = (),
+    visibility: np.ndarray | None = None,
+) -> np.ndarray:
     """Linear radiance (N, 3) a display mode shows (``ao``: the AO grey), object-frame light.
 
     ``state`` is resolved for this mesh first (``"auto"`` AO exponent, lmax capped at the
-    bake's); the formulas are those of :mod:`shvis.bake.display`.
+    bake's); the formulas are those of :mod:`shvis.bake.display`. ``lights`` (object-frame
+    :class:`~shvis.lighting.DirectionalLight` s) with their ``visibility`` (N, K) add the
+    direct term in the modes that show it.
     """
     state = state.resolved(bake_mode_of(mesh), lmax_of(transfer_of(mesh).shape[1]))
     light = check_coeffs(light)
@@ -97,19 +109,74 @@ def shade_display(mesh: pv.PolyData, light: np.ndarray, state: DisplayState) -> 
     k = state.ao_factor_exponent()
     if k:
         radiance *= ao[:, None] ** k
+    if lights and parsed.with_lights:
+        if visibility is None or np.shape(visibility) != (mesh.n_points, len(lights)):
+            raise ValueError(f"visibility must be ({mesh.n_points}, {len(lights)}) for the lights")
+        normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
+        radiance = radiance + light_irradiance(normals, lights, visibility) / np.pi
     return state.sh_scale * radiance * np.asarray(state.albedo)
 
 
-def display_colors(mesh: pv.PolyData, light: np.ndarray, state: DisplayState) -> np.ndarray:
+def model_irradiance(
+    mesh: pv.PolyData,
+    light: np.ndarray,
+    state: DisplayState,
+    lights: Sequence = (),
+    visibility: np.ndarray | None = None,
+) -> np.ndarray:
+    """Irradiance (N, 3) of the ``sh_ao`` model: ``pi x`` its radiance at albedo 1, scale 1."""
+    plain = state.replace(mode="sh_ao", albedo=(1.0, 1.0, 1.0), sh_scale=1.0)
+    return np.pi * shade_display(mesh, light, plain, lights, visibility)
+
+
+def relative_error(estimate: np.ndarray, reference: ReferenceIrradiance) -> np.ndarray:
+    """Per-vertex error (V,) of ``estimate`` (V, 3) relative to the reference's mean.
+
+    ``sqrt(max(0, (E - E_ref)^2 - stderr^2))`` averaged over RGB -- the reference's own
+    noise taken out in quadrature (``E[(E - E_ref)^2] = (E - E_true)^2 + stderr^2``) --
+    divided by the mean reference irradiance over the vertices (so a fully shadowed vertex
+    counts by its absolute error instead of dividing by zero). The same measure
+    :func:`shvis.bake.plan.plan` chooses models by.
+    """
+    squared = (np.asarray(estimate, float) - reference.irradiance) ** 2 - reference.stderr**2
+    scale = max(float(reference.irradiance.mean()), 1e-300)
+    return np.sqrt(np.maximum(squared, 0.0)).mean(axis=1) / scale
+
+
+def display_colors(
+    mesh: pv.PolyData,
+    light: np.ndarray,
+    state: DisplayState,
+    lights: Sequence = (),
+    visibility: np.ndarray | None = None,
+) -> np.ndarray:
     """8-bit sRGB (or gamma / response-encoded) colours (N, 3) of :func:`shade_display`.
 
     The ``ao`` mode shows AO directly as the display value; band and coefficient views
     (signed) go through the diverging map at the state's exposure; every other mode
     through the tonemap of ``state``.
     """
-    radiance = shade_display(mesh, light, state)
+    radiance = shade_display(mesh, light, state, lights, visibility)
     if state.parsed.kind == "ao":
         return to_uint8(radiance)
     if state.parsed.signed:
         return to_uint8(diverging(radiance, state.exposure))
     return to_uint8(tonemap(radiance, state.exposure, state.operator, state.gamma, state.response))
+
+
+#: Tops the error colour scale may take (fractions): the first at or above the p99.
+ERROR_SCALE_TOPS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
+#: The colour map of the ``error`` mode (perceptually uniform, dark = small error).
+ERROR_COLORMAP = "magma"
+
+
+def error_scale_top(errors: np.ndarray) -> float:
+    """The top of the ``error`` colour scale: the first of :data:`ERROR_SCALE_TOPS` >= p99."""
+    p99 = float(np.percentile(errors, 99)) if len(errors) else 0.0
+    return next((top for top in ERROR_SCALE_TOPS if top >= p99), ERROR_SCALE_TOPS[-1])
+
+
+def error_colors(errors: np.ndarray, top: float) -> np.ndarray:
+    """Display colours (N, 3) in [0, 1] of relative errors on ``[0, top]`` (clipped)."""
+    t = np.clip(np.asarray(errors, dtype=np.float64) / top, 0.0, 1.0)
+    return colormaps[ERROR_COLORMAP](t)[:, :3]

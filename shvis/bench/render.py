@@ -31,7 +31,7 @@ from shvis.sh.sampling import random_rotation
 SIZE = (1024, 768)
 
 
-def _frame_seconds(plotter, frames: int) -> dict[str, float]:
+def frame_stats(plotter, frames: int) -> dict[str, float]:
     """Seconds per frame over ``frames`` renders with a slowly turning camera (min/median/max)."""
     plotter.render()
     plotter.screenshot()  # first render: shader compile, uploads
@@ -50,13 +50,13 @@ def frame_times(mesh, baked_by_lmax: dict, light, frames: int, multisamples: int
     plain = offscreen_plotter(SIZE, multisamples)
     plain.add_mesh(mesh, color="white", smooth_shading=True)
     set_view(plain, mesh, "iso")
-    out = {"plain": _frame_seconds(plain, frames)}
+    out = {"plain": frame_stats(plain, frames)}
     plain.close()
     for lmax, baked in baked_by_lmax.items():
         p = offscreen_plotter(SIZE, multisamples)
         ctrl = add_sh_mesh(p, baked, light[: (lmax + 1) ** 2], exposure=-3.0)
         set_view(p, baked, "iso")
-        out[f"sh_l{lmax}"] = _frame_seconds(p, frames)
+        out[f"sh_l{lmax}"] = frame_stats(p, frames)
         out[f"path_l{lmax}"] = ctrl.path
         p.close()
     return out

@@ -1,9 +1,10 @@
 """``shvis bench report``: the benchmark JSON files turned into one Markdown report.
 
 Every number in the report is read from a suite's JSON (``sh.json``, ``env.json``,
-``bake.json``, ``render.json``, ``app.json``, ``hybrid.json``); nothing is measured here,
-so the same JSON always gives the same bytes. Charts are linked from the results folder,
-relative to the report. The thesis' own timings (sashimi, 2004) are the only constants.
+``bake.json``, ``render.json``, ``app.json``, ``hybrid.json``, ``accuracy.json``); nothing
+is measured here, so the same JSON always gives the same bytes. Charts are linked from the
+results folder, relative to the report. The thesis' own timings (sashimi, 2004) are the
+only constants.
 """
 
 from __future__ import annotations
@@ -16,10 +17,11 @@ from pathlib import Path
 from typing import Any
 
 from shvis.bench.bake import THESIS_MESHES
+from shvis.bench.render import SIZE as SIZE_OF_RENDER
 from shvis.io_utils import atomic_path
 
 #: The suites in report order, with the JSON each one writes.
-SUITES = ("sh", "env", "bake", "render", "app", "hybrid")
+SUITES = ("sh", "env", "bake", "render", "app", "hybrid", "accuracy")
 
 
 def sig(x: float, digits: int = 3) -> str:
@@ -467,6 +469,77 @@ def _hybrid(d: dict, rel: str) -> list[str]:
     return out + _charts(rel, ["hybrid_error.png"])
 
 
+def _model(row: dict) -> str:
+    lights = f"{row['lights']} light(s) + SH" if row["lights"] else "pure SH"
+    return f"{lights} lmax {row['lmax']}, {row['rays']} {row['scheme']} rays"
+
+
+def _accuracy(d: dict, rel: str) -> list[str]:
+    out = ["## Accuracy against time — `shvis bench accuracy`", "", *_machine(d)]
+    out += [
+        "Mean / p99 relative error of the shadowed irradiance against the SH-free MIS "
+        "reference (its noise taken out), on a vertex subsample of the demo scene; cost = "
+        "predicted bake seconds of the whole mesh + 900 frames of per-frame CPU work "
+        "(`shvis plan`'s measure). *Direct* = the reference's own estimator at the bakes' "
+        "ray counts (no SH; traced again whenever the light turns).",
+        "",
+    ]
+    rows = []
+    for name, sc in d["scenes"].items():
+        cands = sc["candidates"]
+        pure = min((c for c in cands if not c["lights"]), key=lambda c: c["mean"])
+        hybrid = [c for c in cands if c["lights"]]
+        best_h = min(hybrid, key=lambda c: c["mean"]) if hybrid else None
+        direct = min(sc["direct"], key=lambda c: c["mean"])
+        rows.append(
+            [
+                name,
+                f"{sc['lights_found']} ({pct(sc['light_flux_fraction'])} of the flux)",
+                f"{_model(pure)}: {pct(pure['mean'])} / {pct(pure['p99'])}",
+                f"{_model(best_h)}: {pct(best_h['mean'])} / {pct(best_h['p99'])}"
+                if best_h
+                else "—",
+                f"{direct['rays']} rays: {pct(direct['mean'])} / {pct(direct['p99'])}, "
+                f"{secs(direct['cost'])}",
+                f"{_model(sc['chosen'])} ({'meets' if sc['met'] else 'misses'} 1 %), "
+                f"{pct(sc['chosen']['mean'])}, cost {secs(sc['chosen']['cost'])}; "
+                f"planned in {secs(sc['plan_seconds'])}",
+            ]
+        )
+    out += table(
+        ["scene", "lights found", "best pure SH", "best hybrid", "best direct", "plan, tol 1 %"],
+        rows,
+    )
+    un = d["unshadowed_sun_sky"]
+    out += [
+        "Unshadowed irradiance under the sun sky, 2000 normals against every texel:",
+        "",
+        *table(
+            ["lmax", "pure SH: mean / p99", "hybrid: mean / p99"],
+            [
+                [
+                    lmax,
+                    f"{pct(r['pure_sh']['mean'])} / {pct(r['pure_sh']['p99'])}",
+                    f"{pct(r['hybrid']['mean'])} / {pct(r['hybrid']['p99'])}",
+                ]
+                for lmax, r in un.items()
+            ],
+        ),
+    ]
+    f = d["frame"]
+    out += [
+        f"On a {f['vertices']:,}-vertex blob ({'×'.join(map(str, SIZE_OF_RENDER))} pixels, "
+        f"camera turning): frame time pure SH lmax 4 {stats(f['pure_sh_l4'])}, hybrid lmax 2 + "
+        f"{f['lights']} light(s) {stats(f['hybrid_l2'])} (min / median / max) — "
+        f"**{sig(f['ratio_median'])}×** at the median. Turning the light in the object frame "
+        f"retraces the lights' visibility ({f['shadow_samples']} rays per vertex and light): "
+        f"{stats(f['visibility_retrace'])}. `shvis plan` at tol 1 % on this mesh: "
+        f"{secs(f['plan_seconds'])}.",
+        "",
+    ]
+    return out + _charts(rel, ["accuracy_pareto.png"])
+
+
 _SECTIONS: dict[str, Callable[[dict, str], list[str]]] = {
     "sh": _sh,
     "env": _env,
@@ -474,6 +547,7 @@ _SECTIONS: dict[str, Callable[[dict, str], list[str]]] = {
     "render": _render,
     "app": _app,
     "hybrid": _hybrid,
+    "accuracy": _accuracy,
 }
 
 

@@ -21,6 +21,11 @@ The rule, on the lat-long image (a cube map is converted first):
    residual holds ``fill`` there. So ``residual + lights`` holds exactly the flux of the map.
 4. The ``max_lights`` brightest components by excess flux become lights; the others stay
    in the residual.
+5. Ringing: :meth:`LightSplit.residual_sh` is the residual's projection, windowed by the
+   weakest Lanczos window whose reconstruction is non-negative
+   (:func:`shvis.sh.windowing.dering`) -- the residual's SH must not go negative where the
+   map is not (a hard horizon does that at lmax 8). Without ringing it is the plain
+   projection.
 
 Directions are in the world frame (the environment's orientation applied), so lights and
 residual turn together: ``split.rotated(R)`` = the split of ``env.rotated(R)``.
@@ -38,6 +43,7 @@ from scipy.sparse.csgraph import connected_components
 from shvis.lighting.environment import Environment
 from shvis.lighting.frames import latlong_directions, latlong_row_solid_angles
 from shvis.lighting.tonemap import REC709
+from shvis.sh.windowing import dering
 
 #: Threshold = this many times the solid-angle-weighted median luminance.
 THRESHOLD_FACTOR = 20.0
@@ -45,7 +51,7 @@ THRESHOLD_FACTOR = 20.0
 RING_TEXELS = 2
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # arrays inside: compare fields explicitly
 class DirectionalLight:
     """A small source seen from afar.
 
@@ -74,6 +80,10 @@ class LightSplit:
     lights: tuple[DirectionalLight, ...]
     residual: Environment
     threshold: float = field(default=0.0)  # the luminance threshold used
+
+    def residual_sh(self, lmax: int) -> np.ndarray:
+        """World-frame SH (n^2, 3) of the residual, de-rung (module docstring, rule 5)."""
+        return dering(self.residual.project(lmax)).coeffs
 
     def rotated(self, R: np.ndarray) -> LightSplit:
         """Lights and residual turned together by ``R``."""

@@ -2,7 +2,8 @@
 
 ``ao``: AO in [0, 1] as the grey it is drawn with. ``band:<l>`` / ``coeff:<i>``: signed
 radiance on the diverging map (:func:`shvis.lighting.tonemap.diverging`), whose ends
-stand for ``+-2^-EV`` at exposure ``EV``. Every other mode is a tonemapped picture and
+stand for ``+-2^-EV`` at exposure ``EV``. ``error``: the relative error in per cent on the
+error map, up to the scale's top. Every other mode is a tonemapped picture and
 gets no legend. The bar's colours are made by the same function as the mesh's, so the
 two cannot disagree.
 """
@@ -15,15 +16,23 @@ from vtkmodules.vtkCommonCore import vtkLookupTable
 from vtkmodules.vtkRenderingAnnotation import vtkScalarBarActor
 
 from shvis.bake.display import DisplayState
+from shvis.bake.shade import error_colors
 from shvis.lighting.tonemap import diverging
 
 ENTRIES = 256
 
 
-def legend_table(state: DisplayState) -> tuple[vtkLookupTable, str] | None:
-    """The lookup table and title a state's legend shows, or None for pictures."""
+def legend_table(state: DisplayState, error_top: float = 0.0) -> tuple[vtkLookupTable, str] | None:
+    """The lookup table and title a state's legend shows, or None for pictures.
+
+    ``error_top``: the top of the ``error`` mode's scale (a fraction), as the mesh shows it.
+    """
     parsed = state.parsed
-    if parsed.kind == "ao":
+    if parsed.kind == "error":
+        values = np.linspace(0.0, error_top, ENTRIES)
+        colours = error_colors(values, error_top)
+        low, high, title = 0.0, 100.0 * error_top, "error %"
+    elif parsed.kind == "ao":
         values = np.linspace(0.0, 1.0, ENTRIES)
         colours, low, high, title = np.repeat(values[:, None], 3, axis=1), 0.0, 1.0, "AO"
     elif parsed.signed:
@@ -51,9 +60,9 @@ class Legend:
         self.actor: vtkScalarBarActor | None = None
         self.title: str | None = None
 
-    def show(self, state: DisplayState) -> None:
-        """The legend ``state`` calls for (or none)."""
-        made = legend_table(state)
+    def show(self, state: DisplayState, error_top: float = 0.0) -> None:
+        """The legend ``state`` calls for (or none); ``error_top``: see :func:`legend_table`."""
+        made = legend_table(state, error_top)
         if made is None:
             self.hide()
             return

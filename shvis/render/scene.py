@@ -19,12 +19,15 @@ from shvis.bake import bake_cached, load_mesh
 from shvis.bake.cache import cache_path, load_baked
 from shvis.bake.display import DisplayState, parse_mode
 from shvis.bake.generate import demo_scene
+from shvis.bake.reference import reference_irradiance
 from shvis.bake.settings import BakeSettings, settings_of, transfer_lmax
 from shvis.io_utils import atomic_path
 from shvis.lighting import Environment
+from shvis.lighting.lights import extract_lights
 from shvis.lighting.report import load_environment
 from shvis.lighting.tonemap import CameraResponse
 from shvis.render.gl import gl_limits, render_checked
+from shvis.render.legend import Legend
 from shvis.render.offscreen import ensure_opengl, offscreen_plotter
 from shvis.render.sh_actor import SHMeshController, add_sh_mesh, check_gpu_fit
 from shvis.render.skybox import Skybox
@@ -41,6 +44,8 @@ VIEWS = {
 }
 
 DEMO = "demo"
+#: Rays per vertex of the ``error`` mode's reference (MIS: half cosine, half map).
+REFERENCE_RAYS = 256
 
 
 def baked_mesh(
@@ -95,20 +100,37 @@ def build_scene(
     skybox: bool = True,
     background=(0.1, 0.1, 0.12),
     plotter: pv.Plotter | None = None,
+    max_lights: int = 0,
+    reference_rays: int = REFERENCE_RAYS,
     **display,
 ) -> Scene:
     """An offscreen plotter with the SH mesh lit by ``env`` (and its skybox).
 
-    ``display``: :class:`~shvis.bake.display.DisplayState` fields (mode, exposure, ...).
+    ``max_lights`` > 0 takes that many lights out of the map
+    (:func:`~shvis.lighting.lights.extract_lights`: shadowed direct light plus the
+    residual's SH); the ``error`` mode compares with a ``reference_rays`` ray-traced
+    reference. ``display``: :class:`~shvis.bake.display.DisplayState` fields (mode,
+    exposure, ...).
     """
     if view not in VIEWS:
         raise ValueError(f"unknown view {view!r}; choose one of {', '.join(VIEWS)}")
     plotter = plotter or offscreen_plotter(size)
     plotter.set_background(background)
     light_lmax = lmax if lmax is not None else transfer_lmax(baked)
-    light = env.project(light_lmax)
-    controller = add_sh_mesh(plotter, baked, light, lmax=lmax, **display)
+    lights, light = (), None
+    if max_lights:
+        split = extract_lights(env, max_lights=max_lights)
+        lights, light = split.lights, split.residual_sh(light_lmax)
+    light = env.project(light_lmax) if light is None else light
+    reference = None
+    if parse_mode(display.get("mode", "sh_ao"), light_lmax).kind == "error":
+        reference = reference_irradiance(baked, env, rays=reference_rays)
+    controller = add_sh_mesh(
+        plotter, baked, light, lmax=lmax, lights=lights, reference=reference, **display
+    )
     sky = Skybox(plotter, env, controller.state) if skybox else None
+    if controller.shown.parsed.kind == "error":
+        Legend(plotter).show(controller.shown, controller.error_top)
     set_view(plotter, baked, view)
     return Scene(plotter, controller, sky)
 
@@ -157,8 +179,14 @@ def render_file(
     progress=None,
     orient: str = "auto",
     up: str = "y",
+    max_lights: int = 0,
+    reference_rays: int = REFERENCE_RAYS,
+    report=None,
 ) -> Path:
     """The whole ``shvis render`` job; returns the PNG written.
+
+    ``max_lights`` and ``reference_rays``: see :func:`build_scene`; ``report`` (a callable
+    taking one line) hears the ``error`` mode's mean and p99 error.
 
     Everything that can be refused is refused before baking or rendering: the mode, the
     view, the bake's size, and lmax against what this machine's OpenGL context can hold.
@@ -196,8 +224,26 @@ def render_file(
             view=view,
             skybox=skybox,
             plotter=plotter,
+            max_lights=max_lights,
+            reference_rays=reference_rays,
             **{k: getattr(state, k) for k in ("mode", "exposure", "operator", "gamma", "response")},
         )
+        if report is not None and scene.mesh.shown.parsed.kind == "error":
+            report(error_summary(scene.mesh))
         return save_screenshot(scene.plotter, output)
     finally:
         plotter.close()
+
+
+def error_summary(controller: SHMeshController) -> str:
+    """One line: the shown model's mean / p99 relative error and the reference's noise."""
+    errors = controller.errors()
+    ref = controller.reference
+    noise = float(ref.stderr.mean() / max(ref.irradiance.mean(), 1e-300))
+    lights = len(controller.lights)
+    model = f"{lights} light(s) + SH" if lights else "pure SH"
+    return (
+        f"error of {model} lmax {controller.lmax} ({controller.bake_mode} bake): mean "
+        f"{errors.mean():.2%}, p99 {np.percentile(errors, 99):.2%} of the mean irradiance, "
+        f"against a {ref.rays}-ray reference (its noise {noise:.2%}, taken out)"
+    )

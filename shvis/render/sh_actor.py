@@ -11,6 +11,13 @@ The controller shows one :class:`~shvis.bake.display.DisplayState`, applied whol
 An lmax change builds the program for the new coefficient count and then applies the
 same state, so nothing else changes with it.
 
+Lights taken out of the map (:class:`~shvis.lighting.DirectionalLight`, world frame) add
+their shadowed direct term (``shaders/sh_lights_impl.glsl``): one visibility slot per light
+after the bent normal, traced by Embree (:class:`~shvis.bake.light_visibility.LightShadows`)
+whenever a light's direction in the object frame changes, and uploaded with the vertex data.
+The number of lights is part of the program (like lmax); their directions and irradiance
+are uniforms.
+
 Frames: the transfer lives in the mesh's object frame. With the object turned by
 ``R_obj`` (the actor's orientation) the light it needs is ``L' = rotate(L, R_obj^T)``
 where ``L`` are world-frame light coefficients (``Environment.project`` already includes
@@ -27,9 +34,18 @@ from vtkmodules.vtkCommonDataModel import vtkDataObject
 from vtkmodules.vtkRenderingCore import vtkActor, vtkTexture
 from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLPolyDataMapper
 
-from shvis.bake.display import KIND_IDS, DisplayState, coefficient_mask
+from shvis.bake.display import CPU_KINDS, KIND_IDS, DisplayState, coefficient_mask
+from shvis.bake.light_visibility import LightShadows
+from shvis.bake.reference import ReferenceIrradiance
 from shvis.bake.settings import bake_mode_of, transfer_of
-from shvis.bake.shade import display_colors
+from shvis.bake.shade import (
+    display_colors,
+    error_colors,
+    error_scale_top,
+    model_irradiance,
+    relative_error,
+)
+from shvis.lighting.lights import DirectionalLight
 from shvis.lighting.tonemap import OPERATOR_IDS, RESPONSE_LUT_SIZE, SRGB, CameraResponse
 from shvis.render.gl import GLLimits, gl_limits
 from shvis.render.shaders import (
@@ -61,15 +77,24 @@ class SHWarning(UserWarning):
     """A requested band limit was clamped to what the bake or the light provides."""
 
 
-def n_chunks_for(lmax: int) -> int:
-    """vec4 chunks per vertex: the transfer, AO and bent normal."""
-    return -(-((lmax + 1) ** 2 + EXTRA_SLOTS) // 4)
+#: Extracted lights one program takes at most.
+MAX_LIGHTS = 16
 
 
-def uniform_components(lmax: int) -> int:
-    """Vertex uniform components the SH program needs at ``lmax`` (light + band weights)."""
+def light_slots(n_lights: int) -> int:
+    """Slots the lights add per vertex: the normal (3) and one visibility each (none: 0)."""
+    return 3 + n_lights if n_lights else 0
+
+
+def n_chunks_for(lmax: int, n_lights: int = 0) -> int:
+    """vec4 chunks per vertex: transfer, AO, bent normal; with lights the normal and V_j."""
+    return -(-((lmax + 1) ** 2 + EXTRA_SLOTS + light_slots(n_lights)) // 4)
+
+
+def uniform_components(lmax: int, n_lights: int = 0) -> int:
+    """Vertex uniform components the SH program needs (light, band weights, lights)."""
     n = (lmax + 1) ** 2
-    return 3 * n + (lmax + 1) + RESERVED_UNIFORM_COMPONENTS
+    return 3 * n + (lmax + 1) + 6 * n_lights + RESERVED_UNIFORM_COMPONENTS
 
 
 def max_gpu_lmax(limits: GLLimits) -> int:
@@ -80,23 +105,25 @@ def max_gpu_lmax(limits: GLLimits) -> int:
     return lmax
 
 
-def check_gpu_fit(lmax: int, n_points: int, limits: GLLimits, path: str) -> str:
-    """The path (``"attributes"`` or ``"texture"``) lmax takes here.
+def check_gpu_fit(lmax: int, n_points: int, limits: GLLimits, path: str, n_lights: int = 0) -> str:
+    """The path (``"attributes"`` or ``"texture"``) lmax (and ``n_lights``) take here.
 
     Raises ``ValueError`` saying why this context cannot show it, with the estimate and
     the limit.
     """
     if path not in PATHS:
         raise ValueError(f"path must be one of {', '.join(PATHS)}, got {path!r}")
+    if not 0 <= n_lights <= MAX_LIGHTS:
+        raise ValueError(f"at most {MAX_LIGHTS} extracted lights per mesh, got {n_lights}")
     n = (lmax + 1) ** 2
-    need = uniform_components(lmax)
+    need = uniform_components(lmax, n_lights)
     if need > limits.vertex_uniform_components:
         raise ValueError(
             f"lmax {lmax} needs {n} coefficients per vertex and {need} vertex uniform "
             f"components; this OpenGL context has {limits.vertex_uniform_components} "
             f"(lmax <= {max_gpu_lmax(limits)} here)"
         )
-    chunks = n_chunks_for(lmax)
+    chunks = n_chunks_for(lmax, n_lights)
     max_attr = limits.vertex_attribs - 2  # position and normal
     if path == "auto":
         path = "attributes" if chunks <= max_attr else "texture"
@@ -171,6 +198,8 @@ class SHMeshController:
         light: np.ndarray,
         state: DisplayState | None = None,
         path: str = "auto",
+        lights: tuple[DirectionalLight, ...] = (),
+        reference: ReferenceIrradiance | None = None,
     ) -> None:
         transfer = transfer_of(baked)
         self.plotter = plotter
@@ -180,6 +209,12 @@ class SHMeshController:
         self.path_request = path
         self._light_world = check_coeffs(light).astype(np.float64)
         self._rotation = np.eye(3)
+        self._lights_world = _check_lights(lights)
+        self.shadows = LightShadows(baked)
+        self._visibility = np.zeros((baked.n_points, 0))
+        self._shown_visibility: np.ndarray | None = None
+        self._reference = reference
+        self.error_top = 0.0  # top of the error mode's colour scale (fraction)
         self.limits = gl_limits(plotter)
         self.response = ResponseTexture()
         state = state or DisplayState(lmax=min(self.baked_lmax, self.light_lmax))
@@ -190,6 +225,16 @@ class SHMeshController:
         self._install(self.shown.lmax)
 
     # ------------------------------------------------------------------ queries
+    @property
+    def lights(self) -> tuple[DirectionalLight, ...]:
+        """The extracted lights (world frame) added to the SH light."""
+        return self._lights_world
+
+    @property
+    def reference(self) -> ReferenceIrradiance | None:
+        """The ray-traced reference the ``error`` mode compares with (None: none set)."""
+        return self._reference
+
     @property
     def light_lmax(self) -> int:
         """Band limit of the light coefficients held."""
@@ -239,9 +284,42 @@ class SHMeshController:
         blocks = rotation_blocks(self._rotation.T, self.lmax)
         return rotate(self._light_world[: self.n], None, blocks=blocks)
 
+    def local_lights(self) -> tuple[DirectionalLight, ...]:
+        """The lights in the object frame: each direction turned by ``R_obj^T``."""
+        return tuple(light.rotated(self._rotation.T) for light in self._lights_world)
+
+    def visibility(self) -> np.ndarray:
+        """(N, K) visible fraction of each light from each vertex, object frame as shown."""
+        if self._lights_world:
+            self._visibility = self.shadows.visibility(self.local_lights())
+        else:
+            self._visibility = np.zeros((self.baked.n_points, 0))
+        return self._visibility
+
     def cpu_colors(self) -> np.ndarray:
         """Per-vertex ``sh_ao`` colours (N, 3) uint8 of the CPU reference, current inputs."""
-        return display_colors(self.baked, self.local_light(), self.shown.replace(mode="sh_ao"))
+        return display_colors(
+            self.baked,
+            self.local_light(),
+            self.shown.replace(mode="sh_ao"),
+            self.local_lights(),
+            self.visibility(),
+        )
+
+    def model_irradiance(self) -> np.ndarray:
+        """Irradiance (N, 3) of the shown model (``sh_ao``: SH, AO rule, lights), CPU."""
+        return model_irradiance(
+            self.baked, self.local_light(), self.shown, self.local_lights(), self.visibility()
+        )
+
+    def errors(self) -> np.ndarray:
+        """Per-vertex relative error (N,) of :meth:`model_irradiance` against the reference.
+
+        See :func:`shvis.bake.shade.relative_error`; raises without a reference.
+        """
+        if self._reference is None:
+            raise ValueError("the error view needs a reference: set_reference() first")
+        return relative_error(self.model_irradiance(), self._reference)
 
     # ------------------------------------------------------------------ changes
     def update(
@@ -250,21 +328,41 @@ class SHMeshController:
         light: np.ndarray | None = None,
         rotation: np.ndarray | None = None,
         render: bool = True,
+        lights: tuple[DirectionalLight, ...] | None = None,
+        reference: ReferenceIrradiance | None = None,
     ) -> None:
-        """Show ``state`` with ``light`` (world frame) and object ``rotation``; None keeps.
+        """Show ``state`` with the light, rotation, lights and reference given; None keeps.
 
-        Everything is checked before anything changes: on an error the mesh shows what it
-        showed before.
+        ``light``: world-frame SH; ``rotation``: the object's; ``lights``: extracted lights
+        (world frame); ``reference``: the ``error`` mode's ray-traced reference.
+
+        The reference holds for one orientation of the map relative to the object; the
+        caller sets a fresh one (or :meth:`clear_reference`) when that changes. Everything
+        is checked before anything changes: on an error the mesh shows what it showed before.
         """
         new_light = self._light_world if light is None else check_coeffs(light).astype(float)
         new_rotation = self._rotation if rotation is None else check_rotation(rotation)
+        new_lights = self._lights_world if lights is None else _check_lights(lights)
+        new_reference = self._reference if reference is None else reference
         new_state = self.state if state is None else state
         shown = self._resolve(new_state, lmax_of(new_light.shape[0]))
-        if shown.lmax != self.lmax:
-            check_gpu_fit(shown.lmax, self.baked.n_points, self.limits, self.path_request)
+        rebuild = shown.lmax != self.lmax or len(new_lights) != self._built_lights
+        if rebuild:
+            check_gpu_fit(
+                shown.lmax, self.baked.n_points, self.limits, self.path_request, len(new_lights)
+            )
+        if shown.parsed.kind == "error":
+            if new_reference is None:
+                raise ValueError("the error view needs a reference: set one first")
+            if len(new_reference.vertices) != self.baked.n_points:
+                raise ValueError(
+                    f"the reference covers {len(new_reference.vertices)} vertices, the mesh "
+                    f"has {self.baked.n_points}"
+                )
         self._light_world, self._rotation = new_light, new_rotation
+        self._lights_world, self._reference = new_lights, new_reference
         self.state, self.shown = new_state, shown
-        if shown.lmax != self.lmax:
+        if rebuild:
             self._install(shown.lmax)
         self._place()
         self._apply_uniforms()
@@ -281,6 +379,20 @@ class SHMeshController:
         if light.shape[0] < self.n:
             raise ValueError(f"light has {light.shape[0]} coefficients, this mesh shows {self.n}")
         self.update(light=light, render=render)
+
+    def set_lights(self, lights: tuple[DirectionalLight, ...], render: bool = True) -> None:
+        """New extracted lights (world frame; ``()``: pure SH)."""
+        self.update(lights=tuple(lights), render=render)
+
+    def set_reference(self, reference: ReferenceIrradiance, render: bool = True) -> None:
+        """The ray-traced reference of every vertex for the ``error`` mode."""
+        self.update(reference=reference, render=render)
+
+    def clear_reference(self, render: bool = True) -> None:
+        """Forget the reference (stale); the ``error`` mode falls back to ``sh_ao``."""
+        self._reference = None
+        if self.shown.parsed.kind == "error":
+            self.update(state=self.state.replace(mode="sh_ao"), render=render)
 
     def set_rotation(self, R: np.ndarray, render: bool = True) -> None:
         """Turn the object by ``R`` (about its origin); the light follows as ``R^T``."""
@@ -305,6 +417,7 @@ class SHMeshController:
         for actor in self.actors():
             self.plotter.remove_actor(actor, render=False)
         self.actor = self._cpu_actor = None
+        self.shadows.close()
 
     # ------------------------------------------------------------------ internals
     def _resolve(self, state: DisplayState, light_lmax: int | None = None) -> DisplayState:
@@ -331,10 +444,11 @@ class SHMeshController:
 
     def _install(self, lmax: int) -> None:
         """Build the program for ``lmax`` and swap it in for the old actor."""
-        path = check_gpu_fit(lmax, self.baked.n_points, self.limits, self.path_request)
+        n_lights = len(self._lights_world)
+        path = check_gpu_fit(lmax, self.baked.n_points, self.limits, self.path_request, n_lights)
         old = self.actor
-        actor = self._build(lmax, path)
-        self._built_lmax, self.path = lmax, path
+        actor = self._build(lmax, path, n_lights)
+        self._built_lmax, self._built_lights, self.path = lmax, n_lights, path
         self.actor = actor
         if old is not None:
             actor.SetPosition(old.GetPosition())
@@ -345,14 +459,19 @@ class SHMeshController:
         self._apply_uniforms()  # VTK declares custom uniforms only when it compiles
         self.plotter.add_actor(actor, reset_camera=False, name=None, render=False)
 
-    def _build(self, lmax: int, path: str) -> vtkActor:
+    def _build(self, lmax: int, path: str, n_lights: int) -> vtkActor:
         n = (lmax + 1) ** 2
-        chunks = n_chunks_for(lmax)
+        chunks = n_chunks_for(lmax, n_lights)
         t = transfer_of(self.baked).astype(np.float32)[:, :n]
         slots = np.zeros((self.baked.n_points, chunks * 4), dtype=np.float32)
         slots[:, :n] = t
         slots[:, n] = np.asarray(self.baked.point_data["ao"], dtype=np.float32)
         slots[:, n + 1 : n + 4] = np.asarray(self.baked.point_data["bent_normal"], np.float32)
+        if n_lights:  # the normal for n . d_j (VTK declares none without its lighting)
+            normals = np.asarray(self.baked.point_data["Normals"], dtype=np.float32)
+            slots[:, n + EXTRA_SLOTS : n + EXTRA_SLOTS + 3] = normals
+        self._slots, self._first_light_slot = slots, n + EXTRA_SLOTS + 3
+        self._shown_visibility = None  # uploaded by _apply_uniforms
         poly = pv.PolyData(self.baked.points, self.baked.faces)
         poly.point_data["Normals"] = np.asarray(self.baked.point_data["Normals"], np.float32)
         mapper = vtkOpenGLPolyDataMapper()
@@ -390,7 +509,15 @@ class SHMeshController:
             "//VTK::Color::Impl",
             True,
             render_shader(
-                "sh_vertex_impl.glsl", n_slots=str(4 * chunks), n_coeffs=str(n), gather=gather
+                "sh_vertex_impl.glsl",
+                n_slots=str(4 * chunks),
+                n_coeffs=str(n),
+                gather=gather,
+                lights=render_shader(
+                    "sh_lights_impl.glsl", n_lights=str(n_lights), normal_slot=str(n + EXTRA_SLOTS)
+                )
+                if n_lights
+                else "",
             ),
             False,
         )
@@ -417,13 +544,51 @@ class SHMeshController:
         u.SetUniformf("shvisScale", state.sh_scale)
         u.SetUniform3f("shvisAlbedo", list(state.albedo))
         tonemap_uniforms(u, state)
+        if self._built_lights:
+            self._upload_visibility(self.visibility())
+            local = self.local_lights()
+            dirs = np.array([light.direction for light in local], dtype=np.float32)
+            radiance = np.array([light.irradiance / np.pi for light in local], dtype=np.float32)
+            k = 3 * len(local)
+            u.SetUniform1fv("shvisLightDir", k, dirs.ravel().tolist())
+            u.SetUniform1fv("shvisLightRadiance", k, radiance.ravel().tolist())
+            u.SetUniformi("shvisDirectOn", int(parsed.with_lights))
         self.response.show(state.response)
-        self._show_cpu(parsed.kind == "cpu_reference")
+        self._show_cpu(parsed.kind in CPU_KINDS)
+
+    def _upload_visibility(self, visibility: np.ndarray) -> None:
+        """Write the lights' visibility into the vertex data (only when it changed)."""
+        if self._shown_visibility is not None and np.array_equal(
+            visibility, self._shown_visibility
+        ):
+            return
+        first, k = self._first_light_slot, visibility.shape[1]
+        self._slots[:, first : first + k] = visibility
+        if self.path == "attributes":
+            for chunk in range(first // 4, (first + k - 1) // 4 + 1):
+                self._poly.point_data[f"shvis_c{chunk}"] = np.ascontiguousarray(
+                    self._slots[:, 4 * chunk : 4 * chunk + 4]
+                )
+            self._poly.Modified()
+        else:
+            width = min(TEXTURE_WIDTH, self.limits.texture_size)
+            fresh = coefficient_texture(self._slots, width)
+            self._texture.SetInputData(fresh.GetInput())
+            self._texture.Modified()
+        self._shown_visibility = visibility.copy()
+
+    def _cpu_picture(self) -> np.ndarray:
+        """The CPU actor's colours (N, 3) uint8: the CPU reference or the error view."""
+        if self.shown.parsed.kind == "error":
+            errors = self.errors()
+            self.error_top = error_scale_top(errors)
+            return np.round(255 * error_colors(errors, self.error_top)).astype(np.uint8)
+        return self.cpu_colors()
 
     def _show_cpu(self, on: bool) -> None:
         if on and self._cpu_actor is None:
             mesh = pv.PolyData(self.baked.points, self.baked.faces)
-            mesh.point_data["shvis_rgb"] = self.cpu_colors()
+            mesh.point_data["shvis_rgb"] = self._cpu_picture()
             self._cpu_mesh = mesh
             self._cpu_actor = self.plotter.add_mesh(
                 mesh,
@@ -434,13 +599,23 @@ class SHMeshController:
                 reset_camera=False,
             )
         elif on:
-            self._cpu_mesh.point_data["shvis_rgb"] = self.cpu_colors()
+            self._cpu_mesh.point_data["shvis_rgb"] = self._cpu_picture()
         if self._cpu_actor is not None:
             self._cpu_actor.SetUserMatrix(self.actor.GetUserMatrix())
             self._cpu_actor.SetPosition(self.actor.GetPosition())
             self._cpu_actor.SetOrientation(self.actor.GetOrientation())
             self._cpu_actor.SetVisibility(on)
         self.actor.SetVisibility(not on)
+
+
+def _check_lights(lights) -> tuple[DirectionalLight, ...]:
+    lights = tuple(lights)
+    if len(lights) > MAX_LIGHTS:
+        raise ValueError(f"at most {MAX_LIGHTS} extracted lights per mesh, got {len(lights)}")
+    for light in lights:
+        if not isinstance(light, DirectionalLight):
+            raise ValueError(f"lights must be DirectionalLight values, got {light!r}")
+    return lights
 
 
 def _bent_band_weights(lmax: int) -> np.ndarray:
@@ -456,9 +631,15 @@ def add_sh_mesh(
     light: np.ndarray,
     lmax: int | None = None,
     path: str = "auto",
+    lights: tuple[DirectionalLight, ...] = (),
+    reference: ReferenceIrradiance | None = None,
     **display,
 ) -> SHMeshController:
     """Add a baked mesh lit by world-frame SH ``light`` (n^2, 3); returns its controller.
+
+    ``lights``: extracted lights (world frame) whose shadowed direct term is added (the SH
+    light is then the residual's: :func:`shvis.lighting.lights.extract_lights`);
+    ``reference``: every vertex's ray-traced irradiance, for the ``error`` mode.
 
     ``lmax`` defaults to the smaller of the bake's and the light's band limits (with an
     :class:`SHWarning` when they differ; a larger request is clamped with one). Other
@@ -485,4 +666,6 @@ def add_sh_mesh(
         )
         lmax = limit
     state = DisplayState(lmax=lmax, **display)
-    return SHMeshController(plotter, baked, light, state, path=path)
+    return SHMeshController(
+        plotter, baked, light, state, path=path, lights=lights, reference=reference
+    )

@@ -50,6 +50,7 @@ def window(workbench, qtbot, tmp_path, monkeypatch, small_baked):
     model.selected = None
     model.highlighted = False
     model.env_angles = (0.0, 0.0, 0.0)
+    model.max_lights = 0
     model.display = DisplayState(exposure=-3.0)
     model.auto_exposure = False  # the tests' pictures are made at a fixed -3 EV
     model.set_environment(S.sun_sky().to_environment(256))

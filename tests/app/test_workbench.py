@@ -12,6 +12,7 @@ from tests.app.conftest import grab_array
 
 PANELS = [
     "Basis lobes",
+    "Accuracy",
     "Band spectrum",
     "Speed vs accuracy",
     "Rotation sparsity",

@@ -1,0 +1,113 @@
+"""Accuracy panel: the error view's histogram, and error versus lmax, pure SH and hybrid.
+
+For the selected mesh, against its ray-traced reference at the current orientation
+(traced by *Trace reference* -- the window connects it -- or when the ``error`` view is
+chosen): the histogram of the shown model's per-vertex relative error with its mean and
+p99, and the mean error of pure SH and of the hybrid (the map's brightest lights taken
+out) at every lmax the bake holds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from PyQt5.QtWidgets import QLabel, QPushButton
+
+from shvis.app.model import MAX_LIGHTS
+from shvis.app.panels.base import PlotPanel
+from shvis.bake.accuracy import error_curves, error_stats
+from shvis.bake.light_visibility import LightShadows
+from shvis.bake.shade import model_irradiance, relative_error
+from shvis.lighting.lights import extract_lights
+from shvis.sh import rotate
+
+
+class AccuracyPanel(PlotPanel):
+    """Error histogram and error-vs-lmax curves of the selected mesh."""
+
+    title = "Accuracy"
+
+    def __init__(self, model, parent=None) -> None:
+        super().__init__(model, parent, figsize=(4.0, 3.4))
+        self.summary = QLabel("")
+        self.summary.setWordWrap(True)
+        self.layout().addWidget(self.summary)
+        self.trace_button = QPushButton("Trace reference")
+        self.trace_button.setToolTip("Ray-trace every vertex's irradiance (no SH) to compare")
+        self.layout().addWidget(self.trace_button)
+        self._shadows: LightShadows | None = None
+        self.stats: dict[str, tuple[float, float]] = {}  # what the panel shows, for tests
+        self.listen("meshes", "selection", "light", "display", "environment")
+        self.refresh()
+
+    def refresh(self) -> None:
+        """Redraw from the model."""
+        self.figure.clear()
+        self.stats = {}
+        index, entry = self.model.selected, self.model.selected_mesh()
+        reference = self.model.reference(index) if entry is not None else None
+        if reference is None:
+            ax = self.figure.add_subplot(111)
+            ax.axis("off")
+            ax.text(
+                0.5,
+                0.5,
+                "no reference for this mesh and orientation:\npress Trace reference",
+                ha="center",
+                va="center",
+            )
+            self.summary.setText("")
+            self.canvas.draw_idle()
+            return
+        baked = entry.baked
+        to_object = entry.rotation.T
+        env = self.model.oriented_environment().rotated(to_object)
+        split = extract_lights(env, MAX_LIGHTS)
+        shadows = self._shadows_for(baked)
+        visibility = shadows.visibility(split.lights)
+        shown = self.model.lights()
+        local_shown = tuple(light.rotated(to_object) for light in shown)
+        local_light = rotate(self.model.light(), to_object)
+        state = self.model.display.replace(mode="sh_ao")
+        errors = relative_error(
+            model_irradiance(
+                baked, local_light, state, local_shown, shadows.visibility(local_shown)
+            ),
+            reference,
+        )
+        mean, p99 = self.stats["shown"] = error_stats(errors)
+        curves = error_curves(baked, env, reference, split, visibility)
+        for curve in curves:
+            self.stats[curve.label] = (min(curve.mean), curve.mean[-1])
+        hist, lines = self.figure.subplots(1, 2)
+        hist.hist(100 * errors, bins=40, color="tab:purple")
+        hist.axvline(100 * mean, color="k", label=f"mean {mean:.2%}")
+        hist.axvline(100 * p99, color="tab:red", ls="--", label=f"p99 {p99:.2%}")
+        hist.set(xlabel="relative error (%)", ylabel="vertices", title="shown model")
+        hist.legend(fontsize=7)
+        for curve in curves:
+            lines.semilogy(
+                curve.lmaxes, 100 * np.maximum(curve.mean, 1e-6), "o-", label=curve.label
+            )
+        lines.set(xlabel="lmax", ylabel="mean error (%)", title="error vs lmax")
+        lines.legend(fontsize=7)
+        lights = len(shown)
+        model = f"{lights} light(s) + SH" if lights else "pure SH"
+        noise = float(reference.stderr.mean() / max(reference.irradiance.mean(), 1e-300))
+        self.summary.setText(
+            f"{entry.name}: {model} lmax {self.model.lmax}: mean {mean:.2%}, p99 {p99:.2%} "
+            f"against a {reference.rays}-ray reference (noise {noise:.2%}, taken out)"
+        )
+        self.canvas.draw_idle()
+
+    def _shadows_for(self, baked) -> LightShadows:
+        if self._shadows is None or self._shadows.mesh is not baked:
+            if self._shadows is not None:
+                self._shadows.close()
+            self._shadows = LightShadows(baked)
+        return self._shadows
+
+    def closeEvent(self, event) -> None:
+        """Release the Embree scene with the panel."""
+        if self._shadows is not None:
+            self._shadows.close()
+        super().closeEvent(event)

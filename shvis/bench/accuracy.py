@@ -1,0 +1,241 @@
+"""``shvis bench accuracy``: error against time for every light model, with Pareto fronts.
+
+Three generated scenes (or ``--mesh``/``--env``... through :func:`measure_scene`): the demo
+blob on its plane under
+
+* **sun sky**: the built-in gradient sky with a 2.5 degree sun;
+* **overcast**: the same gradient, no sun;
+* **night**: a dark sky with 24 small lamps of random brightness (more than the 8 lights
+  a model may take out: the rest stays in the SH).
+
+For each, :func:`shvis.bake.plan.plan` judges pure SH and the hybrid (the map's brightest
+lights taken out, shadowed, plus the residual's SH) at every lmax x rays x scheme on a
+vertex subsample against the SH-free MIS reference, cost = predicted bake seconds + 900
+frames of per-frame CPU work. **Direct** is the reference's own estimator at the bake's
+ray counts (no SH at all: MIS rays looking the map up), timed on the subsample and scaled
+to the mesh: what the same rays buy without a band limit -- but traced again whenever the
+light turns.
+
+Also measured, for the issue's numbers: **unshadowed** irradiance of pure SH and the hybrid
+on 2000 Fibonacci normals against every texel of the map (exact), and on a 200k-vertex
+mesh the frame time of hybrid lmax 2 against pure SH lmax 4 (camera turning: nothing is
+retraced), the lights' visibility retrace (the light turned in the object frame) and the
+plan's wall time.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from shvis.bake import bake
+from shvis.bake import generate as G
+from shvis.bake.light_visibility import LightShadows
+from shvis.bake.plan import plan
+from shvis.bake.reference import reference_irradiance
+from shvis.bake.shade import relative_error
+from shvis.bench.common import new_figure, save_figure, time_stats, write_json
+from shvis.bench.render import SIZE, frame_stats
+from shvis.lighting import synthetic as S
+from shvis.lighting.environment import Environment
+from shvis.lighting.irradiance import irradiance_from_sh, irradiance_reference
+from shvis.lighting.lights import extract_lights
+from shvis.render.offscreen import offscreen_plotter
+from shvis.render.scene import set_view
+from shvis.render.sh_actor import add_sh_mesh
+from shvis.sh.euler import axis_rotation
+from shvis.sh.sampling import sample_sphere
+
+#: The rays of the "direct" estimator (as the bakes').
+DIRECT_RAYS = (64, 256, 1024)
+REFERENCE_RAYS = 8192
+SAMPLE = 256
+#: Frames timed per model (camera turning 2 degrees each).
+FRAMES = 9
+TOL = 0.01
+
+
+def scenes(width: int) -> dict[str, Environment]:
+    """The generated skies (lat-long, ``width`` texels around)."""
+    turn = axis_rotation("y", np.radians(160.0))  # the demo's sun, behind the blob
+    sky = S.gradient((0.35, 0.55, 1.1), (0.9, 0.95, 1.05), (0.22, 0.2, 0.18))
+    rng = np.random.default_rng(7)
+    night = S.gradient((0.01, 0.012, 0.02), (0.03, 0.03, 0.035), (0.005, 0.005, 0.005))
+    for _ in range(24):
+        d = rng.normal(size=3)
+        d[1] = abs(d[1]) + 0.1  # above the horizon
+        night = night + S.cap(d, 1.0, float(rng.uniform(20, 400)) * np.array([1.0, 0.8, 0.55]))
+    return {
+        "sun sky": S.sun_sky().to_environment(width).rotated(turn),
+        "overcast": sky.to_environment(width).rotated(turn),
+        "night": night.to_environment(width),
+    }
+
+
+def direct_points(mesh, env, ids, reference, rays=DIRECT_RAYS) -> list[dict]:
+    """The MIS estimator at ``rays``: its error and its time scaled to the whole mesh."""
+    out = []
+    for n in rays:
+        t0 = time.perf_counter()
+        est = reference_irradiance(mesh, env, rays=n, seed=11, vertices=ids)
+        seconds = (time.perf_counter() - t0) * mesh.n_points / len(ids)
+        rel = relative_error(est.irradiance, reference)
+        out.append(
+            {
+                "rays": n,
+                "cost": seconds,
+                "mean": float(rel.mean()),
+                "p99": float(np.percentile(rel, 99)),
+            }
+        )
+    return out
+
+
+def measure_scene(mesh, env, sample: int = SAMPLE, quick: bool = False) -> dict:
+    """Every candidate of the plan and the direct estimator on one scene."""
+    kwargs = {"lmaxes": (1, 2, 4), "rays": (64, 256)} if quick else {}
+    t0 = time.perf_counter()
+    result = plan(mesh, env, TOL, sample=sample, reference_rays=1024 if quick else 4096, **kwargs)
+    seconds = time.perf_counter() - t0
+    ids = result.reference.vertices
+    check = reference_irradiance(
+        mesh, env, rays=1024 if quick else REFERENCE_RAYS, seed=5, vertices=ids
+    )
+    rows = [
+        {
+            **e.candidate.__dict__,
+            "mean": e.mean_error,
+            "p99": e.p99_error,
+            "bake_seconds": e.bake_seconds,
+            "frame_seconds": e.frame_seconds,
+            "cost": e.cost,
+        }
+        for e in result.evaluations
+    ]
+    return {
+        "vertices": mesh.n_points,
+        "sample": len(ids),
+        "lights_found": len(result.split.lights),
+        "light_flux_fraction": _light_fraction(env, result.split),
+        "plan_seconds": seconds,
+        "chosen": rows[result.evaluations.index(result.chosen)],
+        "met": result.met,
+        "candidates": rows,
+        "direct": direct_points(mesh, env, ids, check, (64, 256) if quick else DIRECT_RAYS),
+        "reference_noise": result.reference_noise(),
+    }
+
+
+def _light_fraction(env: Environment, split) -> float:
+    total = env.project(0)[0].mean()
+    rest = split.residual.project(0)[0].mean()
+    return float(1.0 - rest / total) if total > 0 else 0.0
+
+
+def unshadowed(env: Environment, normals: int = 2000) -> dict:
+    """Unshadowed irradiance of pure SH and the hybrid on normals against every texel."""
+    n, _ = sample_sphere("fibonacci", normals)
+    exact = irradiance_reference(env, n)
+    split = extract_lights(env)
+    scale = exact.mean()
+    out = {}
+    for lmax in (2, 4, 8):
+        pure = irradiance_from_sh(env.project(lmax), n)
+        hybrid = irradiance_from_sh(split.residual_sh(lmax), n) + sum(
+            light.irradiance_at(n) for light in split.lights
+        )
+        out[str(lmax)] = {}
+        for name, est in (("pure_sh", pure), ("hybrid", hybrid)):
+            rel = np.abs(est - exact).mean(axis=1) / scale
+            out[str(lmax)][name] = {"mean": float(rel.mean()), "p99": float(np.percentile(rel, 99))}
+    return out
+
+
+def frame_costs(env: Environment, vertices: int) -> dict:
+    """Frame times of hybrid lmax 2 and pure SH lmax 4 on a big blob, and the retrace."""
+    mesh = G.blob(vertices, seed=2)
+    baked = bake(mesh, 4, "shadowed", 16)
+    split = extract_lights(env)
+    t0 = time.perf_counter()
+    plan(baked, env, TOL)
+    plan_seconds = time.perf_counter() - t0
+    out = {"vertices": baked.n_points, "plan_seconds": plan_seconds}
+    for name, lmax, light, lights in (
+        ("pure_sh_l4", 4, env.project(4), ()),
+        ("hybrid_l2", 2, split.residual_sh(2), split.lights),
+    ):
+        plotter = offscreen_plotter(SIZE)
+        try:
+            add_sh_mesh(plotter, baked, light[: (lmax + 1) ** 2], lmax=lmax, lights=lights)
+            set_view(plotter, baked, "iso")
+            out[name] = frame_stats(plotter, FRAMES)
+        finally:
+            plotter.close()
+    shadows = LightShadows(baked)
+    turns = iter(range(1, 1000))
+
+    def retrace() -> None:
+        R = axis_rotation("y", 0.01 * next(turns))
+        shadows.visibility([light.rotated(R) for light in split.lights])
+
+    out["visibility_retrace"] = time_stats(retrace, repeat=3)
+    out["lights"] = len(split.lights)
+    out["shadow_samples"] = shadows.samples
+    shadows.close()
+    out["ratio_median"] = out["hybrid_l2"]["median"] / out["pure_sh_l4"]["median"]
+    return out
+
+
+def measure(quick: bool) -> dict:
+    """Every scene, the unshadowed figures and the frame costs."""
+    mesh = G.demo_scene(8000 if quick else 30_000)
+    skies = scenes(512 if quick else 1024)
+    return {
+        "scenes": {name: measure_scene(mesh, env, quick=quick) for name, env in skies.items()},
+        "unshadowed_sun_sky": unshadowed(skies["sun sky"]),
+        "frame": frame_costs(skies["sun sky"], 20_000 if quick else 200_000),
+    }
+
+
+def pareto(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """The points no other point beats in both cost and error, by cost."""
+    front, best = [], float("inf")
+    for cost, error in sorted(points):
+        if error < best:
+            front.append((cost, error))
+            best = error
+    return front
+
+
+def run(out_dir: Path, quick: bool = False) -> list[Path]:
+    """Run the suite; returns the files written."""
+    out_dir = Path(out_dir)
+    results = measure(quick)
+    results["quick"] = quick
+    fig, axes = new_figure(ncols=len(results["scenes"]), width=4.6, height=4.0)
+    for ax, (name, scene) in zip(axes, results["scenes"].items(), strict=True):
+        families = {
+            "pure SH": [c for c in scene["candidates"] if not c["lights"]],
+            f"{scene['lights_found']} light(s) + SH": [
+                c for c in scene["candidates"] if c["lights"]
+            ],
+            "direct (MIS rays, no SH)": scene["direct"],
+        }
+        for colour, (label, rows) in zip(("C0", "C1", "C2"), families.items(), strict=True):
+            if not rows:
+                continue
+            points = [(r["cost"], r["mean"]) for r in rows]
+            ax.loglog(*zip(*points, strict=True), ".", color=colour, alpha=0.35)
+            front = pareto(points)
+            ax.loglog(*zip(*front, strict=True), "o-", color=colour, label=label)
+        chosen = scene["chosen"]
+        ax.loglog(chosen["cost"], chosen["mean"], "k*", ms=12, label="plan's choice")
+        ax.axhline(TOL, color="grey", ls=":", lw=1)
+        ax.set(xlabel="seconds (bake + 900 frames)", ylabel="mean relative error", title=name)
+        ax.legend(fontsize=6)
+    return [
+        write_json(out_dir / "accuracy.json", results),
+        save_figure(fig, out_dir / "accuracy_pareto.png"),
+    ]

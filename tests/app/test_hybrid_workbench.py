@@ -1,0 +1,64 @@
+"""The workbench's lights, error view, Accuracy panel and Auto button (real Qt, VTK, Embree)."""
+
+import numpy as np
+
+from shvis.bake.plan import plan
+from shvis.bake.settings import settings_of
+from shvis.sh.euler import euler_yaw_pitch_roll
+from tests.app.test_workbench import view_pixels
+
+
+def test_taking_the_sun_out_lights_every_mesh_and_turns_with_the_environment(window, qtbot):
+    before = view_pixels(window)
+    window.lights_box.setValue(1)
+    assert window.model.max_lights == 1
+    ctrl = window.view.meshes[0]
+    (light,) = ctrl.lights
+    (model_light,) = window.model.lights()
+    np.testing.assert_array_equal(light.direction, model_light.direction)
+    # the residual's SH plus the shadowed sun: the same scene, drawn another way
+    after = view_pixels(window)
+    assert np.abs(after.astype(int) - before.astype(int)).mean() < 10
+    window.yaw.setValue(90)
+    (turned,) = window.view.meshes[0].lights
+    expected = euler_yaw_pitch_roll(90, 0, 0) @ window.model.split().lights[0].direction
+    np.testing.assert_allclose(turned.direction, expected, atol=1e-12)
+    window.lights_box.setValue(0)
+    assert window.view.meshes[0].lights == ()
+
+
+def test_the_error_view_traces_a_reference_and_the_accuracy_panel_charts_it(window, qtbot):
+    panel = window.panels["Accuracy"]
+    with qtbot.waitSignal(window.bake_finished, timeout=120_000):
+        window.mode_box.setCurrentText("error")
+        window.mode_box.activated.emit(0)
+    ctrl = window.view.meshes[0]
+    assert ctrl.mode == "error" and window.view.legend.title == "error %"
+    window.flush_panels()
+    shown_mean, _ = panel.stats["shown"]
+    assert np.isclose(shown_mean, ctrl.errors().mean())
+    pure_best, _ = panel.stats["pure SH"]
+    hybrid_best, _ = panel.stats["1 light(s) + SH"]
+    assert hybrid_best < pure_best  # under a sun the hybrid wins at its best lmax
+    # turning the map makes the reference stale: the view falls back, the panel says so
+    window.yaw.setValue(40)
+    assert window.view.meshes[0].mode == "sh_ao"
+    window.flush_panels()
+    assert panel.stats == {}
+    with qtbot.waitSignal(window.bake_finished, timeout=120_000):
+        window.trace_reference()
+    assert window.view.meshes[0].mode == "error"
+
+
+def test_auto_applies_the_cheapest_model_within_tol(window, qtbot):
+    entry = window.model.selected_mesh()
+    expected = plan(entry.baked, window.model.oriented_environment(), 0.01).candidate
+    job = window.auto_plan()
+    with qtbot.waitSignal(job.succeeded, timeout=120_000):
+        pass
+    with qtbot.waitSignal(window.bake_finished, timeout=120_000):
+        pass  # the re-bake with the chosen rays
+    qtbot.waitUntil(lambda: window.model.lmax == expected.lmax, timeout=10_000)
+    assert (window.model.max_lights > 0) == (expected.lights > 0)
+    baked = settings_of(window.model.selected_mesh().baked)
+    assert (baked.rays, baked.scheme) == (expected.rays, expected.scheme)

@@ -1,0 +1,100 @@
+"""The hybrid model exactly where methods are known to fail: a sun half below a surface's
+horizon, a hard horizon that makes the residual's SH ring, and more lamps than lights."""
+
+import numpy as np
+import pyvista as pv
+
+from shvis.bake import bake, prepare_mesh
+from shvis.bake.display import DisplayState
+from shvis.bake.light_visibility import LightShadows
+from shvis.bake.shade import model_irradiance
+from shvis.lighting import synthetic as S
+from shvis.lighting.environment import Environment
+from shvis.lighting.frames import latlong_directions, latlong_row_solid_angles
+from shvis.lighting.irradiance import irradiance_reference
+from shvis.lighting.lights import extract_lights
+from shvis.sh.windowing import reconstruction_minimum
+
+SUN = 5000.0
+
+
+def unit(v):
+    v = np.asarray(v, float)
+    return v / np.linalg.norm(v)
+
+
+def texel_map(radiance_of, width=1024):
+    """A lat-long map whose texels hold ``radiance_of(centre directions)`` (H, W, 3)."""
+    dirs = latlong_directions(width // 2, width)
+    return Environment.from_array(radiance_of(dirs), "latlong")
+
+
+def test_a_sun_half_below_the_horizon_lights_the_plane_by_its_upper_half_only():
+    """Sun of radius 3 degrees centred 1 degree above a plane's horizon: the disc's part
+    below the plane is shadowed (V < 1) and the cosine is tiny; against every texel."""
+    radius, elevation = np.radians(3.0), np.radians(1.0)
+    d = np.array([np.cos(elevation), np.sin(elevation), 0.0])
+    env = texel_map(lambda w: np.where((w @ d > np.cos(radius))[..., None], SUN, 0.1) * np.ones(3))
+    split = extract_lights(env, max_lights=1)
+    (light,) = split.lights
+    plane = prepare_mesh(
+        pv.Plane(i_size=4, j_size=4, i_resolution=4, j_resolution=4, direction=(0, 1, 0))
+    )
+    baked = bake(plane, 2, "shadowed", 256)
+    shadows = LightShadows(baked, samples=256)
+    visibility = shadows.visibility(split.lights)
+    centre = int(np.argmin(np.linalg.norm(baked.points, axis=1)))
+    assert 0.3 < visibility[centre, 0] < 0.75  # about half the disc is below the plane
+    estimate = model_irradiance(
+        baked, split.residual_sh(2), DisplayState(lmax=2), split.lights, visibility
+    )[centre]
+    exact = irradiance_reference(env, np.array([[0.0, 1.0, 0.0]]))[0]  # every texel
+    facing = light.irradiance  # what the sun gives a surface facing it
+    # the hybrid keeps the error to a small fraction of the sun's facing irradiance ...
+    assert np.all(np.abs(estimate - exact) < 0.01 * facing)
+    # ... where pure SH, which cannot cut the disc at the horizon, is far off
+    pure = model_irradiance(baked, env.project(2), DisplayState(lmax=2))[centre]
+    assert np.all(np.abs(pure - exact) > 5 * np.abs(estimate - exact))
+    shadows.close()
+
+
+def test_the_residual_of_a_hard_horizon_is_de_rung_to_non_negative():
+    """Sky 1 above, black ground below, and a sun: at lmax 8 the residual's plain
+    projection goes negative below the horizon; residual_sh's window keeps it >= 0."""
+    sun = unit((0.3, 0.8, 0.5))
+    env = texel_map(
+        lambda w: (
+            (
+                np.where((w[..., 1] > 0)[..., None], 1.0, 0.0)
+                + np.where((w @ sun > np.cos(np.radians(2.0)))[..., None], SUN, 0.0)
+            )
+            * np.ones(3)
+        )
+    )
+    split = extract_lights(env)
+    assert len(split.lights) == 1
+    raw = split.residual.project(8)
+    assert reconstruction_minimum(raw) < -0.01
+    windowed = split.residual_sh(8)
+    assert reconstruction_minimum(windowed) > -1e-6
+    # the window only blurs: the DC term (the residual's flux) is untouched
+    np.testing.assert_allclose(windowed[0], raw[0])
+
+
+def test_more_lamps_than_lights_keep_the_rest_in_the_residual_with_the_flux():
+    rng = np.random.default_rng(3)
+    sky = S.constant(0.01)
+    for _ in range(24):
+        d = rng.normal(size=3)
+        sky = sky + S.cap(unit(d), 1.0, float(rng.uniform(50, 400)))
+    env = sky.to_environment(1024)
+    split = extract_lights(env, max_lights=8)
+    assert len(split.lights) == 8
+    h, w = env.data.shape[:2]
+    omega = latlong_row_solid_angles(h, w)[:, None, None]
+    total = (env.data.astype(float) * omega).sum(axis=(0, 1))
+    kept = (split.residual.data.astype(float) * omega).sum(axis=(0, 1))
+    np.testing.assert_allclose(kept + sum(x.irradiance for x in split.lights), total, rtol=1e-6)
+    assert split.residual.data.max() > 40  # the 16 weaker lamps are still in the map
+    taken = sorted(float(x.irradiance.mean()) for x in split.lights)
+    assert taken == sorted(taken)  # sorted by flux, brightest first, is checked elsewhere
