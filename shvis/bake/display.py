@@ -21,11 +21,12 @@ with ``L'`` the light in the object's frame, ``s`` the SH scale, ``rho`` the alb
                reference (:func:`shvis.bake.shade.relative_error`), on a colour scale
 ============== =========================================================================
 
-Lights taken out of the map (:class:`~shvis.lighting.DirectionalLight`, object frame
-``d_j``, irradiance ``E_j``, per-vertex visibility ``V_j``) add their direct term
-``s rho sum_j (E_j / pi) V_j max(0, n . d_j)`` to ``sh``, ``sh_ao``, ``bent`` and
-``cpu_reference`` (never times AO: each light's shadow is in ``V_j``); the SH light is then
-the residual's. Band, coefficient and AO views show the SH part alone.
+Lights taken out of the map (:class:`~shvis.lighting.DirectionalLight`, irradiance
+``E_j``, per-vertex cosine visibility ``C_j`` over the light's disc in the object frame:
+:mod:`shvis.bake.light_visibility`) add their direct term ``s rho sum_j (E_j / pi) C_j`` to
+``sh``, ``sh_ao``, ``bent``, ``cpu_reference`` and ``error`` (never times AO: each light's
+shadow is in ``C_j``); the SH light is then the residual's. Band, coefficient and AO views
+show the SH part alone.
 
 Colours then go through the tonemap (:mod:`shvis.lighting.tonemap`): exposure, operator,
 sRGB or a power law -- or a camera response curve in place of operator and encoding.

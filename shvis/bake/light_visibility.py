@@ -1,12 +1,15 @@
 """Shadows of the lights taken out of a map: per-vertex visibility of each light's disc.
 
-For a :class:`~shvis.lighting.DirectionalLight` of angular radius ``r`` the visibility
-``V_k(v)`` is the fraction of ``samples`` shadow rays from vertex ``v`` that leave the
-mesh, the rays spread evenly over the light's disc (a spherical-Fibonacci spiral in
-``cos`` over the cone of half-angle ``r``: equal solid angle each). A vertex turned away
-from the light (``n . d <= 0``) gets 0 without tracing. The direct irradiance of the lights
-is then ``sum_k irradiance_k max(0, n . d_k) V_k`` (:func:`light_irradiance`), to which the
-residual environment's SH shading is added for the hybrid picture.
+For a :class:`~shvis.lighting.DirectionalLight` of angular radius ``r`` the *cosine
+visibility* ``C_k(v) = (1/S) sum_s V_s max(0, n . w_s)`` averages, over ``S = samples``
+shadow rays ``w_s`` spread evenly over the light's disc (a spherical-Fibonacci spiral in
+``cos`` over the cone of half-angle ``r``: equal solid angle each), whether the ray leaves
+the mesh times its cosine. So the direct irradiance of a uniform disc is ``sum_k
+irradiance_k C_k`` (:func:`light_irradiance`) -- right also where the disc straddles a
+vertex's horizon, which the point law ``max(0, n . d) V`` gets wrong by a third a degree
+above it and misses entirely just below it. Rays under the horizon (``n . w <= 0``) count 0
+untraced; a vertex whose horizon hides the whole disc (``n . d <= -sin r``) gets 0. The
+residual environment's SH shading is added to the direct term for the hybrid picture.
 
 Ray origins are lifted by ``offset`` (fraction of the bounding-box diagonal) along the
 vertex normal, as in the transfer bake.
@@ -54,7 +57,7 @@ def light_visibility(
     vertices: np.ndarray | None = None,
     scene: RayScene | None = None,
 ) -> np.ndarray:
-    """(N, K) float: the visible fraction of each light's disc from each vertex.
+    """(N, K) float: each light's cosine visibility ``C_k`` at each vertex (module docstring).
 
     With ``vertices`` only those rows, (V, K), in that order; ``scene`` reuses a built
     Embree scene of ``mesh``.
@@ -73,28 +76,29 @@ def light_visibility(
     scene = RayScene(points, faces) if own_scene else scene
     try:
         for k, light in enumerate(lights):
-            facing = np.flatnonzero(normals @ light.direction > 0)
+            radius = max(light.radius, 0.0)
+            facing = np.flatnonzero(normals @ light.direction > -np.sin(radius))
             if facing.size == 0:
                 continue
-            dirs = cone_directions(light.direction, max(light.radius, 0.0), samples)
-            starts = np.repeat(origins[facing], samples, axis=0)
-            rays = np.tile(dirs, (facing.size, 1))
-            free = ~scene.occluded(starts, rays)
-            out[facing, k] = free.reshape(facing.size, samples).mean(axis=1)
+            dirs = cone_directions(light.direction, radius, samples)
+            cosine = np.maximum(normals[facing] @ dirs.T, 0.0)  # (F, S)
+            up = cosine > 0
+            rows, cols = np.nonzero(up)
+            free = np.zeros_like(up)
+            free[rows, cols] = ~scene.occluded(origins[facing][rows], dirs[cols])
+            out[facing, k] = (cosine * free).mean(axis=1)
     finally:
         if own_scene:
             scene.close()
     return out
 
 
-def light_irradiance(
-    normals: np.ndarray, lights: Sequence[DirectionalLight], visibility: np.ndarray
-) -> np.ndarray:
-    """Direct irradiance (N, 3) of the lights: ``sum_k E_k max(0, n . d_k) V_k``."""
-    total = np.zeros((len(normals), 3))
-    for k, light in enumerate(lights):
-        total += light.irradiance_at(normals) * visibility[:, k : k + 1]
-    return total
+def light_irradiance(lights: Sequence[DirectionalLight], visibility: np.ndarray) -> np.ndarray:
+    """Direct irradiance (N, 3) of the lights: ``sum_k E_k C_k`` (``visibility``: (N, K) C)."""
+    visibility = np.asarray(visibility, dtype=np.float64)
+    if not lights:
+        return np.zeros((len(visibility), 3))
+    return visibility @ np.array([light.irradiance for light in lights], dtype=np.float64)
 
 
 class LightShadows:
@@ -115,7 +119,7 @@ class LightShadows:
         self.traced = 0
 
     def visibility(self, lights: Sequence[DirectionalLight]) -> np.ndarray:
-        """(N, K) visible fraction of each object-frame light's disc from each vertex."""
+        """(N, K) cosine visibility ``C_k`` of each object-frame light at each vertex."""
         out = np.zeros((self.mesh.n_points, len(lights)))
         cache, self.traced = {}, 0
         for k, light in enumerate(lights):

@@ -131,15 +131,14 @@ class Plan:
         """The model's shadowed irradiance (N, 3) per vertex of ``baked`` (its own bake).
 
         ``pi sum_i L_i T_i`` (the residual's SH, T holding the 1/pi) plus each light's
-        ``E_k max(0, n . d_k) V_k`` -- what the shader shows, divided by the albedo.
+        ``E_k C_k`` (cosine visibility) -- what the shader shows, divided by the albedo.
         """
         transfer = np.asarray(baked.point_data["sh_transfer"], dtype=np.float64)
         n = n_coeffs(self.candidate.lmax)
         out = np.pi * transfer[:, :n] @ self.light_coefficients()[:n]
         if self.lights:
-            normals = np.asarray(baked.point_data["Normals"], dtype=np.float64)
             visibility = light_visibility(baked, self.lights, self.shadow_samples)
-            out += light_irradiance(normals, self.lights, visibility)
+            out += light_irradiance(self.lights, visibility)
         return out
 
     def summary(self) -> str:
@@ -186,7 +185,6 @@ def plan(
     ids = np.sort(rng.choice(mesh.n_points, min(sample, mesh.n_points), replace=False))
     reference = reference_irradiance(mesh, env, rays=reference_rays, seed=seed, vertices=ids)
     ref = reference.irradiance
-    normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)[ids]
 
     t0 = time.perf_counter()
     scene = RayScene(np.asarray(mesh.points), np.asarray(mesh.regular_faces))
@@ -204,7 +202,7 @@ def plan(
             visibility = light_visibility(
                 mesh, split.lights, SHADOW_SAMPLES, vertices=ids, scene=scene
             )
-            direct = light_irradiance(normals, split.lights, visibility)
+            direct = light_irradiance(split.lights, visibility)
             light_frame = _light_frame_seconds(split.lights, mesh.n_points)
         baked = {}  # (scheme, rays) -> (transfer, seconds)
         for scheme in schemes:
@@ -282,11 +280,10 @@ def _frame_seconds(lmax: int, n_vertices: int) -> float:
 
 def _light_frame_seconds(lights, n_vertices: int) -> float:
     """Measured per-frame CPU work of the lights' direct term, scaled to the mesh."""
-    normals = np.tile([[0.0, 1.0, 0.0]], (TIMING_ROWS, 1))
     visibility = np.ones((TIMING_ROWS, len(lights)))
     best = float("inf")
     for _ in range(3):
         t0 = time.perf_counter()
-        light_irradiance(normals, lights, visibility)
+        light_irradiance(lights, visibility)
         best = min(best, time.perf_counter() - t0)
     return best * max(n_vertices, TIMING_ROWS) / TIMING_ROWS

@@ -112,8 +112,7 @@ def shade_display(
     if lights and parsed.with_lights:
         if visibility is None or np.shape(visibility) != (mesh.n_points, len(lights)):
             raise ValueError(f"visibility must be ({mesh.n_points}, {len(lights)}) for the lights")
-        normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
-        radiance = radiance + light_irradiance(normals, lights, visibility) / np.pi
+        radiance = radiance + light_irradiance(lights, visibility) / np.pi
     return state.sh_scale * radiance * np.asarray(state.albedo)
 
 

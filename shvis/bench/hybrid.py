@@ -9,8 +9,9 @@ the direct irradiance at a random subset of vertices is computed three ways:
 * **pure SH**: shadowed transfer baked at lmax 2 / 4 / 8 (Fibonacci rays), times the map's
   coefficients;
 * **hybrid**: the same transfer times the *residual* map's coefficients
-  (:func:`shvis.lighting.extract_lights`), plus each light's cosine-law irradiance times
-  its per-vertex disc visibility (:func:`shvis.bake.light_visibility.light_visibility`).
+  (:func:`shvis.lighting.extract_lights`), plus each light's irradiance times its
+  per-vertex cosine visibility over its disc
+  (:func:`shvis.bake.light_visibility.light_visibility`).
 
 Errors are ``|E - E_ref|`` (mean over RGB) over the mean reference irradiance. Writes
 ``hybrid.json`` and ``hybrid_error.png`` (error vs bake seconds).
@@ -71,7 +72,6 @@ def measure(quick: bool) -> dict:
     start = time.perf_counter()
     ref = every_texel_irradiance(mesh, env, vertices)
     ref_seconds = time.perf_counter() - start
-    normals = np.asarray(mesh.point_data["Normals"])[vertices]
 
     def error(estimate: np.ndarray) -> dict:
         rel = np.abs(estimate - ref).mean(axis=1) / ref.mean()
@@ -81,7 +81,7 @@ def measure(quick: bool) -> dict:
     split = extract_lights(env)
     visibility = light_visibility(mesh, split.lights, samples=SHADOW_SAMPLES)[vertices]
     lights_seconds = time.perf_counter() - start
-    direct = light_irradiance(normals, split.lights, visibility)
+    direct = light_irradiance(split.lights, visibility)
     rows = []
     for lmax, rays in BAKES[:2] if quick else BAKES:
         start = time.perf_counter()

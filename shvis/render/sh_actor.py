@@ -12,11 +12,11 @@ An lmax change builds the program for the new coefficient count and then applies
 same state, so nothing else changes with it.
 
 Lights taken out of the map (:class:`~shvis.lighting.DirectionalLight`, world frame) add
-their shadowed direct term (``shaders/sh_lights_impl.glsl``): one visibility slot per light
-after the bent normal, traced by Embree (:class:`~shvis.bake.light_visibility.LightShadows`)
+their shadowed direct term (``shaders/sh_lights_impl.glsl``): one cosine-visibility slot
+per light after the bent normal, traced by Embree
+(:class:`~shvis.bake.light_visibility.LightShadows`)
 whenever a light's direction in the object frame changes, and uploaded with the vertex data.
-The number of lights is part of the program (like lmax); their directions and irradiance
-are uniforms.
+The number of lights is part of the program (like lmax); their irradiance is a uniform.
 
 Frames: the transfer lives in the mesh's object frame. With the object turned by
 ``R_obj`` (the actor's orientation) the light it needs is ``L' = rotate(L, R_obj^T)``
@@ -81,20 +81,15 @@ class SHWarning(UserWarning):
 MAX_LIGHTS = 16
 
 
-def light_slots(n_lights: int) -> int:
-    """Slots the lights add per vertex: the normal (3) and one visibility each (none: 0)."""
-    return 3 + n_lights if n_lights else 0
-
-
 def n_chunks_for(lmax: int, n_lights: int = 0) -> int:
-    """vec4 chunks per vertex: transfer, AO, bent normal; with lights the normal and V_j."""
-    return -(-((lmax + 1) ** 2 + EXTRA_SLOTS + light_slots(n_lights)) // 4)
+    """vec4 chunks per vertex: transfer, AO, bent normal, one cosine visibility per light."""
+    return -(-((lmax + 1) ** 2 + EXTRA_SLOTS + n_lights) // 4)
 
 
 def uniform_components(lmax: int, n_lights: int = 0) -> int:
     """Vertex uniform components the SH program needs (light, band weights, lights)."""
     n = (lmax + 1) ** 2
-    return 3 * n + (lmax + 1) + 6 * n_lights + RESERVED_UNIFORM_COMPONENTS
+    return 3 * n + (lmax + 1) + 3 * n_lights + RESERVED_UNIFORM_COMPONENTS
 
 
 def max_gpu_lmax(limits: GLLimits) -> int:
@@ -467,10 +462,7 @@ class SHMeshController:
         slots[:, :n] = t
         slots[:, n] = np.asarray(self.baked.point_data["ao"], dtype=np.float32)
         slots[:, n + 1 : n + 4] = np.asarray(self.baked.point_data["bent_normal"], np.float32)
-        if n_lights:  # the normal for n . d_j (VTK declares none without its lighting)
-            normals = np.asarray(self.baked.point_data["Normals"], dtype=np.float32)
-            slots[:, n + EXTRA_SLOTS : n + EXTRA_SLOTS + 3] = normals
-        self._slots, self._first_light_slot = slots, n + EXTRA_SLOTS + 3
+        self._slots, self._first_light_slot = slots, n + EXTRA_SLOTS
         self._shown_visibility = None  # uploaded by _apply_uniforms
         poly = pv.PolyData(self.baked.points, self.baked.faces)
         poly.point_data["Normals"] = np.asarray(self.baked.point_data["Normals"], np.float32)
@@ -514,7 +506,7 @@ class SHMeshController:
                 n_coeffs=str(n),
                 gather=gather,
                 lights=render_shader(
-                    "sh_lights_impl.glsl", n_lights=str(n_lights), normal_slot=str(n + EXTRA_SLOTS)
+                    "sh_lights_impl.glsl", n_lights=str(n_lights), first_slot=str(n + EXTRA_SLOTS)
                 )
                 if n_lights
                 else "",
@@ -547,11 +539,8 @@ class SHMeshController:
         if self._built_lights:
             self._upload_visibility(self.visibility())
             local = self.local_lights()
-            dirs = np.array([light.direction for light in local], dtype=np.float32)
             radiance = np.array([light.irradiance / np.pi for light in local], dtype=np.float32)
-            k = 3 * len(local)
-            u.SetUniform1fv("shvisLightDir", k, dirs.ravel().tolist())
-            u.SetUniform1fv("shvisLightRadiance", k, radiance.ravel().tolist())
+            u.SetUniform1fv("shvisLightRadiance", 3 * len(local), radiance.ravel().tolist())
             u.SetUniformi("shvisDirectOn", int(parsed.with_lights))
         self.response.show(state.response)
         self._show_cpu(parsed.kind in CPU_KINDS)

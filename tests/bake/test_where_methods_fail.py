@@ -2,6 +2,7 @@
 horizon, a hard horizon that makes the residual's SH ring, and more lamps than lights."""
 
 import numpy as np
+import pytest
 import pyvista as pv
 
 from shvis.bake import bake, prepare_mesh
@@ -29,14 +30,16 @@ def texel_map(radiance_of, width=1024):
     return Environment.from_array(radiance_of(dirs), "latlong")
 
 
-def test_a_sun_half_below_the_horizon_lights_the_plane_by_its_upper_half_only():
-    """Sun of radius 3 degrees centred 1 degree above a plane's horizon: the disc's part
-    below the plane is shadowed (V < 1) and the cosine is tiny; against every texel."""
-    radius, elevation = np.radians(3.0), np.radians(1.0)
+@pytest.mark.parametrize("elevation_deg", [1.0, -1.0], ids=["centre above", "centre below"])
+def test_a_sun_straddling_the_horizon_lights_the_plane_by_its_upper_part_only(elevation_deg):
+    """Sun of radius 3 degrees centred 1 degree above / below a plane's horizon: the part of
+    the disc under the plane is cut and the rest weighed by its own cosine; against every
+    texel of the map (exact). The point law E max(0, n . d) V is 33 % / 38 % off here."""
+    radius, elevation = np.radians(3.0), np.radians(elevation_deg)
     d = np.array([np.cos(elevation), np.sin(elevation), 0.0])
     env = texel_map(lambda w: np.where((w @ d > np.cos(radius))[..., None], SUN, 0.1) * np.ones(3))
     split = extract_lights(env, max_lights=1)
-    (light,) = split.lights
+    assert len(split.lights) == 1
     plane = prepare_mesh(
         pv.Plane(i_size=4, j_size=4, i_resolution=4, j_resolution=4, direction=(0, 1, 0))
     )
@@ -44,15 +47,11 @@ def test_a_sun_half_below_the_horizon_lights_the_plane_by_its_upper_half_only():
     shadows = LightShadows(baked, samples=256)
     visibility = shadows.visibility(split.lights)
     centre = int(np.argmin(np.linalg.norm(baked.points, axis=1)))
-    assert 0.3 < visibility[centre, 0] < 0.75  # about half the disc is below the plane
     estimate = model_irradiance(
         baked, split.residual_sh(2), DisplayState(lmax=2), split.lights, visibility
     )[centre]
     exact = irradiance_reference(env, np.array([[0.0, 1.0, 0.0]]))[0]  # every texel
-    facing = light.irradiance  # what the sun gives a surface facing it
-    # the hybrid keeps the error to a small fraction of the sun's facing irradiance ...
-    assert np.all(np.abs(estimate - exact) < 0.01 * facing)
-    # ... where pure SH, which cannot cut the disc at the horizon, is far off
+    np.testing.assert_allclose(estimate, exact, rtol=0.02)
     pure = model_irradiance(baked, env.project(2), DisplayState(lmax=2))[centre]
     assert np.all(np.abs(pure - exact) > 5 * np.abs(estimate - exact))
     shadows.close()
