@@ -7,6 +7,8 @@ message naming the file and the problem, and exit status 2.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import logging
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -18,7 +20,7 @@ from shvis.bake.settings import SCHEMES
 from shvis.lighting.tonemap import OPERATORS, SRGB
 
 LAYOUT_CHOICES = ("latlong", "hcross", "vcross", "vstrip", "hstrip")
-BENCH_SUITES = ("sh", "env", "bake", "render", "app", "hybrid", "accuracy")
+BENCH_SUITES = ("sh", "env", "bake", "render", "app", "hybrid", "accuracy", "scale")
 VIEW_CHOICES = ("+x", "-x", "+y", "-y", "+z", "-z", "iso")
 
 #: Options whose values may start with "-" (``--view -x``, ``--rotate-env -30,0,0``);
@@ -151,29 +153,67 @@ def _bake(args: argparse.Namespace) -> None:
         + ("" if report.is_closed else f", open ({report.boundary_edges} boundary edges)")
     )
     output = args.output or Path(args.mesh).with_suffix(".baked.vtp").name
-    bar, progress = _progress_bar(f"bake {args.mode}", mesh.n_points)
-
-    start = time.perf_counter()
-    try:
-        baked, reused = bake_cached(
-            mesh,
-            output,
-            lmax=args.lmax,
-            mode=args.mode,
-            rays=args.rays,
-            seed=args.seed,
-            scheme=args.scheme,
-            threads=args.threads,
-            progress=progress,
-        )
-    finally:
-        bar.close()
+    if args.workers is not None and args.scheduler is not None:
+        raise UserError("give --workers N (a local cluster) or --scheduler ADDRESS, not both")
+    with _dask_client(args) as client:
+        bar, progress = _progress_bar(f"bake {args.mode}", mesh.n_points)
+        start = time.perf_counter()
+        try:
+            baked, reused = bake_cached(
+                mesh,
+                output,
+                lmax=args.lmax,
+                mode=args.mode,
+                rays=args.rays,
+                seed=args.seed,
+                scheme=args.scheme,
+                threads=args.threads,
+                progress=progress,
+                client=client,
+            )
+        finally:
+            bar.close()
     seconds = time.perf_counter() - start
     what = "reused the cache" if reused else f"baked in {seconds:.2f} s"
     print(
         f"{what}: {output} (lmax {args.lmax}, {args.mode}, {args.rays} rays); "
         f"AO mean {float(baked['ao'].mean()):.3f}"
     )
+
+
+@contextlib.contextmanager
+def _dask_client(args: argparse.Namespace):
+    """The Dask client of ``shvis bake``, or None (bake in this process).
+
+    A LocalCluster of ``--workers`` processes (one thread each), or the cluster at
+    ``--scheduler``.
+    """
+    if args.workers is None and args.scheduler is None:
+        yield None
+        return
+    from distributed import Client, LocalCluster
+
+    if args.scheduler is not None:
+        try:
+            client = Client(args.scheduler, timeout="10s")
+        except OSError as exc:
+            raise UserError(f"cannot reach the Dask scheduler at {args.scheduler}: {exc}") from exc
+        with client:
+            yield client
+        return
+    if args.workers < 1:
+        raise UserError(f"--workers must be >= 1, got {args.workers}")
+    with (
+        LocalCluster(
+            n_workers=args.workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        yield client
 
 
 def _fraction(text: str) -> float:
@@ -465,6 +505,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     bake.add_argument("--seed", type=int, default=0)
     bake.add_argument("--threads", type=int, default=None, help="default: all cores")
+    bake.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="bake on a local Dask cluster of N worker processes (same result)",
+    )
+    bake.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="bake on the Dask cluster whose scheduler is at ADDRESS (tcp://host:8786)",
+    )
     _add_mesh_options(bake)
     bake.set_defaults(func=_bake)
 

@@ -89,6 +89,7 @@ def bake(
     threads: int | None = None,
     progress: ProgressFn | None = None,
     cancel: CancelFn | None = None,
+    client=None,
 ) -> pv.PolyData:
     """Bake transfer, AO and bent normals; returns a copy of ``mesh`` carrying them.
 
@@ -105,6 +106,9 @@ def bake(
     cancel : callable() -> bool, optional
         Polled between chunks; when it returns True the bake stops with
         :class:`BakeCancelled` and nothing is returned or written.
+    client : distributed.Client, optional
+        Trace on this Dask cluster instead (:mod:`shvis.bake.distributed`): the same result
+        bit for bit; ``threads`` is then each worker's business.
 
     Returns
     -------
@@ -122,10 +126,18 @@ def bake(
         transfer, ao, bent = _unshadowed(normals, settings.lmax)
         if progress:
             progress(len(points), len(points))
+    elif client is not None:
+        from shvis.bake.distributed import traced_on_dask  # it imports this module
+
+        transfer, ao, bent = traced_on_dask(
+            client, mesh_hash(mesh), points, normals, faces, settings, progress, cancel
+        )
     else:
-        transfer, ao, bent = _traced(points, normals, faces, settings, threads, progress, cancel)
-        if settings.mode == "unshadowed+ao":
-            transfer = _unshadowed(normals, settings.lmax)[0]
+        transfer, ao, bent = trace_transfer(
+            points, normals, faces, settings, threads, progress, cancel
+        )
+    if settings.mode == "unshadowed+ao":
+        transfer = _unshadowed(normals, settings.lmax)[0]
     out = mesh.copy(deep=True)
     out.point_data["sh_transfer"] = transfer.astype(np.float32)
     out.point_data["ao"] = ao.astype(np.float32)
@@ -313,7 +325,7 @@ def bake_vertices(
     normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
     faces = np.asarray(mesh.regular_faces, dtype=np.int64)
     ids = np.asarray(vertices, dtype=np.int64)
-    transfer, ao, bent = _traced(
+    transfer, ao, bent = trace_transfer(
         points, normals, faces, settings, threads, None, None, ids=ids, scene=scene
     )
     if settings.mode == "unshadowed+ao":
@@ -321,9 +333,13 @@ def bake_vertices(
     return transfer, ao, bent
 
 
-def _traced(
+def trace_transfer(
     points, normals, faces, settings: BakeSettings, threads, progress, cancel, ids=None, scene=None
 ):
+    """Transfer (V, n) or None, AO (V,), bent normals (V, 3) of vertices ``ids`` (all).
+
+    The traced bake's work: chunks of :func:`chunk_size` vertices on ``threads`` workers.
+    """
     own_scene = scene is None
     scene = RayScene(points, faces) if own_scene else scene
     plan = RayPlan(points, normals, settings, ids)

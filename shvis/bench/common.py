@@ -35,7 +35,9 @@ def best_time(fn: Callable[[], Any], repeat: int = 5, number: int = 1) -> float:
 
 
 #: Libraries whose versions decide the numbers.
-LIBRARIES = ("numpy", "scipy", "vtk", "pyvista", "embreex", "OpenEXR", "PyQt5", "matplotlib")
+LIBRARIES = (
+    "numpy", "scipy", "vtk", "pyvista", "embreex", "OpenEXR", "PyQt5", "matplotlib", "distributed",
+)  # fmt: skip
 
 
 def time_stats(fn: Callable[[], Any], repeat: int = 3, warmup: bool = True) -> dict[str, float]:

@@ -1,7 +1,8 @@
 """``shvis bench report``: the benchmark JSON files turned into one Markdown report.
 
 Every number in the report is read from a suite's JSON (``sh.json``, ``env.json``,
-``bake.json``, ``render.json``, ``app.json``, ``hybrid.json``, ``accuracy.json``); nothing
+``bake.json``, ``render.json``, ``app.json``, ``hybrid.json``, ``accuracy.json``,
+``scale.json``); nothing
 is measured here, so the same JSON always gives the same bytes. Charts are linked from the
 results folder, relative to the report. The thesis' own timings (sashimi, 2004) are the
 only constants.
@@ -21,7 +22,7 @@ from shvis.bench.render import SIZE as SIZE_OF_RENDER
 from shvis.io_utils import atomic_path
 
 #: The suites in report order, with the JSON each one writes.
-SUITES = ("sh", "env", "bake", "render", "app", "hybrid", "accuracy")
+SUITES = ("sh", "env", "bake", "render", "app", "hybrid", "accuracy", "scale")
 
 
 def sig(x: float, digits: int = 3) -> str:
@@ -540,6 +541,34 @@ def _accuracy(d: dict, rel: str) -> list[str]:
     return out + _charts(rel, ["accuracy_pareto.png"])
 
 
+def _scale(d: dict, rel: str) -> list[str]:
+    out = ["## Baking on Dask workers — `shvis bench scale`", "", *_machine(d)]
+    st = d["settings"]
+    out += [
+        f"A blob baked at lmax {st['lmax']}, {st['mode']}, {st['rays']} rays on a fresh "
+        f"`LocalCluster` of W one-thread worker processes (the same result as the local "
+        f"bake, bit for bit); W = 0 is the local bake on {d['cores']} threads. This machine "
+        f"has {d['cores']} cores: beyond W = {d['cores']} the processes share them.",
+        "",
+    ]
+    rows = [
+        [f"{c['vertices']:,}", c["workers"] or "local", stats(c["seconds"], secs)]
+        for c in d["cases"]
+    ]
+    out += table(["vertices", "workers", "min / median / max"], rows)
+    m = d["model"]
+    ext = ", ".join(f"{w} workers {secs(t)}" for w, t in m["extrapolated"].items())
+    out += [
+        f"Model `T = t0 + s V / min(W, cores)` fitted to the Dask cases: t0 = {secs(m['t0'])}, "
+        f"s = {sig(m['seconds_per_vertex'] * 1e6)} µs per vertex on one core (largest "
+        f"relative misfit {pct(m['fit_residual_max'])}). Extrapolated to "
+        f"{m['extrapolated_vertices']:,} vertices on a cluster of such cores, one task "
+        f"slot each (no network, no stragglers: a lower bound on the time): {ext}.",
+        "",
+    ]
+    return out + _charts(rel, ["scale.png"])
+
+
 _SECTIONS: dict[str, Callable[[dict, str], list[str]]] = {
     "sh": _sh,
     "env": _env,
@@ -548,6 +577,7 @@ _SECTIONS: dict[str, Callable[[dict, str], list[str]]] = {
     "app": _app,
     "hybrid": _hybrid,
     "accuracy": _accuracy,
+    "scale": _scale,
 }
 
 

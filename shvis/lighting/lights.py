@@ -22,10 +22,13 @@ The rule, on the lat-long image (a cube map is converted first):
 4. The ``max_lights`` brightest components by excess flux become lights; the others stay
    in the residual.
 5. Ringing: :meth:`LightSplit.residual_sh` is the residual's projection, windowed by the
-   weakest Lanczos window whose reconstruction is non-negative
-   (:func:`shvis.sh.windowing.dering`) -- the residual's SH must not go negative where the
-   map is not (a hard horizon does that at lmax 8). Without ringing it is the plain
-   projection.
+   weakest Lanczos window under which the *irradiance* it gives (the clamped-cosine
+   convolution: what every diffuse picture shows) is non-negative everywhere
+   (:func:`shvis.sh.windowing.dering` of the irradiance coefficients, the same per-band
+   factors applied to the radiance). Without ringing it is the plain projection. Not the
+   radiance: a residual still holding lamps beyond ``max_lights`` rings in radiance at
+   any lmax, and windowing that away blurred the night scene of ``shvis bench accuracy``
+   from 0.54 % to 7.3 % irradiance error at lmax 8; its irradiance stays positive.
 
 Directions are in the world frame (the environment's orientation applied), so lights and
 residual turn together: ``split.rotated(R)`` = the split of ``env.rotated(R)``.
@@ -42,8 +45,9 @@ from scipy.sparse.csgraph import connected_components
 
 from shvis.lighting.environment import Environment
 from shvis.lighting.frames import latlong_directions, latlong_row_solid_angles
+from shvis.lighting.irradiance import irradiance_sh
 from shvis.lighting.tonemap import REC709
-from shvis.sh.windowing import dering
+from shvis.sh.windowing import apply_window, dering
 
 #: Threshold = this many times the solid-angle-weighted median luminance.
 THRESHOLD_FACTOR = 20.0
@@ -83,7 +87,9 @@ class LightSplit:
 
     def residual_sh(self, lmax: int) -> np.ndarray:
         """World-frame SH (n^2, 3) of the residual, de-rung (module docstring, rule 5)."""
-        return dering(self.residual.project(lmax)).coeffs
+        coeffs = self.residual.project(lmax)
+        factors = dering(irradiance_sh(coeffs)).factors
+        return apply_window(coeffs, factors)
 
     def rotated(self, R: np.ndarray) -> LightSplit:
         """Lights and residual turned together by ``R``."""

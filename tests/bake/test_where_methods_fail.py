@@ -12,7 +12,7 @@ from shvis.bake.shade import model_irradiance
 from shvis.lighting import synthetic as S
 from shvis.lighting.environment import Environment
 from shvis.lighting.frames import latlong_directions, latlong_row_solid_angles
-from shvis.lighting.irradiance import irradiance_reference
+from shvis.lighting.irradiance import irradiance_reference, irradiance_sh
 from shvis.lighting.lights import extract_lights
 from shvis.sh.windowing import reconstruction_minimum
 
@@ -57,9 +57,9 @@ def test_a_sun_straddling_the_horizon_lights_the_plane_by_its_upper_part_only(el
     shadows.close()
 
 
-def test_the_residual_of_a_hard_horizon_is_de_rung_to_non_negative():
-    """Sky 1 above, black ground below, and a sun: at lmax 8 the residual's plain
-    projection goes negative below the horizon; residual_sh's window keeps it >= 0."""
+def test_the_residual_of_a_hard_horizon_is_de_rung_to_non_negative_irradiance():
+    """Sky 1 above, black ground below, and a sun: the residual's plain projection makes
+    the irradiance of a downward surface (truly 0) negative; residual_sh's window does not."""
     sun = unit((0.3, 0.8, 0.5))
     env = texel_map(
         lambda w: (
@@ -72,12 +72,25 @@ def test_the_residual_of_a_hard_horizon_is_de_rung_to_non_negative():
     )
     split = extract_lights(env)
     assert len(split.lights) == 1
+    for lmax in (2, 4, 8):
+        raw = split.residual.project(lmax)
+        assert reconstruction_minimum(irradiance_sh(raw)) < -1e-7
+        windowed = split.residual_sh(lmax)
+        assert reconstruction_minimum(irradiance_sh(windowed)) > -1e-8  # dering's floor
+        np.testing.assert_allclose(windowed[0], raw[0])  # the flux (DC) is untouched
+
+
+def test_unextracted_lamps_are_not_blurred_by_the_ringing_rule():
+    """Lamps beyond max_lights ring in radiance, not in irradiance: no window, the
+    residual's SH is its plain projection (windowing radiance would cost accuracy)."""
+    rng = np.random.default_rng(4)
+    sky = S.constant(0.01)
+    for _ in range(24):
+        sky = sky + S.cap(unit(rng.normal(size=3)), 1.0, float(rng.uniform(50, 400)))
+    split = extract_lights(sky.to_environment(1024), max_lights=8)
     raw = split.residual.project(8)
-    assert reconstruction_minimum(raw) < -0.01
-    windowed = split.residual_sh(8)
-    assert reconstruction_minimum(windowed) > -1e-6
-    # the window only blurs: the DC term (the residual's flux) is untouched
-    np.testing.assert_allclose(windowed[0], raw[0])
+    assert reconstruction_minimum(raw) < 0  # the radiance rings
+    np.testing.assert_array_equal(split.residual_sh(8), raw)
 
 
 def test_more_lamps_than_lights_keep_the_rest_in_the_residual_with_the_flux():
