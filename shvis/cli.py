@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import logging
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -191,7 +190,7 @@ def _dask_client(args: argparse.Namespace):
     if args.workers is None and args.scheduler is None:
         yield None
         return
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     if args.scheduler is not None:
         try:
@@ -203,16 +202,9 @@ def _dask_client(args: argparse.Namespace):
         return
     if args.workers < 1:
         raise UserError(f"--workers must be >= 1, got {args.workers}")
-    with (
-        LocalCluster(
-            n_workers=args.workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        ) as cluster,
-        Client(cluster) as client,
-    ):
+    from shvis.bake.distributed import local_client
+
+    with local_client(args.workers) as client:
         yield client
 
 

@@ -17,7 +17,10 @@ Interreflected bakes need every vertex's hits at once and are refused.
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import threading
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -126,3 +129,23 @@ def traced_on_dask(
     finally:
         client.cancel(futures)
     return transfer, ao, bent
+
+
+@contextlib.contextmanager
+def local_client(workers: int) -> Iterator:
+    """A ``distributed.Client`` of a fresh LocalCluster: ``workers`` one-thread processes."""
+    from distributed import Client, LocalCluster
+
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    with (
+        LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        yield client

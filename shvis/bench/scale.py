@@ -14,7 +14,6 @@ core), extrapolates to a cluster of W machines of this core's speed, one task sl
 
 from __future__ import annotations
 
-import logging
 import os
 from pathlib import Path
 
@@ -22,6 +21,7 @@ import numpy as np
 
 from shvis.bake import bake
 from shvis.bake import generate as G
+from shvis.bake.distributed import local_client
 from shvis.bench.common import new_figure, save_figure, time_stats, write_json
 
 WORKERS = (1, 2, 4)
@@ -33,8 +33,6 @@ EXTRAPOLATE_VERTICES = 10_000_000
 
 def measure(quick: bool) -> dict:
     """Times per worker count and mesh size, the local baseline, and the fitted model."""
-    from distributed import Client, LocalCluster
-
     sizes = (20_000,) if quick else (50_000, 200_000)
     repeat = 1 if quick else 2
     cores = os.cpu_count() or 1
@@ -44,16 +42,7 @@ def measure(quick: bool) -> dict:
         local = time_stats(lambda m=mesh: bake(m, **SETTINGS), repeat=repeat, warmup=False)
         cases.append({"vertices": mesh.n_points, "workers": 0, "seconds": local})
         for w in WORKERS:
-            with (
-                LocalCluster(
-                    n_workers=w,
-                    threads_per_worker=1,
-                    processes=True,
-                    dashboard_address=None,
-                    silence_logs=logging.ERROR,
-                ) as cluster,
-                Client(cluster) as client,
-            ):
+            with local_client(w) as client:
                 stats = time_stats(
                     lambda m=mesh, c=client: bake(m, **SETTINGS, client=c),
                     repeat=repeat,
