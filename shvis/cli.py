@@ -19,7 +19,7 @@ from shvis.bake.settings import SCHEMES
 from shvis.lighting.tonemap import OPERATORS, SRGB
 
 LAYOUT_CHOICES = ("latlong", "hcross", "vcross", "vstrip", "hstrip")
-BENCH_SUITES = ("sh", "env", "bake", "render", "app", "hybrid", "accuracy", "scale")
+BENCH_SUITES = ("sh", "env", "bake", "render", "app", "hybrid", "accuracy", "scale", "keyframes")
 VIEW_CHOICES = ("+x", "-x", "+y", "-y", "+z", "-z", "iso")
 
 #: Options whose values may start with "-" (``--view -x``, ``--rotate-env -30,0,0``);

@@ -2,7 +2,7 @@
 
 Every number in the report is read from a suite's JSON (``sh.json``, ``env.json``,
 ``bake.json``, ``render.json``, ``app.json``, ``hybrid.json``, ``accuracy.json``,
-``scale.json``); nothing
+``scale.json``, ``keyframes.json``); nothing
 is measured here, so the same JSON always gives the same bytes. Charts are linked from the
 results folder, relative to the report. The thesis' own timings (sashimi, 2004) are the
 only constants.
@@ -22,7 +22,7 @@ from shvis.bench.render import SIZE as SIZE_OF_RENDER
 from shvis.io_utils import atomic_path
 
 #: The suites in report order, with the JSON each one writes.
-SUITES = ("sh", "env", "bake", "render", "app", "hybrid", "accuracy", "scale")
+SUITES = ("sh", "env", "bake", "render", "app", "hybrid", "accuracy", "scale", "keyframes")
 
 
 def sig(x: float, digits: int = 3) -> str:
@@ -569,6 +569,44 @@ def _scale(d: dict, rel: str) -> list[str]:
     return out + _charts(rel, ["scale.png"])
 
 
+def _keyframes(d: dict, rel: str) -> list[str]:
+    out = ["## Keyframed transfer of a moving part — `shvis bench keyframes`", "", *_machine(d)]
+    st = d["settings"]
+    lo, hi = d["range_deg"]
+    out += [
+        f"The generated hinged box ({d['vertices']:,} vertices), its lid swinging over "
+        f"{lo:g}–{hi:g}°, baked at lmax {st['lmax']}, {st['rays']} rays; at the "
+        "angles half-way between keyframes the interpolated bake against a bake at that "
+        "exact angle (mean |ΔE| / mean E under the sun sky). A keyframe equals the bake at "
+        f"its pose bit for bit: {'yes' if d['keyframe_is_exact_bake'] else 'NO'}.",
+        "",
+    ]
+    out += table(
+        ["spacing", "keyframes", "mean error", "worst mid-angle"],
+        [
+            [f"{r['spacing_deg']:g}°", r["keyframes"], pct(r["mean"]), pct(r["max"])]
+            for r in d["spacings"]
+        ],
+    )
+    out += [
+        "PCA of the 5° set (mean + k components per coefficient), error against all of it:",
+        "",
+        *table(
+            ["components", "floats stored", "of the full set", "mean error"],
+            [
+                [
+                    p["components"],
+                    f"{p['floats']:,}",
+                    pct(p["floats"] / p["raw_floats"]),
+                    pct(p["mean"]),
+                ]
+                for p in d["pca_5deg"]
+            ],
+        ),  # fmt: skip
+    ]
+    return out + _charts(rel, ["keyframes.png"])
+
+
 _SECTIONS: dict[str, Callable[[dict, str], list[str]]] = {
     "sh": _sh,
     "env": _env,
@@ -578,6 +616,7 @@ _SECTIONS: dict[str, Callable[[dict, str], list[str]]] = {
     "hybrid": _hybrid,
     "accuracy": _accuracy,
     "scale": _scale,
+    "keyframes": _keyframes,
 }
 
 
