@@ -2,12 +2,14 @@
 //
 // Replaces VTK::Color::Impl of VTK's polydata vertex shader (the tag is kept first).
 // Slots: T in 0 .. n-1, AO in n, the bent normal in n+1 .. n+3, then one visibility per
-// extracted light (${lights}: sh_lights_impl.glsl, empty without lights). The colour is tonemapped
+// extracted light (${lights}: sh_lights_impl.glsl, empty without lights); a keyframed
+// bake adds the second keyframe's T, AO and bent normal (${blend}: sh_blend_impl.glsl). The colour is tonemapped
 // per vertex and interpolated, as VTK colours vertex scalars; the AO mode shows AO itself
 // as the display value; band and coefficient views (signed) use the diverging map.
 //VTK::Color::Impl
   float shvisT[${n_slots}];
 ${gather}
+${blend}
   float shvisAo = max(shvisT[${n_coeffs}], 0.0);
   vec3 shvisRadiance = vec3(0.0);
   if (shvisKind == 2)

@@ -43,10 +43,12 @@ def _demo(args: argparse.Namespace) -> int:
     if needs_virtual_display():
         shot = args.screenshot or DEMO_SCREENSHOT
         print(f"no display: running the workbench under Xvfb, saving {shot}")
-        return rerun_under_xvfb(["demo", "--screenshot", str(shot)])
+        return rerun_under_xvfb(
+            ["demo", "--screenshot", str(shot), *(["--lid"] if args.lid else [])]
+        )
     from shvis.app.main import run_workbench
 
-    return run_workbench([], None, args.screenshot, demo=True)
+    return run_workbench([], None, args.screenshot, demo=not args.lid, lid=args.lid)
 
 
 def _view(args: argparse.Namespace) -> int:
@@ -425,6 +427,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="instead: write the SH basis lobes picture to this PNG",
     )
     demo.add_argument("--lmax", type=int, default=4, help="bands of --lobes (default: 4)")
+    demo.add_argument(
+        "--lid",
+        action="store_true",
+        help="the keyframe demo: a box whose hinged lid the pose slider swings",
+    )
     demo.set_defaults(func=_demo)
 
     view = sub.add_parser("view", help="the workbench with your meshes and environment")

@@ -15,6 +15,11 @@ from pathlib import Path
 DEMO_SCREENSHOT = Path("out") / "demo" / "workbench.png"
 #: The demo bake: enough bands for a visible sun shadow, enough rays for a quiet ground.
 DEMO_BAKE = {"lmax": 6, "mode": "shadowed", "rays": 256, "scheme": "fibonacci"}
+#: The keyframe demo: a box whose lid swings 0-120 degrees, a keyframe every 10 degrees
+#: (``shvis bench keyframes``: 10 degrees keeps mid-angle errors to a few per cent).
+LID_ANGLES = tuple(range(0, 121, 10))
+LID_BAKE = {"lmax": 4, "mode": "shadowed", "rays": 128, "scheme": "fibonacci"}
+LID_POSE = 55.0
 
 
 def needs_virtual_display() -> bool:
@@ -42,9 +47,11 @@ def run_workbench(
     demo: bool = False,
     response: str | None = None,
     import_options: dict | None = None,
+    lid: bool = False,
 ) -> int:
     """Open the window; with ``screenshot``, save it once everything is baked and exit.
 
+    ``lid``: the keyframe demo (a box with a hinged lid, posed by the *pose* slider);
     ``response``: an HDR Shop camera response curve (``.m``) to tonemap with;
     ``import_options``: ``orient`` and ``up`` for the meshes opened (see
     :mod:`shvis.bake.orient`).
@@ -104,6 +111,14 @@ def run_workbench(
     if demo:
         pending["n"] += 1
         window.start_bake(demo_scene(), "demo", BakeSettings(**DEMO_BAKE))
+    if lid:
+        from shvis.bake.keyframes import hinged_box
+
+        pending["n"] += 1
+        box, hinge = hinged_box()
+        window.start_keyframe_bake(
+            box, 1, hinge, LID_ANGLES, BakeSettings(**LID_BAKE), "hinged box", LID_POSE
+        )
     for path in meshes:
         opened = window.open_mesh(path)
         if isinstance(opened, BakeJob):

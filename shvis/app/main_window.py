@@ -43,7 +43,7 @@ from shvis.app.panels.sparsity import SparsityPanel
 from shvis.app.panels.spectrum import SpectrumPanel
 from shvis.app.task_job import TaskJob
 from shvis.app.view import SceneView
-from shvis.bake import load_mesh
+from shvis.bake import BakeCancelled, load_mesh
 from shvis.bake.display import AUTO, PLAIN_MODES
 from shvis.bake.mesh_io import MESH_SUFFIXES
 from shvis.bake.orient import ORIENT_MODES, UP_AXES
@@ -561,6 +561,35 @@ class MainWindow(QMainWindow):
         self._progress = dialog
         dialog.show()
         job.start()
+        return job
+
+    def start_keyframe_bake(
+        self, mesh, part: int, hinge, angles, settings: BakeSettings, name: str, pose: float = 0.0
+    ) -> TaskJob:
+        """Bake ``mesh`` at every ``angles`` of ``part`` about ``hinge`` off the GUI thread.
+
+        The keyframed mesh joins the scene posed at ``pose`` (the pose slider moves it).
+        """
+        from dataclasses import asdict
+
+        from shvis.bake.keyframes import bake_keyframes
+
+        def work(progress, cancel):
+            def each(done, total):
+                if cancel():
+                    raise BakeCancelled("bake cancelled")
+                progress(done, total)
+
+            return bake_keyframes(mesh, part, hinge, angles, progress=each, **asdict(settings))
+
+        def done(keyframes) -> None:
+            try:
+                self.model.add_mesh(MeshEntry(name, None, keyframes=keyframes, pose=pose))
+            except Exception as exc:  # the model is as it was; say why
+                self.show_error("Cannot show the bake", f"{name}: {exc}")
+
+        job = self.start_task(work, name, "Baking keyframes of")
+        job.succeeded.connect(done)
         return job
 
     def trace_reference(self, missing_only: bool = False) -> TaskJob | None:

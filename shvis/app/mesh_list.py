@@ -2,14 +2,16 @@
 
 One row per :class:`~shvis.app.model.MeshEntry` (checkbox: visible). Below the list, the
 selected mesh's bake settings (band limit, mode, rays and scheme, vertices) and what
-loading and baking said about its file. Changes go through the model; the widget follows
-the model's ``meshes``, ``selection`` and ``visibility`` events.
+loading and baking said about its file; for a keyframed mesh a *pose* slider (degrees).
+Changes go through the model; the widget follows the model's ``meshes``, ``selection``,
+``visibility`` and ``pose`` events.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 
+import numpy as np
 from PyQt5.QtCore import Qt
 from PyQt5.QtWidgets import (
     QHBoxLayout,
@@ -17,6 +19,7 @@ from PyQt5.QtWidgets import (
     QListWidget,
     QListWidgetItem,
     QPushButton,
+    QSlider,
     QVBoxLayout,
     QWidget,
 )
@@ -67,9 +70,17 @@ class MeshListPanel(QWidget):
             button.clicked.connect(lambda _=False, s=slot: s())
             buttons.addWidget(button)
             self.buttons[text] = button
+        self.pose_label = QLabel("pose")
+        self.pose = QSlider(Qt.Horizontal)
+        self.pose.setToolTip("The moving part's angle: the shader blends the two keyframes")
+        self.pose.valueChanged.connect(self._pose_moved)
+        pose_row = QHBoxLayout()
+        pose_row.addWidget(self.pose_label)
+        pose_row.addWidget(self.pose, 1)
         layout = QVBoxLayout(self)
         layout.addWidget(self.list, 1)
         layout.addLayout(buttons)
+        layout.addLayout(pose_row)
         layout.addWidget(self.info)
         self.list.currentRowChanged.connect(self._row_chosen)
         self.list.itemChanged.connect(self._item_changed)
@@ -77,6 +88,7 @@ class MeshListPanel(QWidget):
             "meshes": self.refresh,
             "selection": self.refresh,
             "visibility": self.refresh,
+            "pose": self._sync_pose,
         }
         for name, slot in self._slots.items():
             getattr(model.events, name).connect(slot)
@@ -101,6 +113,29 @@ class MeshListPanel(QWidget):
         self.info.setText(describe(entry) if entry is not None else "no mesh: open one")
         for button in self.buttons.values():
             button.setEnabled(entry is not None)
+        self._sync_pose()
+
+    def _sync_pose(self) -> None:
+        """The pose slider: the selected mesh's keyframe range and angle (else disabled)."""
+        entry = self.model.selected_mesh()
+        keyed = entry is not None and entry.keyframes is not None
+        self.pose.blockSignals(True)
+        try:
+            if keyed:
+                angles = entry.keyframes.angles
+                self.pose.setRange(int(np.floor(angles.min())), int(np.ceil(angles.max())))
+                self.pose.setValue(int(round(entry.pose)))
+                self.pose_label.setText(f"pose {entry.pose:.0f}°")
+        finally:
+            self.pose.blockSignals(False)
+        self.pose.setEnabled(keyed)
+        self.pose_label.setEnabled(keyed)
+        if not keyed:
+            self.pose_label.setText("pose")
+
+    def _pose_moved(self, value: int) -> None:
+        if self.model.selected is not None:
+            self.model.set_pose(self.model.selected, float(value))
 
     def _row_chosen(self, row: int) -> None:
         if 0 <= row < len(self.model.meshes) and row != self.model.selected:

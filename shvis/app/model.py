@@ -15,6 +15,7 @@ import pyvista as pv
 from psygnal import Signal, SignalGroup
 
 from shvis.bake.display import DisplayState, mode_fits
+from shvis.bake.keyframes import KeyframeBake
 from shvis.bake.reference import ReferenceIrradiance
 from shvis.bake.settings import transfer_lmax
 from shvis.lighting import Environment
@@ -39,6 +40,7 @@ class SceneEvents(SignalGroup):
     meshes = Signal()  # a mesh was added, replaced or removed
     selection = Signal()
     visibility = Signal()  # a mesh was shown or hidden
+    pose = Signal()  # a keyframed mesh's moving part was posed
 
 
 @dataclass
@@ -51,8 +53,13 @@ class MeshEntry:
     rotation: np.ndarray = field(default_factory=lambda: np.eye(3))  # object -> world
     visible: bool = True
     warnings: tuple[str, ...] = ()  # what loading and baking said about the file
+    #: A keyframed bake of a moving part; ``baked`` is then its bake at ``pose`` (degrees).
+    keyframes: KeyframeBake | None = None
+    pose: float = 0.0
 
     def __post_init__(self) -> None:
+        if self.keyframes is not None:
+            self.baked = self.keyframes.at(self.pose)
         transfer_lmax(self.baked)  # an (N, n) transfer, or ValueError before it joins
         self.rotation = np.asarray(self.rotation, dtype=np.float64)
 
@@ -309,6 +316,21 @@ class SceneModel:
         old = entry.visible
         entry.visible = bool(visible)
         self._transaction(lambda: setattr(entry, "visible", old), self.events.visibility)
+
+    def set_pose(self, index: int, angle_deg: float) -> None:
+        """Pose mesh ``index``'s keyframed part at ``angle_deg`` (its bake follows)."""
+        self._check_index(index)
+        entry = self.meshes[index]
+        if entry.keyframes is None:
+            raise ValueError(f"mesh {entry.name} has no keyframes to pose")
+        old = (entry.pose, entry.baked)
+        entry.pose = float(angle_deg)
+        entry.baked = entry.keyframes.at(entry.pose)
+
+        def undo() -> None:
+            entry.pose, entry.baked = old
+
+        self._transaction(undo, self.events.pose)
 
     def set_mesh_rotation(self, index: int, R: np.ndarray) -> None:
         """Record that mesh ``index`` was turned by ``R`` (its light follows)."""

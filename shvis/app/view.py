@@ -31,6 +31,7 @@ class SceneView:
             "meshes": self.on_meshes,
             "selection": self.on_selection,
             "visibility": self.on_visibility,
+            "pose": self.on_pose,
         }
         for name, slot in self._slots.items():
             getattr(model.events, name).connect(slot)
@@ -131,6 +132,8 @@ class SceneView:
                         self.mesh_state(index),
                         lights=lights,
                         reference=self.model.reference(index),
+                        keyframes=entry.keyframes,
+                        pose=entry.pose,
                     )
                     ctrl.set_rotation(entry.rotation, render=False)
                     built.append(ctrl)
@@ -149,6 +152,13 @@ class SceneView:
         elif grew:
             self.plotter.reset_camera(render=False)  # a mesh joined: keep every mesh in view
         self.on_selection()
+
+    def on_pose(self) -> None:
+        """Move every keyframed mesh's part to its pose (the shader blends the keyframes)."""
+        for ctrl, entry in zip(self.meshes, self.model.meshes, strict=False):
+            if entry.keyframes is not None and ctrl.pose != entry.pose:
+                ctrl.set_pose(entry.pose, render=False)
+        self.plotter.render()
 
     def on_visibility(self, render: bool = True) -> None:
         """Show exactly the meshes the model marks visible."""

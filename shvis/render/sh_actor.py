@@ -18,6 +18,13 @@ per light after the bent normal, traced by Embree
 whenever a light's direction in the object frame changes, and uploaded with the vertex data.
 The number of lights is part of the program (like lmax); their irradiance is a uniform.
 
+Keyframed bakes (:class:`~shvis.bake.keyframes.KeyframeBake`: a part moving on a hinge)
+upload the two keyframes around the pose as two slot sets and blend them in the shader by
+the uniform ``shvisBlend`` (``shaders/sh_blend_impl.glsl``); :meth:`SHMeshController.set_pose`
+moves the part's points, sets the blend and re-uploads the sets only when the pose crosses
+a keyframe. The CPU reference interpolates the same keyframes in numpy
+(:meth:`~shvis.bake.keyframes.KeyframeBake.at`).
+
 Frames: the transfer lives in the mesh's object frame. With the object turned by
 ``R_obj`` (the actor's orientation) the light it needs is ``L' = rotate(L, R_obj^T)``
 where ``L`` are world-frame light coefficients (``Environment.project`` already includes
@@ -35,6 +42,7 @@ from vtkmodules.vtkRenderingCore import vtkActor, vtkTexture
 from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLPolyDataMapper
 
 from shvis.bake.display import CPU_KINDS, KIND_IDS, DisplayState, coefficient_mask
+from shvis.bake.keyframes import KeyframeBake
 from shvis.bake.light_visibility import LightShadows
 from shvis.bake.reference import ReferenceIrradiance
 from shvis.bake.settings import bake_mode_of, transfer_of
@@ -100,8 +108,13 @@ def max_gpu_lmax(limits: GLLimits) -> int:
     return lmax
 
 
-def check_gpu_fit(lmax: int, n_points: int, limits: GLLimits, path: str, n_lights: int = 0) -> str:
-    """The path (``"attributes"`` or ``"texture"``) lmax (and ``n_lights``) take here.
+def check_gpu_fit(
+    lmax: int, n_points: int, limits: GLLimits, path: str, n_lights: int = 0, blended: int = 0
+) -> str:
+    """The path (``"attributes"`` or ``"texture"``) lmax takes here.
+
+    ``n_lights`` extracted lights and ``blended`` slots of a second keyframe add to the
+    vertex data.
 
     Raises ``ValueError`` saying why this context cannot show it, with the estimate and
     the limit.
@@ -118,7 +131,7 @@ def check_gpu_fit(lmax: int, n_points: int, limits: GLLimits, path: str, n_light
             f"components; this OpenGL context has {limits.vertex_uniform_components} "
             f"(lmax <= {max_gpu_lmax(limits)} here)"
         )
-    chunks = n_chunks_for(lmax, n_lights)
+    chunks = n_chunks_for(lmax, n_lights + blended)
     max_attr = limits.vertex_attribs - 2  # position and normal
     if path == "auto":
         path = "attributes" if chunks <= max_attr else "texture"
@@ -195,7 +208,13 @@ class SHMeshController:
         path: str = "auto",
         lights: tuple[DirectionalLight, ...] = (),
         reference: ReferenceIrradiance | None = None,
+        keyframes: KeyframeBake | None = None,
+        pose: float = 0.0,
     ) -> None:
+        self.keyframes = keyframes
+        self._pose = float(pose)
+        if keyframes is not None:
+            baked = keyframes.at(self._pose)
         transfer = transfer_of(baked)
         self.plotter = plotter
         self.baked = baked
@@ -224,6 +243,11 @@ class SHMeshController:
     def lights(self) -> tuple[DirectionalLight, ...]:
         """The extracted lights (world frame) added to the SH light."""
         return self._lights_world
+
+    @property
+    def pose(self) -> float:
+        """The keyframed part's angle (degrees; 0 without keyframes)."""
+        return self._pose
 
     @property
     def reference(self) -> ReferenceIrradiance | None:
@@ -343,8 +367,14 @@ class SHMeshController:
         shown = self._resolve(new_state, lmax_of(new_light.shape[0]))
         rebuild = shown.lmax != self.lmax or len(new_lights) != self._built_lights
         if rebuild:
+            blended = (shown.lmax + 1) ** 2 + EXTRA_SLOTS if self.keyframes is not None else 0
             check_gpu_fit(
-                shown.lmax, self.baked.n_points, self.limits, self.path_request, len(new_lights)
+                shown.lmax,
+                self.baked.n_points,
+                self.limits,
+                self.path_request,
+                len(new_lights),
+                blended,
             )
         if shown.parsed.kind == "error":
             if new_reference is None:
@@ -388,6 +418,28 @@ class SHMeshController:
         self._reference = None
         if self.shown.parsed.kind == "error":
             self.update(state=self.state.replace(mode="sh_ao"), render=render)
+
+    def set_pose(self, angle_deg: float, render: bool = True) -> None:
+        """Move the keyframed part to ``angle_deg`` and blend the keyframes around it."""
+        if self.keyframes is None:
+            raise ValueError("this mesh has no keyframes to pose")
+        self._pose = float(angle_deg)
+        self.baked = self.keyframes.at(self._pose)
+        self._poly.points = np.asarray(self.baked.points)
+        if self._cpu_actor is not None:
+            self._cpu_mesh.points = np.asarray(self.baked.points)
+        if self._lights_world:  # the geometry moved: the lights' shadows with it
+            self.shadows.close()
+            self.shadows = LightShadows(self.baked)
+        self._reference = None  # the reference was traced for another pose
+        if self.shown.parsed.kind == "error":
+            self.state, self.shown = (
+                self.state.replace(mode="sh_ao"),
+                self.shown.replace(mode="sh_ao"),
+            )
+        self._apply_uniforms()
+        if render:
+            self.plotter.render()
 
     def set_rotation(self, R: np.ndarray, render: bool = True) -> None:
         """Turn the object by ``R`` (about its origin); the light follows as ``R^T``."""
@@ -440,7 +492,10 @@ class SHMeshController:
     def _install(self, lmax: int) -> None:
         """Build the program for ``lmax`` and swap it in for the old actor."""
         n_lights = len(self._lights_world)
-        path = check_gpu_fit(lmax, self.baked.n_points, self.limits, self.path_request, n_lights)
+        blended = (lmax + 1) ** 2 + EXTRA_SLOTS if self.keyframes is not None else 0
+        path = check_gpu_fit(
+            lmax, self.baked.n_points, self.limits, self.path_request, n_lights, blended
+        )
         old = self.actor
         actor = self._build(lmax, path, n_lights)
         self._built_lmax, self._built_lights, self.path = lmax, n_lights, path
@@ -456,13 +511,15 @@ class SHMeshController:
 
     def _build(self, lmax: int, path: str, n_lights: int) -> vtkActor:
         n = (lmax + 1) ** 2
-        chunks = n_chunks_for(lmax, n_lights)
-        t = transfer_of(self.baked).astype(np.float32)[:, :n]
+        blended = n + EXTRA_SLOTS if self.keyframes is not None else 0
+        chunks = n_chunks_for(lmax, n_lights + blended)
         slots = np.zeros((self.baked.n_points, chunks * 4), dtype=np.float32)
-        slots[:, :n] = t
-        slots[:, n] = np.asarray(self.baked.point_data["ao"], dtype=np.float32)
-        slots[:, n + 1 : n + 4] = np.asarray(self.baked.point_data["bent_normal"], np.float32)
         self._slots, self._first_light_slot = slots, n + EXTRA_SLOTS
+        self._second_set = n + EXTRA_SLOTS + n_lights  # keyframe j's T, AO, bent
+        if self.keyframes is None:
+            self._write_set(0, transfer_of(self.baked), self.baked["ao"], self.baked["bent_normal"])
+        else:
+            self._bracket = self._write_keyframes(n)
         self._shown_visibility = None  # uploaded by _apply_uniforms
         poly = pv.PolyData(self.baked.points, self.baked.faces)
         poly.point_data["Normals"] = np.asarray(self.baked.point_data["Normals"], np.float32)
@@ -510,6 +567,11 @@ class SHMeshController:
                 )
                 if n_lights
                 else "",
+                blend=render_shader(
+                    "sh_blend_impl.glsl", n_blend=str(blended), second=str(self._second_set)
+                )
+                if blended
+                else "",
             ),
             False,
         )
@@ -536,6 +598,12 @@ class SHMeshController:
         u.SetUniformf("shvisScale", state.sh_scale)
         u.SetUniform3f("shvisAlbedo", list(state.albedo))
         tonemap_uniforms(u, state)
+        if self.keyframes is not None:
+            i, j, t = self.keyframes.bracket(self._pose)
+            if (i, j) != self._bracket:
+                self._bracket = self._write_keyframes(self.n)
+                self._upload_slots(0, self._slots.shape[1])
+            u.SetUniformf("shvisBlend", t)
         if self._built_lights:
             self._upload_visibility(self.visibility())
             local = self.local_lights()
@@ -545,6 +613,24 @@ class SHMeshController:
         self.response.show(state.response)
         self._show_cpu(parsed.kind in CPU_KINDS)
 
+    def _write_set(self, first: int, transfer, ao, bent) -> None:
+        """Write one set of T, AO and bent normal into the slots from slot ``first``."""
+        n = self._first_light_slot - EXTRA_SLOTS
+        slots = self._slots
+        slots[:, first : first + n] = np.asarray(transfer, np.float32).reshape(len(slots), -1)[
+            :, :n
+        ]
+        slots[:, first + n] = np.asarray(ao, dtype=np.float32)
+        slots[:, first + n + 1 : first + n + 4] = np.asarray(bent, np.float32)
+
+    def _write_keyframes(self, n: int) -> tuple[int, int]:
+        """Both keyframes around the pose into the slots; returns their indices."""
+        kf = self.keyframes
+        i, j, _ = kf.bracket(self._pose)
+        self._write_set(0, kf.transfer[i], kf.ao[i], kf.bent[i])
+        self._write_set(self._second_set, kf.transfer[j], kf.ao[j], kf.bent[j])
+        return i, j
+
     def _upload_visibility(self, visibility: np.ndarray) -> None:
         """Write the lights' visibility into the vertex data (only when it changed)."""
         if self._shown_visibility is not None and np.array_equal(
@@ -553,8 +639,13 @@ class SHMeshController:
             return
         first, k = self._first_light_slot, visibility.shape[1]
         self._slots[:, first : first + k] = visibility
+        self._upload_slots(first, k)
+        self._shown_visibility = visibility.copy()
+
+    def _upload_slots(self, first: int, count: int) -> None:
+        """Send slots ``first .. first + count - 1`` of every vertex to the GPU."""
         if self.path == "attributes":
-            for chunk in range(first // 4, (first + k - 1) // 4 + 1):
+            for chunk in range(first // 4, (first + count - 1) // 4 + 1):
                 self._poly.point_data[f"shvis_c{chunk}"] = np.ascontiguousarray(
                     self._slots[:, 4 * chunk : 4 * chunk + 4]
                 )
@@ -564,7 +655,6 @@ class SHMeshController:
             fresh = coefficient_texture(self._slots, width)
             self._texture.SetInputData(fresh.GetInput())
             self._texture.Modified()
-        self._shown_visibility = visibility.copy()
 
     def _cpu_picture(self) -> np.ndarray:
         """The CPU actor's colours (N, 3) uint8: the CPU reference or the error view."""
@@ -622,13 +712,15 @@ def add_sh_mesh(
     path: str = "auto",
     lights: tuple[DirectionalLight, ...] = (),
     reference: ReferenceIrradiance | None = None,
+    keyframes: KeyframeBake | None = None,
     **display,
 ) -> SHMeshController:
     """Add a baked mesh lit by world-frame SH ``light`` (n^2, 3); returns its controller.
 
     ``lights``: extracted lights (world frame) whose shadowed direct term is added (the SH
     light is then the residual's: :func:`shvis.lighting.lights.extract_lights`);
-    ``reference``: every vertex's ray-traced irradiance, for the ``error`` mode.
+    ``reference``: every vertex's ray-traced irradiance, for the ``error`` mode;
+    ``keyframes``: a keyframed bake (``baked`` is then its pose 0 bake, e.g. ``at(0)``).
 
     ``lmax`` defaults to the smaller of the bake's and the light's band limits (with an
     :class:`SHWarning` when they differ; a larger request is clamped with one). Other
@@ -656,5 +748,6 @@ def add_sh_mesh(
         lmax = limit
     state = DisplayState(lmax=lmax, **display)
     return SHMeshController(
-        plotter, baked, light, state, path=path, lights=lights, reference=reference
-    )
+        plotter, baked, light, state, path=path, lights=lights, reference=reference,
+        keyframes=keyframes,
+    )  # fmt: skip

@@ -1,0 +1,43 @@
+"""A keyframed lid on the GPU: the shader's blend of two keyframes = numpy's at every pose."""
+
+import numpy as np
+import pytest
+
+from shvis.bake.keyframes import bake_keyframes, hinged_box
+from shvis.lighting import synthetic as S
+from shvis.render.scene import set_view
+from shvis.render.sh_actor import add_sh_mesh
+from tests.render.conftest import image_diff, shot
+
+
+@pytest.fixture(scope="module")
+def lid():
+    mesh, hinge = hinged_box(resolution=10)
+    return bake_keyframes(mesh, 1, hinge, [0, 45, 90, 135], lmax=2, rays=64, seed=1)
+
+
+@pytest.mark.parametrize("path", ["attributes", "texture"])
+def test_gpu_blend_equals_the_cpu_interpolation_at_poses_between_keyframes(plotter, lid, path):
+    light = S.sun_sky().to_environment(256).project(2)
+    ctrl = add_sh_mesh(plotter, lid.at(0), light, keyframes=lid, exposure=-4.0, path=path)
+    set_view(plotter, lid.at(60), "iso")
+    pictures = []
+    for angle in (20.0, 60.0, 60.0, 110.0):  # crossing keyframes re-uploads the two sets
+        ctrl.set_pose(angle)
+        ctrl.set_display(mode="sh_ao")
+        gpu = shot(plotter)
+        ctrl.set_display(mode="cpu_reference")
+        cpu = shot(plotter)
+        mean, worst = image_diff(gpu, cpu)
+        assert gpu.mean() > 5
+        assert mean <= 1.0 and worst <= 4, angle
+        pictures.append(gpu)
+    assert image_diff(pictures[0], pictures[1])[0] > 1  # the lid moved and its light changed
+    assert image_diff(pictures[1], pictures[2])[1] == 0
+
+
+def test_posing_a_mesh_without_keyframes_is_refused(plotter, baked_blobs):
+    ctrl = add_sh_mesh(plotter, baked_blobs[2], S.sun_sky().to_environment(64).project(2))
+    with pytest.raises(ValueError, match="no keyframes"):
+        ctrl.set_pose(10.0)
+    assert np.isfinite(ctrl.pose)
