@@ -147,7 +147,12 @@ def _bake(args: argparse.Namespace) -> None:
     from shvis.bake import bake_cached, load_mesh
     from shvis.bake.mesh_io import report_of
 
-    mesh = load_mesh(args.mesh, orient=args.orient, up=args.up)
+    if args.mesh == "demo":
+        from shvis.bake.generate import demo_scene
+
+        mesh = demo_scene()
+    else:
+        mesh = load_mesh(args.mesh, orient=args.orient, up=args.up)
     report = report_of(mesh)
     print(
         f"{args.mesh}: {report.points} vertices, {report.triangles} triangles"
@@ -488,7 +493,7 @@ def build_parser() -> argparse.ArgumentParser:
     convert.set_defaults(func=_env_convert)
 
     bake = sub.add_parser("bake", help="per-vertex SH transfer, AO and bent normals (Embree)")
-    bake.add_argument("mesh", help="VRML, PLY, OBJ, STL, VTK or VTP mesh")
+    bake.add_argument("mesh", help="VRML, PLY, OBJ, STL, VTK or VTP mesh, or 'demo'")
     bake.add_argument(
         "-o",
         "--output",
