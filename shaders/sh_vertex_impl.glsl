@@ -3,7 +3,8 @@
 // Replaces VTK::Color::Impl of VTK's polydata vertex shader (the tag is kept first).
 // Slots: T in 0 .. n-1, AO in n, the bent normal in n+1 .. n+3, then one visibility per
 // extracted light (${lights}: sh_lights_impl.glsl, empty without lights); a keyframed
-// bake adds the second keyframe's T, AO and bent normal (${blend}: sh_blend_impl.glsl). The colour is tonemapped
+// bake adds the second keyframe's T, AO and bent normal (${blend}: sh_blend_impl.glsl);
+// a near lamp adds its distance-weighted SH term (${local}: sh_local_impl.glsl). The colour is tonemapped
 // per vertex and interpolated, as VTK colours vertex scalars; the AO mode shows AO itself
 // as the display value; band and coefficient views (signed) use the diverging map.
 //VTK::Color::Impl
@@ -21,6 +22,7 @@ ${blend}
   else
   {
     for (int i = 0; i < ${n_coeffs}; ++i) { shvisRadiance += shvisT[i] * shvisLightAt(i); }
+${local}
   }
   float shvisAoFactor = shvisAoExponent > 0.0 ? pow(shvisAo, shvisAoExponent) : 1.0;
   vec3 shvisDirect = vec3(0.0);

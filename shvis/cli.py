@@ -19,12 +19,23 @@ from shvis.bake.settings import SCHEMES
 from shvis.lighting.tonemap import OPERATORS, SRGB
 
 LAYOUT_CHOICES = ("latlong", "hcross", "vcross", "vstrip", "hstrip")
-BENCH_SUITES = ("sh", "env", "bake", "render", "app", "hybrid", "accuracy", "scale", "keyframes")
+BENCH_SUITES = (
+    "sh",
+    "env",
+    "bake",
+    "render",
+    "app",
+    "hybrid",
+    "accuracy",
+    "scale",
+    "keyframes",
+    "dynamic",
+)
 VIEW_CHOICES = ("+x", "-x", "+y", "-y", "+z", "-z", "iso")
 
 #: Options whose values may start with "-" (``--view -x``, ``--rotate-env -30,0,0``);
 #: argparse would take those values for options of their own.
-DASH_VALUE_OPTIONS = ("--view", "--rotate-env", "--exposure", "--gamma")
+DASH_VALUE_OPTIONS = ("--view", "--rotate-env", "--exposure", "--gamma", "--lamp")
 
 
 class UserError(Exception):
@@ -322,6 +333,8 @@ def _render(args: argparse.Namespace) -> None:
             max_lights=args.lights,
             reference_rays=args.reference_rays,
             report=print,
+            lamp=args.lamp,
+            lamp_strength=args.lamp_strength,
         )
     finally:
         bar.close()
@@ -333,6 +346,20 @@ def _triple(text: str) -> tuple[float, float, float]:
     if len(parts) != 3:
         raise argparse.ArgumentTypeError(f"expected yaw,pitch,roll in degrees, got {text!r}")
     return tuple(float(p) for p in parts)  # type: ignore[return-value]
+
+
+def _lamp(text: str):
+    """``x,y,z,radius,radiance`` -> a SphereLight (grey radiance)."""
+    from shvis.lighting.local import SphereLight
+
+    parts = text.split(",")
+    try:
+        x, y, z, radius, radiance = (float(p) for p in parts)
+        return SphereLight([x, y, z], radius, [radiance] * 3)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(
+            f"--lamp wants X,Y,Z,RADIUS,RADIANCE (radius > 0), got {text!r}"
+        ) from exc
 
 
 def _gamma(text: str) -> float | str:
@@ -582,6 +609,19 @@ def build_parser() -> argparse.ArgumentParser:
         default=0,
         metavar="N",
         help="take up to N suns/lamps out of the map as shadowed lights (default: 0, pure SH)",
+    )
+    render.add_argument(
+        "--lamp",
+        type=_lamp,
+        default=None,
+        metavar="X,Y,Z,RADIUS,RADIANCE",
+        help="a near sphere light (world units; distance-weighted SH, drawn as a sphere)",
+    )
+    render.add_argument(
+        "--lamp-strength",
+        type=float,
+        default=1.0,
+        help="the lamp's distance-weighting exponent (0: seen from the mesh centre only)",
     )
     render.add_argument(
         "--reference-rays",

@@ -31,6 +31,7 @@ from pyvistaqt import QtInteractor
 from shvis.app.bake_job import BakeJob
 from shvis.app.dialogs import BakeProgressDialog, BakeSettingsDialog
 from shvis.app.interaction import Interaction
+from shvis.app.lamp_panel import LampPanel
 from shvis.app.log_panel import LogPanel
 from shvis.app.mesh_list import MeshListPanel
 from shvis.app.model import MAX_LIGHTS, MeshEntry, SceneModel
@@ -142,8 +143,10 @@ class MainWindow(QMainWindow):
         docks[right][0].raise_()
         self.mesh_list = MeshListPanel(self.model, self.frame_selected, self.bake_dialog, self)
         self.log = LogPanel(self)
+        self.lamp_panel = LampPanel(self.model, self)
         left = self._dock(self.mesh_list, Qt.LeftDockWidgetArea)
         self.tabifyDockWidget(left, self._dock(self.log, Qt.LeftDockWidgetArea))
+        self.tabifyDockWidget(left, self._dock(self.lamp_panel, Qt.LeftDockWidgetArea))
         left.raise_()
         first, *others = docks[bottom]
         compact = self.width() < COMPACT_WIDTH  # a small screen: the view keeps its room

@@ -22,6 +22,7 @@ from shvis.lighting import Environment
 from shvis.lighting.bands import LmaxChoice, choose_lmax
 from shvis.lighting.irradiance import auto_exposure
 from shvis.lighting.lights import DirectionalLight, LightSplit, extract_lights
+from shvis.lighting.local import SphereLight
 from shvis.sh import rotate
 from shvis.sh.euler import euler_yaw_pitch_roll
 
@@ -41,6 +42,7 @@ class SceneEvents(SignalGroup):
     selection = Signal()
     visibility = Signal()  # a mesh was shown or hidden
     pose = Signal()  # a keyframed mesh's moving part was posed
+    lamp = Signal()  # the near lamp was added, moved, changed or removed
 
 
 @dataclass
@@ -85,6 +87,9 @@ class SceneModel:
     auto_exposure: bool = True
     #: Suns and lamps taken out of the map as shadowed lights (0: pure SH).
     max_lights: int = 0
+    #: A near sphere light (world units), distance-weighted at :attr:`lamp_strength`.
+    lamp: SphereLight | None = None
+    lamp_strength: float = 1.0
 
     def __post_init__(self) -> None:
         self.events = SceneEvents()
@@ -200,6 +205,22 @@ class SceneModel:
                 self.display = self.display.replace(exposure=stops)
                 emits.append(self.events.display)
         self._transaction(undo, *emits)
+
+    def set_lamp(self, lamp: SphereLight | None, strength: float | None = None) -> None:
+        """Place (or with None remove) the near lamp; ``strength``: the weighting exponent."""
+        if lamp is not None and not isinstance(lamp, SphereLight):
+            raise ValueError(f"lamp must be a SphereLight or None, got {lamp!r}")
+        if strength is not None and not (np.isfinite(strength) and strength >= 0):
+            raise ValueError(f"lamp strength must be >= 0, got {strength}")
+        old = (self.lamp, self.lamp_strength)
+
+        def undo() -> None:
+            self.lamp, self.lamp_strength = old
+
+        self.lamp = lamp
+        if strength is not None:
+            self.lamp_strength = float(strength)
+        self._transaction(undo, self.events.lamp)
 
     def set_max_lights(self, count: int) -> None:
         """Take up to ``count`` lights out of the map (0: pure SH)."""

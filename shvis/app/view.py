@@ -6,6 +6,7 @@ import numpy as np
 import pyvista as pv
 
 from shvis.app.model import SceneModel
+from shvis.lighting.tonemap import tonemap
 from shvis.render.legend import Legend
 from shvis.render.scene import set_view
 from shvis.render.sh_actor import SHMeshController
@@ -23,6 +24,7 @@ class SceneView:
         self._glyphs = None
         self._glyph_source: int | None = None
         self._outline = None
+        self._lamp_actor = None
         self.legend = Legend(plotter)
         self._slots = {
             "environment": self.on_environment,
@@ -32,6 +34,7 @@ class SceneView:
             "selection": self.on_selection,
             "visibility": self.on_visibility,
             "pose": self.on_pose,
+            "lamp": self.on_lamp,
         }
         for name, slot in self._slots.items():
             getattr(model.events, name).connect(slot)
@@ -134,6 +137,8 @@ class SceneView:
                         reference=self.model.reference(index),
                         keyframes=entry.keyframes,
                         pose=entry.pose,
+                        lamp=self.model.lamp,
+                        lamp_strength=self.model.lamp_strength,
                     )
                     ctrl.set_rotation(entry.rotation, render=False)
                     built.append(ctrl)
@@ -152,6 +157,26 @@ class SceneView:
         elif grew:
             self.plotter.reset_camera(render=False)  # a mesh joined: keep every mesh in view
         self.on_selection()
+
+    def on_lamp(self) -> None:
+        """Light every mesh with the model's lamp and draw the lamp as a glowing sphere."""
+        for ctrl in self.meshes:
+            ctrl.set_lamp(self.model.lamp, self.model.lamp_strength, render=False)
+        if self._lamp_actor is not None:
+            self.plotter.remove_actor(self._lamp_actor, render=False)
+            self._lamp_actor = None
+        lamp = self.model.lamp
+        if lamp is not None:
+            shown = tonemap(lamp.radiance[None], self.model.display.exposure)[0]
+            self._lamp_actor = self.plotter.add_mesh(
+                pv.Sphere(radius=lamp.radius, center=lamp.position),
+                color=tuple(float(c) for c in shown),
+                lighting=False,
+                reset_camera=False,
+                pickable=False,
+                render=False,
+            )
+        self.plotter.render()
 
     def on_pose(self) -> None:
         """Move every keyframed mesh's part to its pose (the shader blends the keyframes)."""

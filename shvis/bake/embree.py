@@ -51,12 +51,20 @@ class RayScene:
         if getattr(self, "_scene", None) is not None:
             self.close()
 
-    def occluded(self, origins: np.ndarray, dirs: np.ndarray) -> np.ndarray:
-        """Boolean (N,): True where the ray from ``origins`` along ``dirs`` hits anything."""
+    def occluded(
+        self, origins: np.ndarray, dirs: np.ndarray, tfar: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Boolean (N,): True where the ray from ``origins`` along ``dirs`` hits anything.
+
+        ``tfar`` (N,): hits farther along the ray than this (in units of ``dirs``) do not
+        count (a light at that distance); default: unbounded.
+        """
+        extra = {} if tfar is None else {"dists": np.ascontiguousarray(tfar, dtype=np.float32)}
         hit = self._scene.run(
             np.ascontiguousarray(origins, dtype=np.float32),
             np.ascontiguousarray(dirs, dtype=np.float32),
             query="OCCLUDED",
+            **extra,
         )
         return np.asarray(hit) != -1
 

@@ -20,6 +20,7 @@ tests both faces.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
@@ -30,6 +31,7 @@ from shvis.bake.embree import RayScene
 from shvis.bake.transfer import BakeCancelled, default_threads
 from shvis.lighting.environment import Environment
 from shvis.lighting.frames import latlong_row_solid_angles, latlong_theta_edges
+from shvis.lighting.local import SphereLight
 from shvis.lighting.tonemap import REC709
 from shvis.sh.batch_rotation import zyz_matrices
 
@@ -106,6 +108,7 @@ def reference_irradiance(
     threads: int | None = None,
     progress=None,
     cancel=None,
+    lights: Sequence[SphereLight] = (),
 ) -> ReferenceIrradiance:
     """Shadowed irradiance ``E`` (V, 3) and its standard error at ``vertices`` (default all).
 
@@ -128,6 +131,11 @@ def reference_irradiance(
     progress, cancel : callables, optional
         ``progress(done, total)`` after each chunk; ``cancel()`` returning True stops with
         :class:`~shvis.bake.transfer.BakeCancelled`.
+    lights : sequence of SphereLight
+        Near emitters (world units, as the mesh): ``rays`` more samples each per vertex,
+        uniform in the solid angle the sphere subtends, each ``L Omega max(0, n . w) V / rays``
+        with ``V`` an Embree ray that must reach the sphere's surface unblocked. The
+        emitters themselves block nothing (the environment passes them).
     """
     if rays < 4 or rays % 2:
         raise ValueError(f"rays must be even and >= 4 (half per strategy), got {rays}")
@@ -143,6 +151,7 @@ def reference_irradiance(
     mean = np.zeros((len(ids), 3))
     stderr = np.zeros((len(ids), 3))
     half = rays // 2
+    lift = offset * diag
     scene = RayScene(points, np.asarray(mesh.regular_faces))
 
     def run(k: int) -> int:
@@ -151,11 +160,15 @@ def reference_irradiance(
         chunk = slice(starts[k], starts[k] + VERTICES_PER_CHUNK)
         v = ids[chunk]
         rng = np.random.default_rng(generators[k])
-        terms = _terms(scene, sampler, rng, points[v], normals[v], rays, offset * diag)
+        terms = _terms(scene, sampler, rng, points[v], normals[v], rays, lift)
         by_cos, by_map = terms[:, :half], terms[:, half:]
         mean[chunk] = by_cos.mean(axis=1) + by_map.mean(axis=1)
-        variance = by_cos.var(axis=1, ddof=1) + by_map.var(axis=1, ddof=1)
-        stderr[chunk] = np.sqrt(variance / half)
+        variance = (by_cos.var(axis=1, ddof=1) + by_map.var(axis=1, ddof=1)) / half
+        for light in lights:
+            emitted = _emitter_terms(scene, light, rng, points[v], normals[v], rays, lift)
+            mean[chunk] += emitted.mean(axis=1)
+            variance = variance + emitted.var(axis=1, ddof=1) / rays
+        stderr[chunk] = np.sqrt(variance)
         return len(v)
 
     try:
@@ -168,6 +181,38 @@ def reference_irradiance(
     finally:
         scene.close()
     return ReferenceIrradiance(ids, mean, stderr, rays)
+
+
+def _emitter_terms(scene, light, rng, points, normals, rays, lift) -> np.ndarray:
+    """Terms ``L Omega max(0, n . w) V`` (C, rays, 3) of one sphere light, per vertex."""
+    c = len(points)
+    origins = points + lift * normals
+    axis, distance, half_angle = light.seen_from(origins)
+    cos_a = np.cos(half_angle)
+    omega = 2 * np.pi * (1 - cos_a)  # (C,)
+    z = 1 - rng.random((c, rays)) * (1 - cos_a)[:, None]  # uniform in solid angle
+    phi = 2 * np.pi * rng.random((c, rays))
+    r = np.sqrt(np.maximum(1 - z**2, 0.0))
+    local = np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=-1)
+    alpha = np.arctan2(axis[:, 1], axis[:, 0])
+    beta = np.arccos(np.clip(axis[:, 2], -1.0, 1.0))
+    frames = zyz_matrices(alpha, beta, np.zeros(c))
+    dirs = np.einsum("cij,ckj->cki", frames, local)
+    cos = np.einsum("ckj,cj->ck", dirs, normals)
+    # distance to the sphere's near surface along each ray: d cos b - sqrt(r^2 - d^2 sin^2 b)
+    d = distance[:, None]
+    inside = np.maximum(light.radius**2 - d**2 * (1 - z**2), 0.0)
+    reach = d * z - np.sqrt(inside)
+    up = cos > 0
+    visible = np.zeros((c, rays), dtype=bool)
+    flat = np.flatnonzero(up.ravel())
+    if flat.size:
+        starts = np.repeat(origins, rays, axis=0)[flat]
+        visible.ravel()[flat] = ~scene.occluded(
+            starts, dirs.reshape(-1, 3)[flat], reach.ravel()[flat] * (1 - 1e-6)
+        )
+    weight = np.where(visible, cos, 0.0) * omega[:, None]
+    return weight[..., None] * light.radiance[None, None, :]
 
 
 def _terms(scene, sampler, rng, points, normals, rays, lift) -> np.ndarray:

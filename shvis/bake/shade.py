@@ -19,6 +19,7 @@ from shvis.bake.display import DisplayState, auto_ao_exponent, coefficient_mask
 from shvis.bake.light_visibility import light_irradiance
 from shvis.bake.reference import ReferenceIrradiance
 from shvis.bake.settings import bake_mode_of, transfer_of
+from shvis.lighting.local import LocalLighting
 from shvis.lighting.tonemap import diverging, to_uint8, tonemap
 from shvis.sh.conventions import check_coeffs, lmax_of
 from shvis.sh.zonal import clamped_cosine_zh, rotate_zonal
@@ -83,13 +84,16 @@ def shade_display(
     state: DisplayState,
     lights: Sequence = (),
     visibility: np.ndarray | None = None,
+    local: LocalLighting | None = None,
 ) -> np.ndarray:
     """Linear radiance (N, 3) a display mode shows (``ao``: the AO grey), object-frame light.
 
     ``state`` is resolved for this mesh first (``"auto"`` AO exponent, lmax capped at the
     bake's); the formulas are those of :mod:`shvis.bake.display`. ``lights`` (object-frame
     :class:`~shvis.lighting.DirectionalLight` s) with their ``visibility`` (N, K) add the
-    direct term in the modes that show it.
+    direct term in the modes that show it; ``local`` (a near lamp,
+    :class:`~shvis.lighting.local.LocalLighting`) adds ``w_v (T . L_lamp)`` to the SH part
+    in the transfer modes (``shaders/sh_local_impl.glsl``).
     """
     state = state.resolved(bake_mode_of(mesh), lmax_of(transfer_of(mesh).shape[1]))
     light = check_coeffs(light)
@@ -100,12 +104,15 @@ def shade_display(
     ao = np.clip(np.asarray(mesh.point_data["ao"], dtype=np.float64), 0.0, None)
     if parsed.kind == "ao":
         return np.repeat(ao[:, None], 3, axis=1)
-    local = light[:n] * coefficient_mask(parsed, state.lmax)[:, None]
+    local_sh = light[:n] * coefficient_mask(parsed, state.lmax)[:, None]
     if parsed.kind == "bent":
         transfer = bent_transfer(np.asarray(mesh.point_data["bent_normal"]), state.lmax)
     else:
         transfer = transfer_of(mesh)[:, :n].astype(np.float64)
-    radiance = transfer @ local
+    radiance = transfer @ local_sh
+    if local is not None and parsed.shader_kind == "transfer":
+        lamp = local.sh[:n] * coefficient_mask(parsed, state.lmax)[:, None]
+        radiance = radiance + (transfer @ lamp) * local.weights[:, None]
     k = state.ao_factor_exponent()
     if k:
         radiance *= ao[:, None] ** k
@@ -122,10 +129,11 @@ def model_irradiance(
     state: DisplayState,
     lights: Sequence = (),
     visibility: np.ndarray | None = None,
+    local: LocalLighting | None = None,
 ) -> np.ndarray:
     """Irradiance (N, 3) of the ``sh_ao`` model: ``pi x`` its radiance at albedo 1, scale 1."""
     plain = state.replace(mode="sh_ao", albedo=(1.0, 1.0, 1.0), sh_scale=1.0)
-    return np.pi * shade_display(mesh, light, plain, lights, visibility)
+    return np.pi * shade_display(mesh, light, plain, lights, visibility, local)
 
 
 def relative_error(estimate: np.ndarray, reference: ReferenceIrradiance) -> np.ndarray:
@@ -148,6 +156,7 @@ def display_colors(
     state: DisplayState,
     lights: Sequence = (),
     visibility: np.ndarray | None = None,
+    local: LocalLighting | None = None,
 ) -> np.ndarray:
     """8-bit sRGB (or gamma / response-encoded) colours (N, 3) of :func:`shade_display`.
 
@@ -155,7 +164,7 @@ def display_colors(
     (signed) go through the diverging map at the state's exposure; every other mode
     through the tonemap of ``state``.
     """
-    radiance = shade_display(mesh, light, state, lights, visibility)
+    radiance = shade_display(mesh, light, state, lights, visibility, local)
     if state.parsed.kind == "ao":
         return to_uint8(radiance)
     if state.parsed.signed:

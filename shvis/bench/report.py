@@ -2,7 +2,7 @@
 
 Every number in the report is read from a suite's JSON (``sh.json``, ``env.json``,
 ``bake.json``, ``render.json``, ``app.json``, ``hybrid.json``, ``accuracy.json``,
-``scale.json``, ``keyframes.json``); nothing
+``scale.json``, ``keyframes.json``, ``dynamic.json``); nothing
 is measured here, so the same JSON always gives the same bytes. Charts are linked from the
 results folder, relative to the report. The thesis' own timings (sashimi, 2004) are the
 only constants.
@@ -22,7 +22,9 @@ from shvis.bench.render import SIZE as SIZE_OF_RENDER
 from shvis.io_utils import atomic_path
 
 #: The suites in report order, with the JSON each one writes.
-SUITES = ("sh", "env", "bake", "render", "app", "hybrid", "accuracy", "scale", "keyframes")
+SUITES = (
+    "sh", "env", "bake", "render", "app", "hybrid", "accuracy", "scale", "keyframes", "dynamic",
+)  # fmt: skip
 
 
 def sig(x: float, digits: int = 3) -> str:
@@ -607,6 +609,35 @@ def _keyframes(d: dict, rel: str) -> list[str]:
     return out + _charts(rel, ["keyframes.png"])
 
 
+def _dynamic(d: dict, rel: str) -> list[str]:
+    out = ["## Near lights — `shvis bench dynamic`", "", *_machine(d)]
+    out += [
+        f"A cavity blob ({d['vertices']:,} vertices, {d['sampled_vertices']} judged), baked "
+        f"shadowed at lmax {d['lmax']}, lit by one sphere light of radius "
+        f"{sig(d['light_radius_over_object'])} × the blob's bounding radius R at distance d from "
+        "its origin. *Near field*: each method against the emitter's exact SH at every vertex "
+        "(what the method approximates); *total*: against the SH-free ray-traced reference "
+        "with visibility (the band limit's own error included).",
+        "",
+    ]
+    names = list(d["rows"][0]["total"])
+    rows = []
+    for r in d["rows"]:
+        rows.append(
+            [f"{r['ratio']:g}"]
+            + [
+                f"{pct(r['near_field'][n])} / {pct(r['total'][n])}"
+                if n != "per-vertex SH"
+                else f"— / {pct(r['total'][n])}"
+                for n in names
+            ]
+        )
+    out += table(["d / R", *(f"{n}: near / total" for n in names)], rows)
+    costs = ", ".join(f"{n} {ms(t)}" for n, t in d["per_frame_seconds_200k"].items())
+    out += [f"CPU work per light move at 200k vertices: {costs}.", ""]
+    return out + _charts(rel, ["dynamic.png"])
+
+
 _SECTIONS: dict[str, Callable[[dict, str], list[str]]] = {
     "sh": _sh,
     "env": _env,
@@ -617,6 +648,7 @@ _SECTIONS: dict[str, Callable[[dict, str], list[str]]] = {
     "accuracy": _accuracy,
     "scale": _scale,
     "keyframes": _keyframes,
+    "dynamic": _dynamic,
 }
 
 

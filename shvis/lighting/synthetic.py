@@ -171,14 +171,23 @@ def cap(
         return (d @ axis >= c)[:, None] * rgb
 
     def coeffs(lmax: int) -> np.ndarray:
-        ls = np.arange(lmax + 1)
-        integral = np.where(
-            ls == 0, 1.0 - c, (eval_legendre(ls - 1, c) - eval_legendre(ls + 1, c)) / (2 * ls + 1)
-        )
-        zh = 2 * np.pi * np.sqrt((2 * ls + 1) / (4 * np.pi)) * integral
-        return rotate_zonal(zh, axis)[:, None] * rgb[None, :]
+        return rotate_zonal(cap_zonal(lmax, c), axis)[:, None] * rgb[None, :]
 
     return SyntheticSky(f"cap {half_angle_deg:g} deg", radiance_fn, coeffs)
+
+
+def cap_zonal(lmax: int, cos_half_angle) -> np.ndarray:
+    """Zonal coefficients (lmax + 1,) of the unit cap ``w_z >= c`` (or (P, lmax + 1) for P c's).
+
+    ``zh_0 = 2 pi Y00 (1 - c)``, ``zh_l = 2 pi sqrt((2l+1)/(4 pi)) (P_l-1(c) - P_l+1(c)) /
+    (2l + 1)``.
+    """
+    c = np.asarray(cos_half_angle, dtype=np.float64)[..., None]
+    ls = np.arange(lmax + 1)
+    integral = np.where(
+        ls == 0, 1.0 - c, (eval_legendre(ls - 1, c) - eval_legendre(ls + 1, c)) / (2 * ls + 1)
+    )
+    return 2 * np.pi * np.sqrt((2 * ls + 1) / (4 * np.pi)) * integral
 
 
 def lobe(

@@ -24,8 +24,9 @@ from shvis.bake.settings import BakeSettings, settings_of, transfer_lmax
 from shvis.io_utils import atomic_path
 from shvis.lighting import Environment
 from shvis.lighting.lights import extract_lights
+from shvis.lighting.local import SphereLight
 from shvis.lighting.report import load_environment
-from shvis.lighting.tonemap import CameraResponse
+from shvis.lighting.tonemap import CameraResponse, tonemap
 from shvis.render.gl import gl_limits, render_checked
 from shvis.render.legend import Legend
 from shvis.render.offscreen import ensure_opengl, offscreen_plotter
@@ -102,6 +103,8 @@ def build_scene(
     plotter: pv.Plotter | None = None,
     max_lights: int = 0,
     reference_rays: int = REFERENCE_RAYS,
+    lamp: SphereLight | None = None,
+    lamp_strength: float = 1.0,
     **display,
 ) -> Scene:
     """An offscreen plotter with the SH mesh lit by ``env`` (and its skybox).
@@ -109,8 +112,9 @@ def build_scene(
     ``max_lights`` > 0 takes that many lights out of the map
     (:func:`~shvis.lighting.lights.extract_lights`: shadowed direct light plus the
     residual's SH); the ``error`` mode compares with a ``reference_rays`` ray-traced
-    reference. ``display``: :class:`~shvis.bake.display.DisplayState` fields (mode,
-    exposure, ...).
+    reference. ``lamp``: a near sphere light (world units), distance-weighted at
+    ``lamp_strength`` and drawn as a glowing sphere. ``display``:
+    :class:`~shvis.bake.display.DisplayState` fields (mode, exposure, ...).
     """
     if view not in VIEWS:
         raise ValueError(f"unknown view {view!r}; choose one of {', '.join(VIEWS)}")
@@ -124,10 +128,27 @@ def build_scene(
     light = env.project(light_lmax) if light is None else light
     reference = None
     if parse_mode(display.get("mode", "sh_ao"), light_lmax).kind == "error":
-        reference = reference_irradiance(baked, env, rays=reference_rays)
+        emitters = [lamp] if lamp is not None else []
+        reference = reference_irradiance(baked, env, rays=reference_rays, lights=emitters)
     controller = add_sh_mesh(
-        plotter, baked, light, lmax=lmax, lights=lights, reference=reference, **display
+        plotter,
+        baked,
+        light,
+        lmax=lmax,
+        lights=lights,
+        reference=reference,
+        lamp=lamp,
+        lamp_strength=lamp_strength,
+        **display,
     )
+    if lamp is not None:
+        shown = tonemap(lamp.radiance[None], controller.shown.exposure)[0]
+        plotter.add_mesh(
+            pv.Sphere(radius=lamp.radius, center=lamp.position),
+            color=tuple(float(c) for c in shown),
+            lighting=False,
+            reset_camera=False,
+        )
     sky = Skybox(plotter, env, controller.state) if skybox else None
     if controller.shown.parsed.kind == "error":
         Legend(plotter).show(controller.shown, controller.error_top)
@@ -182,10 +203,13 @@ def render_file(
     max_lights: int = 0,
     reference_rays: int = REFERENCE_RAYS,
     report=None,
+    lamp: SphereLight | None = None,
+    lamp_strength: float = 1.0,
 ) -> Path:
     """The whole ``shvis render`` job; returns the PNG written.
 
-    ``max_lights`` and ``reference_rays``: see :func:`build_scene`; ``report`` (a callable
+    ``max_lights``, ``reference_rays``, ``lamp``, ``lamp_strength``: see
+    :func:`build_scene`; ``report`` (a callable
     taking one line) hears the ``error`` mode's mean and p99 error.
 
     Everything that can be refused is refused before baking or rendering: the mode, the
@@ -226,6 +250,8 @@ def render_file(
             plotter=plotter,
             max_lights=max_lights,
             reference_rays=reference_rays,
+            lamp=lamp,
+            lamp_strength=lamp_strength,
             **{k: getattr(state, k) for k in ("mode", "exposure", "operator", "gamma", "response")},
         )
         if report is not None and scene.mesh.shown.parsed.kind == "error":

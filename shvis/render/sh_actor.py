@@ -25,6 +25,10 @@ moves the part's points, sets the blend and re-uploads the sets only when the po
 a keyframe. The CPU reference interpolates the same keyframes in numpy
 (:meth:`~shvis.bake.keyframes.KeyframeBake.at`).
 
+A near lamp (:class:`~shvis.lighting.local.SphereLight`, world frame) adds the thesis'
+distance-weighted SH term (``shaders/sh_local_impl.glsl``): its SH seen from the mesh's
+centre, weighted per vertex in the shader by ``(|c - o|^2 / |c - p|^2)^s``.
+
 Frames: the transfer lives in the mesh's object frame. With the object turned by
 ``R_obj`` (the actor's orientation) the light it needs is ``L' = rotate(L, R_obj^T)``
 where ``L`` are world-frame light coefficients (``Environment.project`` already includes
@@ -34,6 +38,7 @@ the environment's orientation).
 from __future__ import annotations
 
 import warnings
+from dataclasses import replace
 
 import numpy as np
 import pyvista as pv
@@ -54,6 +59,7 @@ from shvis.bake.shade import (
     relative_error,
 )
 from shvis.lighting.lights import DirectionalLight
+from shvis.lighting.local import LocalLighting, SphereLight, local_lighting
 from shvis.lighting.tonemap import OPERATOR_IDS, RESPONSE_LUT_SIZE, SRGB, CameraResponse
 from shvis.render.gl import GLLimits, gl_limits
 from shvis.render.shaders import (
@@ -94,10 +100,11 @@ def n_chunks_for(lmax: int, n_lights: int = 0) -> int:
     return -(-((lmax + 1) ** 2 + EXTRA_SLOTS + n_lights) // 4)
 
 
-def uniform_components(lmax: int, n_lights: int = 0) -> int:
-    """Vertex uniform components the SH program needs (light, band weights, lights)."""
+def uniform_components(lmax: int, n_lights: int = 0, lamp: bool = False) -> int:
+    """Vertex uniform components the SH program needs (light, band weights, lights, lamp)."""
     n = (lmax + 1) ** 2
-    return 3 * n + (lmax + 1) + 3 * n_lights + RESERVED_UNIFORM_COMPONENTS
+    lamp_components = 3 * n + 5 if lamp else 0
+    return 3 * n + (lmax + 1) + 3 * n_lights + lamp_components + RESERVED_UNIFORM_COMPONENTS
 
 
 def max_gpu_lmax(limits: GLLimits) -> int:
@@ -109,7 +116,13 @@ def max_gpu_lmax(limits: GLLimits) -> int:
 
 
 def check_gpu_fit(
-    lmax: int, n_points: int, limits: GLLimits, path: str, n_lights: int = 0, blended: int = 0
+    lmax: int,
+    n_points: int,
+    limits: GLLimits,
+    path: str,
+    n_lights: int = 0,
+    blended: int = 0,
+    lamp: bool = False,
 ) -> str:
     """The path (``"attributes"`` or ``"texture"``) lmax takes here.
 
@@ -124,7 +137,7 @@ def check_gpu_fit(
     if not 0 <= n_lights <= MAX_LIGHTS:
         raise ValueError(f"at most {MAX_LIGHTS} extracted lights per mesh, got {n_lights}")
     n = (lmax + 1) ** 2
-    need = uniform_components(lmax, n_lights)
+    need = uniform_components(lmax, n_lights, lamp)
     if need > limits.vertex_uniform_components:
         raise ValueError(
             f"lmax {lmax} needs {n} coefficients per vertex and {need} vertex uniform "
@@ -210,8 +223,11 @@ class SHMeshController:
         reference: ReferenceIrradiance | None = None,
         keyframes: KeyframeBake | None = None,
         pose: float = 0.0,
+        lamp: SphereLight | None = None,
+        lamp_strength: float = 1.0,
     ) -> None:
         self.keyframes = keyframes
+        self._lamp, self._lamp_strength = lamp, float(lamp_strength)
         self._pose = float(pose)
         if keyframes is not None:
             baked = keyframes.at(self._pose)
@@ -243,6 +259,22 @@ class SHMeshController:
     def lights(self) -> tuple[DirectionalLight, ...]:
         """The extracted lights (world frame) added to the SH light."""
         return self._lights_world
+
+    @property
+    def lamp(self) -> SphereLight | None:
+        """The near lamp (world frame), or None."""
+        return self._lamp
+
+    def local_lighting(self) -> LocalLighting | None:
+        """The lamp in the object frame: its SH at the mesh centre and per-vertex weights."""
+        if self._lamp is None:
+            return None
+        matrix = self.actor.GetUserMatrix() if getattr(self, "actor", None) else None
+        shift = pv.array_from_vtkmatrix(matrix)[:3, 3] if matrix is not None else np.zeros(3)
+        local = replace(self._lamp, position=self._rotation.T @ (self._lamp.position - shift))
+        points = np.asarray(self.baked.points, dtype=np.float64)
+        origin = 0.5 * (points.min(axis=0) + points.max(axis=0))
+        return local_lighting(local, points, origin, self.lmax, self._lamp_strength)
 
     @property
     def pose(self) -> float:
@@ -323,12 +355,18 @@ class SHMeshController:
             self.shown.replace(mode="sh_ao"),
             self.local_lights(),
             self.visibility(),
+            self.local_lighting(),
         )
 
     def model_irradiance(self) -> np.ndarray:
         """Irradiance (N, 3) of the shown model (``sh_ao``: SH, AO rule, lights), CPU."""
         return model_irradiance(
-            self.baked, self.local_light(), self.shown, self.local_lights(), self.visibility()
+            self.baked,
+            self.local_light(),
+            self.shown,
+            self.local_lights(),
+            self.visibility(),
+            self.local_lighting(),
         )
 
     def errors(self) -> np.ndarray:
@@ -367,14 +405,14 @@ class SHMeshController:
         shown = self._resolve(new_state, lmax_of(new_light.shape[0]))
         rebuild = shown.lmax != self.lmax or len(new_lights) != self._built_lights
         if rebuild:
-            blended = (shown.lmax + 1) ** 2 + EXTRA_SLOTS if self.keyframes is not None else 0
             check_gpu_fit(
                 shown.lmax,
                 self.baked.n_points,
                 self.limits,
                 self.path_request,
                 len(new_lights),
-                blended,
+                self._blended(shown.lmax),
+                lamp=self._lamp is not None,
             )
         if shown.parsed.kind == "error":
             if new_reference is None:
@@ -418,6 +456,30 @@ class SHMeshController:
         self._reference = None
         if self.shown.parsed.kind == "error":
             self.update(state=self.state.replace(mode="sh_ao"), render=render)
+
+    def set_lamp(
+        self, lamp: SphereLight | None, strength: float | None = None, render: bool = True
+    ) -> None:
+        """A near lamp (world frame; None: none) and its weighting strength (None keeps)."""
+        if lamp is not None and not isinstance(lamp, SphereLight):
+            raise ValueError(f"lamp must be a SphereLight or None, got {lamp!r}")
+        if strength is not None and not np.isfinite(strength):
+            raise ValueError(f"strength must be finite, got {strength}")
+        toggled = (lamp is None) != (self._lamp is None)
+        if toggled and lamp is not None:
+            check_gpu_fit(
+                self.lmax, self.baked.n_points, self.limits, self.path_request,
+                len(self._lights_world), self._blended(self.lmax), lamp=True,
+            )  # fmt: skip
+        self._lamp = lamp
+        if strength is not None:
+            self._lamp_strength = float(strength)
+        if toggled:
+            self._install(self.lmax)
+        else:
+            self._apply_uniforms()
+        if render:
+            self.plotter.render()
 
     def set_pose(self, angle_deg: float, render: bool = True) -> None:
         """Move the keyframed part to ``angle_deg`` and blend the keyframes around it."""
@@ -492,13 +554,19 @@ class SHMeshController:
     def _install(self, lmax: int) -> None:
         """Build the program for ``lmax`` and swap it in for the old actor."""
         n_lights = len(self._lights_world)
-        blended = (lmax + 1) ** 2 + EXTRA_SLOTS if self.keyframes is not None else 0
         path = check_gpu_fit(
-            lmax, self.baked.n_points, self.limits, self.path_request, n_lights, blended
+            lmax,
+            self.baked.n_points,
+            self.limits,
+            self.path_request,
+            n_lights,
+            self._blended(lmax),
+            lamp=self._lamp is not None,
         )
         old = self.actor
         actor = self._build(lmax, path, n_lights)
         self._built_lmax, self._built_lights, self.path = lmax, n_lights, path
+        self._built_lamp = self._lamp is not None
         self.actor = actor
         if old is not None:
             actor.SetPosition(old.GetPosition())
@@ -509,9 +577,13 @@ class SHMeshController:
         self._apply_uniforms()  # VTK declares custom uniforms only when it compiles
         self.plotter.add_actor(actor, reset_camera=False, name=None, render=False)
 
+    def _blended(self, lmax: int) -> int:
+        """Slots of the second keyframe (0 without keyframes)."""
+        return (lmax + 1) ** 2 + EXTRA_SLOTS if self.keyframes is not None else 0
+
     def _build(self, lmax: int, path: str, n_lights: int) -> vtkActor:
         n = (lmax + 1) ** 2
-        blended = n + EXTRA_SLOTS if self.keyframes is not None else 0
+        blended = self._blended(lmax)
         chunks = n_chunks_for(lmax, n_lights + blended)
         slots = np.zeros((self.baked.n_points, chunks * 4), dtype=np.float32)
         self._slots, self._first_light_slot = slots, n + EXTRA_SLOTS
@@ -572,6 +644,9 @@ class SHMeshController:
                 )
                 if blended
                 else "",
+                local=render_shader("sh_local_impl.glsl", n_coeffs=str(n))
+                if self._lamp is not None
+                else "",
             ),
             False,
         )
@@ -598,6 +673,14 @@ class SHMeshController:
         u.SetUniformf("shvisScale", state.sh_scale)
         u.SetUniform3f("shvisAlbedo", list(state.albedo))
         tonemap_uniforms(u, state)
+        if self._built_lamp:
+            lamp = self.local_lighting()
+            masked = lamp.sh[: self.n] * coefficient_mask(parsed, lmax)[:, None]
+            u.SetUniform1fv("shvisLocal", 3 * self.n, masked.astype(np.float32).ravel().tolist())
+            u.SetUniform3f("shvisLocalPos", lamp.position.tolist())
+            offset = lamp.position - lamp.origin
+            u.SetUniformf("shvisLocalOriginDist2", float(offset @ offset))
+            u.SetUniformf("shvisLocalStrength", lamp.strength)
         if self.keyframes is not None:
             i, j, t = self.keyframes.bracket(self._pose)
             if (i, j) != self._bracket:
@@ -713,6 +796,8 @@ def add_sh_mesh(
     lights: tuple[DirectionalLight, ...] = (),
     reference: ReferenceIrradiance | None = None,
     keyframes: KeyframeBake | None = None,
+    lamp: SphereLight | None = None,
+    lamp_strength: float = 1.0,
     **display,
 ) -> SHMeshController:
     """Add a baked mesh lit by world-frame SH ``light`` (n^2, 3); returns its controller.
@@ -720,7 +805,8 @@ def add_sh_mesh(
     ``lights``: extracted lights (world frame) whose shadowed direct term is added (the SH
     light is then the residual's: :func:`shvis.lighting.lights.extract_lights`);
     ``reference``: every vertex's ray-traced irradiance, for the ``error`` mode;
-    ``keyframes``: a keyframed bake (``baked`` is then its pose 0 bake, e.g. ``at(0)``).
+    ``keyframes``: a keyframed bake (``baked`` is then its pose 0 bake, e.g. ``at(0)``);
+    ``lamp``: a near sphere light (world frame), distance-weighted at ``lamp_strength``.
 
     ``lmax`` defaults to the smaller of the bake's and the light's band limits (with an
     :class:`SHWarning` when they differ; a larger request is clamped with one). Other
@@ -749,5 +835,5 @@ def add_sh_mesh(
     state = DisplayState(lmax=lmax, **display)
     return SHMeshController(
         plotter, baked, light, state, path=path, lights=lights, reference=reference,
-        keyframes=keyframes,
+        keyframes=keyframes, lamp=lamp, lamp_strength=lamp_strength,
     )  # fmt: skip

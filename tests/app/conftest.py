@@ -51,6 +51,10 @@ def window(workbench, qtbot, tmp_path, monkeypatch, small_baked):
     model.highlighted = False
     model.env_angles = (0.0, 0.0, 0.0)
     model.max_lights = 0
+    model.lamp = None
+    win.lamp_panel.on.blockSignals(True)
+    win.lamp_panel.on.setChecked(False)
+    win.lamp_panel.on.blockSignals(False)
     model.display = DisplayState(exposure=-3.0)
     model.auto_exposure = False  # the tests' pictures are made at a fixed -3 EV
     model.set_environment(S.sun_sky().to_environment(256))

@@ -38,3 +38,15 @@ def shot(plotter):
     """Render, then grab: pyvista's screenshot renders by itself only the first time."""
     plotter.render()
     return plotter.screenshot()
+
+
+def gpu_matches_cpu(plotter, ctrl, mean_max=1.0, worst_max=4):
+    """The ``sh_ao`` picture and its ``cpu_reference`` picture agree; returns the GPU one."""
+    ctrl.set_display(mode="sh_ao")
+    gpu = shot(plotter)
+    ctrl.set_display(mode="cpu_reference")
+    cpu = shot(plotter)
+    mean, worst = image_diff(gpu, cpu)
+    assert mean <= mean_max and worst <= worst_max, (mean, worst)
+    ctrl.set_display(mode="sh_ao")
+    return gpu

@@ -15,7 +15,7 @@ from shvis.lighting.lights import DirectionalLight, extract_lights
 from shvis.render.scene import set_view
 from shvis.render.sh_actor import add_sh_mesh
 from shvis.sh.euler import axis_rotation
-from tests.render.conftest import image_diff, shot
+from tests.render.conftest import gpu_matches_cpu, image_diff, shot
 
 SUN = np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])
 
@@ -49,13 +49,7 @@ def test_gpu_with_lights_equals_the_cpu_reference_after_turning_the_object(
     set_view(plotter, baked, "iso")
     for turn in (np.eye(3), axis_rotation("y", 1.1) @ axis_rotation("x", 0.5)):
         ctrl.set_rotation(turn)
-        ctrl.set_display(mode="sh_ao")
-        gpu = shot(plotter)
-        ctrl.set_display(mode="cpu_reference")
-        cpu = shot(plotter)
-        mean, worst = image_diff(gpu, cpu)
-        assert gpu.mean() > 10
-        assert mean <= 1.0 and worst <= 4
+        assert gpu_matches_cpu(plotter, ctrl).mean() > 10
     # the lights are in the picture: without them (same residual SH) it is darker
     ctrl.set_display(mode="sh_ao")
     with_lights = shot(plotter)

@@ -7,7 +7,7 @@ from shvis.bake.keyframes import bake_keyframes, hinged_box
 from shvis.lighting import synthetic as S
 from shvis.render.scene import set_view
 from shvis.render.sh_actor import add_sh_mesh
-from tests.render.conftest import image_diff, shot
+from tests.render.conftest import gpu_matches_cpu, image_diff
 
 
 @pytest.fixture(scope="module")
@@ -24,13 +24,8 @@ def test_gpu_blend_equals_the_cpu_interpolation_at_poses_between_keyframes(plott
     pictures = []
     for angle in (20.0, 60.0, 60.0, 110.0):  # crossing keyframes re-uploads the two sets
         ctrl.set_pose(angle)
-        ctrl.set_display(mode="sh_ao")
-        gpu = shot(plotter)
-        ctrl.set_display(mode="cpu_reference")
-        cpu = shot(plotter)
-        mean, worst = image_diff(gpu, cpu)
+        gpu = gpu_matches_cpu(plotter, ctrl)
         assert gpu.mean() > 5
-        assert mean <= 1.0 and worst <= 4, angle
         pictures.append(gpu)
     assert image_diff(pictures[0], pictures[1])[0] > 1  # the lid moved and its light changed
     assert image_diff(pictures[1], pictures[2])[1] == 0

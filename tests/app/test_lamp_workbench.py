@@ -1,0 +1,26 @@
+"""The lamp dock lights the meshes and is drawn where it is (real Qt, VTK)."""
+
+import numpy as np
+
+from tests.app.test_workbench import view_pixels
+
+
+def test_the_lamp_dock_places_a_lamp_that_lights_the_blob_and_moves(window):
+    panel = window.lamp_panel
+    before = view_pixels(window)
+    panel.boxes["radiance"].setValue(400.0)
+    panel.on.setChecked(True)
+    lamp = window.model.lamp
+    assert lamp is not None and window.view.meshes[0].lamp is lamp
+    assert window.view._lamp_actor is not None
+    lit = view_pixels(window)
+    assert lit.mean() > before.mean() + 1  # brighter, and a glowing sphere
+    panel.boxes["x"].setValue(-1.6)  # to the other side: the lit side follows
+    moved = window.model.lamp
+    np.testing.assert_allclose(moved.position[0], -1.6)
+    assert np.abs(view_pixels(window) - lit).mean() > 0.5
+    panel.boxes["strength"].setValue(0.0)
+    assert window.view.meshes[0].local_lighting().strength == 0.0
+    panel.on.setChecked(False)
+    assert window.model.lamp is None and window.view._lamp_actor is None
+    assert np.abs(view_pixels(window) - before).max() <= 2

@@ -1,0 +1,44 @@
+"""A near lamp on the GPU (distance-weighted SH in the vertex shader) against numpy."""
+
+import numpy as np
+import pytest
+
+from shvis.lighting import synthetic as S
+from shvis.lighting.local import SphereLight, distance_weights
+from shvis.render.scene import set_view
+from shvis.render.sh_actor import add_sh_mesh
+from shvis.sh.euler import axis_rotation
+from tests.render.conftest import gpu_matches_cpu, image_diff, shot
+
+
+@pytest.mark.parametrize("path", ["attributes", "texture"])
+@pytest.mark.parametrize("strength", [0.0, 1.0])
+def test_the_lamp_on_the_gpu_equals_the_cpu_reference(plotter, baked_blobs, path, strength):
+    baked = baked_blobs[4]
+    sky = S.gradient().to_environment(64).project(4) * 0.2
+    lamp = SphereLight([1.6, 1.2, 0.4], 0.3, [60.0, 50.0, 40.0])
+    ctrl = add_sh_mesh(plotter, baked, sky, path=path, exposure=-3.0)
+    set_view(plotter, baked, "iso")
+    dark = shot(plotter)
+    ctrl.set_lamp(lamp, strength=strength)
+    for turn in (np.eye(3), axis_rotation("y", 1.2)):  # the lamp stays put, the blob turns
+        ctrl.set_rotation(turn)
+        gpu_matches_cpu(plotter, ctrl)
+    ctrl.set_rotation(np.eye(3))
+    assert shot(plotter).mean() > dark.mean() + 3  # the lamp lights the blob
+    ctrl.set_lamp(None)
+    assert image_diff(shot(plotter), dark)[1] <= 1  # and without it, the picture before
+
+
+def test_the_cpu_lamp_term_is_the_weighted_dot_product(plotter, baked_blobs):
+    baked = baked_blobs[2]
+    lamp = SphereLight([0.0, 2.0, 0.0], 0.25, [1.0, 1.0, 1.0])
+    ctrl = add_sh_mesh(plotter, baked, np.zeros((9, 3)), lamp=lamp)
+    local = ctrl.local_lighting()
+    points = np.asarray(baked.points)
+    np.testing.assert_allclose(local.weights, distance_weights(lamp, points, local.origin))
+    transfer = np.asarray(baked["sh_transfer"], np.float64)
+    expected = np.pi * (transfer @ local.sh) * local.weights[:, None]
+    np.testing.assert_allclose(ctrl.model_irradiance(), expected, rtol=1e-6, atol=1e-9)
+    with pytest.raises(ValueError, match="SphereLight"):
+        ctrl.set_lamp("lamp")
