@@ -94,6 +94,7 @@ class MainWindow(QMainWindow):
         self.setCentralWidget(self.plotter.interactor)
         self.view = SceneView(self.model, self.plotter)
         self.jobs: list[BakeJob] = []
+        self.tracing: TaskJob | None = None  # the reference trace under way, if any
         self.panels = {}
         self._build_panels()
         self._build_toolbar()
@@ -605,6 +606,9 @@ class MainWindow(QMainWindow):
         if self.model.environment is None or not self.model.meshes:
             self.show_error("Reference", "open a mesh and an environment first")
             return None
+        running = self.tracing if self.tracing is not None and self.tracing.isRunning() else None
+        if missing_only and running is not None:
+            return running  # the one under way traces them
         todo = [
             i
             for i in range(len(self.model.meshes))
@@ -640,6 +644,7 @@ class MainWindow(QMainWindow):
 
         job = self.start_task(work, f"{len(todo)} mesh(es)", "Tracing the reference of")
         job.succeeded.connect(done)
+        self.tracing = job
         return job
 
     def auto_plan(self) -> TaskJob | None:

@@ -2,7 +2,6 @@
 
 import numpy as np
 
-from shvis.bake.plan import plan
 from shvis.bake.settings import settings_of
 from shvis.sh.euler import euler_yaw_pitch_roll
 from tests.app.test_workbench import view_pixels
@@ -29,9 +28,11 @@ def test_taking_the_sun_out_lights_every_mesh_and_turns_with_the_environment(win
 
 def test_the_error_view_traces_a_reference_and_the_accuracy_panel_charts_it(window, qtbot):
     panel = window.panels["Accuracy"]
-    with qtbot.waitSignal(window.bake_finished, timeout=120_000):
-        window.mode_box.setCurrentText("error")
-        window.mode_box.activated.emit(0)
+    window.mode_box.setCurrentText("error")
+    window.mode_box.activated.emit(0)
+    assert window.trace_reference(missing_only=True) is window.tracing  # no second trace
+    with qtbot.waitSignal(window.tracing.succeeded, timeout=120_000):
+        pass
     ctrl = window.view.meshes[0]
     assert ctrl.mode == "error" and window.view.legend.title == "error %"
     window.flush_panels()
@@ -45,17 +46,21 @@ def test_the_error_view_traces_a_reference_and_the_accuracy_panel_charts_it(wind
     assert window.view.meshes[0].mode == "sh_ao"
     window.flush_panels()
     assert panel.stats == {}
-    with qtbot.waitSignal(window.bake_finished, timeout=120_000):
-        window.trace_reference()
+    job = window.trace_reference()
+    with qtbot.waitSignal(job.succeeded, timeout=120_000):
+        pass
     assert window.view.meshes[0].mode == "error"
 
 
 def test_auto_applies_the_cheapest_model_within_tol(window, qtbot):
-    entry = window.model.selected_mesh()
-    expected = plan(entry.baked, window.model.oriented_environment(), 0.01).candidate
+    """The window applies what the plan chose (which candidate wins depends on measured
+    times, so the plan is read from the job; tests/bake/test_plan.py checks plans)."""
     job = window.auto_plan()
-    with qtbot.waitSignal(job.succeeded, timeout=120_000):
+    with qtbot.waitSignal(job.succeeded, timeout=120_000) as blocker:
         pass
+    chosen = blocker.args[0]
+    assert chosen.met  # 1 % is reachable on this blob under the sun sky
+    expected = chosen.candidate
     with qtbot.waitSignal(window.bake_finished, timeout=120_000):
         pass  # the re-bake with the chosen rays
     qtbot.waitUntil(lambda: window.model.lmax == expected.lmax, timeout=10_000)

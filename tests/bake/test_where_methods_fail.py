@@ -110,3 +110,15 @@ def test_more_lamps_than_lights_keep_the_rest_in_the_residual_with_the_flux():
     assert split.residual.data.max() > 40  # the 16 weaker lamps are still in the map
     taken = sorted(float(x.irradiance.mean()) for x in split.lights)
     assert taken == sorted(taken)  # sorted by flux, brightest first, is checked elsewhere
+
+
+def test_a_broad_glow_stays_in_the_sh_and_the_sh_is_enough():
+    """A 25-degree glow 8x the sky is no sun: nothing is extracted and pure SH meets 2 %
+    (against the SH-free reference). Which lmax wins depends on measured times."""
+    from shvis.bake import generate as G
+    from shvis.bake.plan import plan
+
+    env = (S.gradient() + S.cap((0.4, 0.8, 0.45), 25.0, 8.0)).to_environment(512)
+    result = plan(G.demo_scene(8000), env, 0.02, sample=128, reference_rays=2048)
+    assert not result.split.lights
+    assert result.met and result.candidate.lights == 0
