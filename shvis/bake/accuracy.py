@@ -18,7 +18,7 @@ import pyvista as pv
 from shvis.bake.display import DisplayState
 from shvis.bake.reference import ReferenceIrradiance
 from shvis.bake.settings import transfer_lmax
-from shvis.bake.shade import model_irradiance, relative_error
+from shvis.bake.shade import ObjectLight, model_irradiance, relative_error
 from shvis.lighting.environment import Environment
 from shvis.lighting.lights import LightSplit
 
@@ -61,9 +61,8 @@ def error_curves(
     for label, sh_at, lights in families:
         stats = []
         for lmax in lmaxes:
-            estimate = model_irradiance(
-                baked, sh_at(lmax), DisplayState(lmax=lmax), lights, visibility if lights else None
-            )
+            lit = ObjectLight(sh_at(lmax), lights, visibility if lights else None)
+            estimate = model_irradiance(baked, lit, DisplayState(lmax=lmax))
             stats.append(error_stats(relative_error(estimate, reference)))
         curves.append(ErrorCurve(label, lmaxes, *(tuple(s) for s in zip(*stats, strict=True))))
     return curves

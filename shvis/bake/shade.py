@@ -9,7 +9,7 @@ All light coefficients and lights here are in the mesh's own (object) frame.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import pyvista as pv
@@ -78,25 +78,40 @@ def bent_transfer(bent: np.ndarray, lmax: int) -> np.ndarray:
     return out
 
 
-def shade_display(
-    mesh: pv.PolyData,
-    light: np.ndarray,
-    state: DisplayState,
-    lights: Sequence = (),
-    visibility: np.ndarray | None = None,
-    local: LocalLighting | None = None,
-) -> np.ndarray:
-    """Linear radiance (N, 3) a display mode shows (``ao``: the AO grey), object-frame light.
+@dataclass(frozen=True)
+class ObjectLight:
+    """Everything that lights one mesh, in its object frame.
 
-    ``state`` is resolved for this mesh first (``"auto"`` AO exponent, lmax capped at the
-    bake's); the formulas are those of :mod:`shvis.bake.display`. ``lights`` (object-frame
-    :class:`~shvis.lighting.DirectionalLight` s) with their ``visibility`` (N, K) add the
-    direct term in the modes that show it; ``local`` (a near lamp,
-    :class:`~shvis.lighting.local.LocalLighting`) adds ``w_v (T . L_lamp)`` to the SH part
-    in the transfer modes (``shaders/sh_local_impl.glsl``).
+    ``sh`` (n, 3): the SH light (the residual's when lights were taken out); ``lights``:
+    extracted :class:`~shvis.lighting.DirectionalLight` s with their cosine ``visibility``
+    (N, K), adding the direct term in the modes that show it; ``local``: a near lamp
+    (:class:`~shvis.lighting.local.LocalLighting`), adding ``w_v (T . L_lamp)`` to the SH
+    part in the transfer modes (``shaders/sh_local_impl.glsl``).
     """
+
+    sh: np.ndarray
+    lights: tuple = ()
+    visibility: np.ndarray | None = None
+    local: LocalLighting | None = None
+
+
+def _object_light(light: np.ndarray | ObjectLight) -> ObjectLight:
+    return light if isinstance(light, ObjectLight) else ObjectLight(np.asarray(light))
+
+
+def shade_display(
+    mesh: pv.PolyData, light: np.ndarray | ObjectLight, state: DisplayState
+) -> np.ndarray:
+    """Linear radiance (N, 3) a display mode shows (``ao``: the AO grey).
+
+    ``light``: object-frame SH coefficients (n^2, 3) or an :class:`ObjectLight`. ``state``
+    is resolved for this mesh first (``"auto"`` AO exponent, lmax capped at the bake's);
+    the formulas are those of :mod:`shvis.bake.display`.
+    """
+    lit = _object_light(light)
+    lights, visibility, local = lit.lights, lit.visibility, lit.local
     state = state.resolved(bake_mode_of(mesh), lmax_of(transfer_of(mesh).shape[1]))
-    light = check_coeffs(light)
+    light = check_coeffs(lit.sh)
     n = (state.lmax + 1) ** 2
     if light.shape[0] < n:
         raise ValueError(f"light has {light.shape[0]} coefficients, lmax {state.lmax} needs {n}")
@@ -124,16 +139,11 @@ def shade_display(
 
 
 def model_irradiance(
-    mesh: pv.PolyData,
-    light: np.ndarray,
-    state: DisplayState,
-    lights: Sequence = (),
-    visibility: np.ndarray | None = None,
-    local: LocalLighting | None = None,
+    mesh: pv.PolyData, light: np.ndarray | ObjectLight, state: DisplayState
 ) -> np.ndarray:
     """Irradiance (N, 3) of the ``sh_ao`` model: ``pi x`` its radiance at albedo 1, scale 1."""
     plain = state.replace(mode="sh_ao", albedo=(1.0, 1.0, 1.0), sh_scale=1.0)
-    return np.pi * shade_display(mesh, light, plain, lights, visibility, local)
+    return np.pi * shade_display(mesh, light, plain)
 
 
 def relative_error(estimate: np.ndarray, reference: ReferenceIrradiance) -> np.ndarray:
@@ -151,12 +161,7 @@ def relative_error(estimate: np.ndarray, reference: ReferenceIrradiance) -> np.n
 
 
 def display_colors(
-    mesh: pv.PolyData,
-    light: np.ndarray,
-    state: DisplayState,
-    lights: Sequence = (),
-    visibility: np.ndarray | None = None,
-    local: LocalLighting | None = None,
+    mesh: pv.PolyData, light: np.ndarray | ObjectLight, state: DisplayState
 ) -> np.ndarray:
     """8-bit sRGB (or gamma / response-encoded) colours (N, 3) of :func:`shade_display`.
 
@@ -164,7 +169,7 @@ def display_colors(
     (signed) go through the diverging map at the state's exposure; every other mode
     through the tonemap of ``state``.
     """
-    radiance = shade_display(mesh, light, state, lights, visibility, local)
+    radiance = shade_display(mesh, light, state)
     if state.parsed.kind == "ao":
         return to_uint8(radiance)
     if state.parsed.signed:

@@ -52,6 +52,7 @@ from shvis.bake.light_visibility import LightShadows
 from shvis.bake.reference import ReferenceIrradiance
 from shvis.bake.settings import bake_mode_of, transfer_of
 from shvis.bake.shade import (
+    ObjectLight,
     display_colors,
     error_colors,
     error_scale_top,
@@ -349,24 +350,16 @@ class SHMeshController:
 
     def cpu_colors(self) -> np.ndarray:
         """Per-vertex ``sh_ao`` colours (N, 3) uint8 of the CPU reference, current inputs."""
-        return display_colors(
-            self.baked,
-            self.local_light(),
-            self.shown.replace(mode="sh_ao"),
-            self.local_lights(),
-            self.visibility(),
-            self.local_lighting(),
-        )
+        return display_colors(self.baked, self.object_light(), self.shown.replace(mode="sh_ao"))
 
     def model_irradiance(self) -> np.ndarray:
         """Irradiance (N, 3) of the shown model (``sh_ao``: SH, AO rule, lights), CPU."""
-        return model_irradiance(
-            self.baked,
-            self.local_light(),
-            self.shown,
-            self.local_lights(),
-            self.visibility(),
-            self.local_lighting(),
+        return model_irradiance(self.baked, self.object_light(), self.shown)
+
+    def object_light(self) -> ObjectLight:
+        """All that lights this mesh, in its object frame, as shown (for the CPU path)."""
+        return ObjectLight(
+            self.local_light(), self.local_lights(), self.visibility(), self.local_lighting()
         )
 
     def errors(self) -> np.ndarray:

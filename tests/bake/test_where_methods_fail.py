@@ -8,7 +8,7 @@ import pyvista as pv
 from shvis.bake import bake, prepare_mesh
 from shvis.bake.display import DisplayState
 from shvis.bake.light_visibility import LightShadows
-from shvis.bake.shade import model_irradiance
+from shvis.bake.shade import ObjectLight, model_irradiance
 from shvis.lighting import synthetic as S
 from shvis.lighting.environment import Environment
 from shvis.lighting.frames import latlong_directions, latlong_row_solid_angles
@@ -47,9 +47,8 @@ def test_a_sun_straddling_the_horizon_lights_the_plane_by_its_upper_part_only(el
     shadows = LightShadows(baked, samples=256)
     visibility = shadows.visibility(split.lights)
     centre = int(np.argmin(np.linalg.norm(baked.points, axis=1)))
-    estimate = model_irradiance(
-        baked, split.residual_sh(2), DisplayState(lmax=2), split.lights, visibility
-    )[centre]
+    lit = ObjectLight(split.residual_sh(2), split.lights, visibility)
+    estimate = model_irradiance(baked, lit, DisplayState(lmax=2))[centre]
     exact = irradiance_reference(env, np.array([[0.0, 1.0, 0.0]]))[0]  # every texel
     np.testing.assert_allclose(estimate, exact, rtol=0.02)
     pure = model_irradiance(baked, env.project(2), DisplayState(lmax=2))[centre]

@@ -8,7 +8,7 @@ from shvis.bake import bake, prepare_mesh
 from shvis.bake.display import DisplayState
 from shvis.bake.light_visibility import LightShadows
 from shvis.bake.reference import ReferenceIrradiance, reference_irradiance
-from shvis.bake.shade import model_irradiance, relative_error
+from shvis.bake.shade import ObjectLight, model_irradiance, relative_error
 from shvis.lighting.environment import Environment
 from shvis.lighting.frames import latlong_directions
 from shvis.lighting.lights import DirectionalLight, extract_lights
@@ -97,7 +97,9 @@ def test_the_hybrid_model_on_an_open_plane_is_the_closed_form():
     shadows = LightShadows(baked)
     visibility = shadows.visibility(split.lights)
     estimate = model_irradiance(
-        baked, split.residual.project(2), DisplayState(lmax=2), split.lights, visibility
+        baked,
+        ObjectLight(split.residual.project(2), split.lights, visibility),
+        DisplayState(lmax=2),
     )
     expected = np.pi * 0.5 + light.irradiance * SUN[1]
     np.testing.assert_allclose(estimate, np.broadcast_to(expected, estimate.shape), rtol=0.01)
@@ -147,7 +149,8 @@ def test_under_a_sun_the_hybrid_error_is_a_fraction_of_pure_sh(hybrid_scene):
     visibility = shadows.visibility(split.lights)
     state = DisplayState(lmax=4)
     pure = model_irradiance(baked, env.project(4), state)[ids]
-    hybrid = model_irradiance(baked, split.residual.project(4), state, split.lights, visibility)
+    lit = ObjectLight(split.residual.project(4), split.lights, visibility)
+    hybrid = model_irradiance(baked, lit, state)
     pure_error = relative_error(pure, ref).mean()
     hybrid_error = relative_error(hybrid[ids], ref).mean()
     assert hybrid_error < 0.03

@@ -3,8 +3,8 @@
 For the selected mesh, against its ray-traced reference at the current orientation
 (traced by *Trace reference* -- the window connects it -- or when the ``error`` view is
 chosen): the histogram of the shown model's per-vertex relative error with its mean and
-p99, and the mean error of pure SH and of the hybrid (the map's brightest lights taken
-out) at every lmax the bake holds.
+p99 -- the 3-D view's own model (lights, lamp, pose as shown) -- and the mean error of pure
+SH and of the hybrid (the map's brightest lights taken out) at every lmax the bake holds.
 """
 
 from __future__ import annotations
@@ -16,9 +16,7 @@ from shvis.app.model import MAX_LIGHTS
 from shvis.app.panels.base import PlotPanel
 from shvis.bake.accuracy import error_curves, error_stats
 from shvis.bake.light_visibility import LightShadows
-from shvis.bake.shade import model_irradiance, relative_error
 from shvis.lighting.lights import extract_lights
-from shvis.sh import rotate
 
 
 class AccuracyPanel(PlotPanel):
@@ -65,15 +63,7 @@ class AccuracyPanel(PlotPanel):
         shadows = self._shadows_for(baked)
         visibility = shadows.visibility(split.lights)
         shown = self.model.lights()
-        local_shown = tuple(light.rotated(to_object) for light in shown)
-        local_light = rotate(self.model.light(), to_object)
-        state = self.model.display.replace(mode="sh_ao")
-        errors = relative_error(
-            model_irradiance(
-                baked, local_light, state, local_shown, shadows.visibility(local_shown)
-            ),
-            reference,
-        )
+        errors = self._shown_errors(index)
         mean, p99 = self.stats["shown"] = error_stats(errors)
         curves = error_curves(baked, env, reference, split, visibility)
         for curve in curves:
@@ -98,6 +88,15 @@ class AccuracyPanel(PlotPanel):
             f"against a {reference.rays}-ray reference (noise {noise:.2%}, taken out)"
         )
         self.canvas.draw_idle()
+
+    def _shown_errors(self, index: int) -> np.ndarray:
+        """The error view's numbers: the 3-D view's own model of mesh ``index``."""
+        view = getattr(self.window(), "view", None)
+        if view is None or index >= len(view.meshes):
+            raise RuntimeError("the Accuracy panel lives in the workbench window")
+        ctrl = view.meshes[index]
+        ctrl.update(reference=self.model.reference(index), render=False)
+        return ctrl.errors()
 
     def _shadows_for(self, baked) -> LightShadows:
         if self._shadows is None or self._shadows.mesh is not baked:
