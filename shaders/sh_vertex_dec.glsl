@@ -15,10 +15,12 @@
 //   float shvisScale           SH scale s
 //   vec3  shvisAlbedo          linear RGB albedo rho
 //   float shvisExposure, int shvisOperator, float shvisGamma, int shvisResponse: see
-//   tonemap.glsl; sampler2D shvisResponseTex (declared here): the response LUT
+//   tonemap.glsl; sampler2D shvisResponseTex (declared here): the response LUT;
+//   ${reflect_dec}: the environment texture of mirror parts (sh_reflect_dec.glsl) or empty
 //VTK::Color::Dec
 ${inputs}
 uniform sampler2D shvisResponseTex;
+${reflect_dec}
 out vec4 shvisColorVSOutput;
 ${tonemap}
 

@@ -4,7 +4,8 @@
 // Slots: T in 0 .. n-1, AO in n, the bent normal in n+1 .. n+3, then one visibility per
 // extracted light (${lights}: sh_lights_impl.glsl, empty without lights); a keyframed
 // bake adds the second keyframe's T, AO and bent normal (${blend}: sh_blend_impl.glsl);
-// a near lamp adds its distance-weighted SH term (${local}: sh_local_impl.glsl). The colour is tonemapped
+// a near lamp adds its distance-weighted SH term (${local}: sh_local_impl.glsl); mirror
+// parts blend in the reflected environment by Fresnel (${reflect}: sh_reflect_impl.glsl). The colour is tonemapped
 // per vertex and interpolated, as VTK colours vertex scalars; the AO mode shows AO itself
 // as the display value; band and coefficient views (signed) use the diverging map.
 //VTK::Color::Impl
@@ -28,6 +29,7 @@ ${local}
   vec3 shvisDirect = vec3(0.0);
 ${lights}
   vec3 shvisExitant = shvisScale * shvisAlbedo * (shvisRadiance * shvisAoFactor + shvisDirect);
+${reflect}
   vec3 shvisDisplay = shvisKind == 1
     ? vec3(min(shvisAo, 1.0))
     : shvisSigned == 1

@@ -335,6 +335,7 @@ def _render(args: argparse.Namespace) -> None:
             report=print,
             lamp=args.lamp,
             lamp_strength=args.lamp_strength,
+            mirror=args.mirror,
         )
     finally:
         bar.close()
@@ -390,6 +391,14 @@ def _bench(args: argparse.Namespace) -> None:
         from shvis.bench.app import run_fuzz_suite
 
         for path in run_fuzz_suite(args.out_dir, args.fuzz):
+            print(f"wrote {path}")
+        return
+    if (args.mesh or args.env) and args.suite != "accuracy":
+        raise UserError("--mesh and --env belong to `shvis bench accuracy`")
+    if args.suite == "accuracy" and (args.mesh or args.env):
+        from shvis.bench.accuracy import run_on
+
+        for path in run_on(args.out_dir, args.mesh or "demo", args.env or "sky", args.quick):
             print(f"wrote {path}")
         return
     if args.suite == "report":
@@ -624,6 +633,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="the lamp's distance-weighting exponent (0: seen from the mesh centre only)",
     )
     render.add_argument(
+        "--mirror",
+        type=float,
+        default=None,
+        metavar="F0",
+        help="a Fresnel mirror layer on the mesh (F0 in [0, 1]: 0.04 clear coat, 0.9 chrome)",
+    )
+    render.add_argument(
         "--reference-rays",
         type=int,
         default=256,
@@ -655,6 +671,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--quick",
         action="store_true",
         help="fewer sizes and repeats: a smoke run, not for the README numbers",
+    )
+    bench.add_argument(
+        "--mesh",
+        default=None,
+        help="accuracy only: your mesh file (or 'demo') instead of the generated scenes",
+    )
+    bench.add_argument(
+        "--env", default=None, help="accuracy only: your EXR/.hdr map (or 'sky') for --mesh"
     )
     bench.add_argument(
         "--fuzz",

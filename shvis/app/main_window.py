@@ -399,9 +399,11 @@ class MainWindow(QMainWindow):
             f"lmax {self.model.lmax}: {n} coefficients"
         )
         choice = self.model.band_choice() if self.model.environment is not None else None
-        if choice is not None and self.model.lmax in choice.errors:
+        if self.model.max_lights:  # the band count's figure is pure SH's: not what is shown
+            text += f" | {len(self.model.lights())} light(s) out of the map (Accuracy panel)"
+        elif choice is not None and self.model.lmax in choice.errors:
             mean, worst = choice.errors[self.model.lmax]
-            text += f" | irradiance error mean {mean:.2%}, max {worst:.2%}"
+            text += f" | unshadowed SH irradiance error mean {mean:.2%}, max {worst:.2%}"
         self.status_label.setText(text)
 
     # ------------------------------------------------------------------ files

@@ -2,7 +2,8 @@
 
 One row per :class:`~shvis.app.model.MeshEntry` (checkbox: visible). Below the list, the
 selected mesh's bake settings (band limit, mode, rays and scheme, vertices) and what
-loading and baking said about its file; for a keyframed mesh a *pose* slider (degrees).
+loading and baking said about its file; for a keyframed mesh a *pose* slider (degrees);
+a *mirror F0* box giving the whole mesh a Fresnel mirror layer.
 Changes go through the model; the widget follows the model's ``meshes``, ``selection``,
 ``visibility`` and ``pose`` events.
 """
@@ -14,6 +15,7 @@ from collections.abc import Callable
 import numpy as np
 from PyQt5.QtCore import Qt
 from PyQt5.QtWidgets import (
+    QDoubleSpinBox,
     QHBoxLayout,
     QLabel,
     QListWidget,
@@ -26,6 +28,7 @@ from PyQt5.QtWidgets import (
 
 from shvis.app.model import MeshEntry, SceneModel
 from shvis.bake.settings import settings_of
+from shvis.lighting.reflection import Material
 
 
 def describe(entry: MeshEntry) -> str:
@@ -77,6 +80,16 @@ class MeshListPanel(QWidget):
         pose_row = QHBoxLayout()
         pose_row.addWidget(self.pose_label)
         pose_row.addWidget(self.pose, 1)
+        self.mirror = QDoubleSpinBox()
+        self.mirror.setRange(-0.01, 1.0)
+        self.mirror.setSingleStep(0.05)
+        self.mirror.setSpecialValueText("diffuse")
+        self.mirror.setToolTip(
+            "Mirror layer of the whole mesh: Fresnel F0 (0.04 clear coat, 0.9 chrome)"
+        )
+        self.mirror.valueChanged.connect(self._mirror_changed)
+        pose_row.addWidget(QLabel("mirror F0"))
+        pose_row.addWidget(self.mirror)
         layout = QVBoxLayout(self)
         layout.addWidget(self.list, 1)
         layout.addLayout(buttons)
@@ -130,8 +143,25 @@ class MeshListPanel(QWidget):
             self.pose.blockSignals(False)
         self.pose.setEnabled(keyed)
         self.pose_label.setEnabled(keyed)
+        self.mirror.blockSignals(True)
+        if entry is not None and entry.materials:
+            self.mirror.setValue(next(iter(entry.materials.values())).f0)
+        else:
+            self.mirror.setValue(-0.01)
+        self.mirror.blockSignals(False)
+        self.mirror.setEnabled(entry is not None)
         if not keyed:
             self.pose_label.setText("pose")
+
+    def _mirror_changed(self, value: float) -> None:
+        index = self.model.selected
+        if index is None:
+            return
+        entry = self.model.meshes[index]
+        parts = np.unique(np.asarray(entry.baked.point_data["part_id"])) if (
+            "part_id" in entry.baked.point_data) else np.array([0])  # fmt: skip
+        materials = {} if value < 0 else {int(p): Material(value) for p in parts}
+        self.model.set_materials(index, materials)
 
     def _pose_moved(self, value: int) -> None:
         if self.model.selected is not None:

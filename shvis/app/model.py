@@ -23,6 +23,7 @@ from shvis.lighting.bands import LmaxChoice, choose_lmax
 from shvis.lighting.irradiance import auto_exposure
 from shvis.lighting.lights import DirectionalLight, LightSplit, extract_lights
 from shvis.lighting.local import SphereLight
+from shvis.lighting.reflection import Material
 from shvis.sh import rotate
 from shvis.sh.euler import euler_yaw_pitch_roll
 
@@ -58,6 +59,8 @@ class MeshEntry:
     #: A keyframed bake of a moving part; ``baked`` is then its bake at ``pose`` (degrees).
     keyframes: KeyframeBake | None = None
     pose: float = 0.0
+    #: Mirror layers by part id (:mod:`shvis.lighting.reflection`); empty: all diffuse.
+    materials: dict[int, Material] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.keyframes is not None:
@@ -337,6 +340,17 @@ class SceneModel:
         old = entry.visible
         entry.visible = bool(visible)
         self._transaction(lambda: setattr(entry, "visible", old), self.events.visibility)
+
+    def set_materials(self, index: int, materials: dict[int, Material]) -> None:
+        """Give mesh ``index``'s parts mirror layers (``{}``: all diffuse)."""
+        self._check_index(index)
+        for part, material in materials.items():
+            if not isinstance(material, Material):
+                raise ValueError(f"part {part}: a Material is needed, got {material!r}")
+        entry = self.meshes[index]
+        old = entry.materials
+        entry.materials = dict(materials)
+        self._transaction(lambda: setattr(entry, "materials", old), self.events.light)
 
     def set_pose(self, index: int, angle_deg: float) -> None:
         """Pose mesh ``index``'s keyframed part at ``angle_deg`` (its bake follows)."""

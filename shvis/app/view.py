@@ -118,6 +118,11 @@ class SceneView:
             )
             if reference is None:
                 ctrl.clear_reference(render=False)
+            ctrl.set_reflections(
+                self.model.oriented_environment() if entry.materials else None,
+                entry.materials,
+                render=False,
+            )
         self._show_legend()
 
     def on_meshes(self) -> None:
@@ -141,6 +146,10 @@ class SceneView:
                         lamp_strength=self.model.lamp_strength,
                     )
                     ctrl.set_rotation(entry.rotation, render=False)
+                    if entry.materials:
+                        ctrl.set_reflections(
+                            self.model.oriented_environment(), entry.materials, render=False
+                        )
                     built.append(ctrl)
             except Exception:
                 for ctrl in built:

@@ -19,7 +19,9 @@ from shvis.bake.display import DisplayState, auto_ao_exponent, coefficient_mask
 from shvis.bake.light_visibility import light_irradiance
 from shvis.bake.reference import ReferenceIrradiance
 from shvis.bake.settings import bake_mode_of, transfer_of
+from shvis.lighting.environment import Environment
 from shvis.lighting.local import LocalLighting
+from shvis.lighting.reflection import reflect, schlick
 from shvis.lighting.tonemap import diverging, to_uint8, tonemap
 from shvis.sh.conventions import check_coeffs, lmax_of
 from shvis.sh.zonal import clamped_cosine_zh, rotate_zonal
@@ -93,6 +95,20 @@ class ObjectLight:
     lights: tuple = ()
     visibility: np.ndarray | None = None
     local: LocalLighting | None = None
+    mirror: Mirror | None = None
+
+
+@dataclass(frozen=True)
+class Mirror:
+    """The specular layer of :mod:`shvis.lighting.reflection`, object frame.
+
+    ``env``: the environment turned into the object frame; ``eye`` (3,): the camera's
+    position; ``materials`` (N, 2): each vertex's ``(f0, specular)``.
+    """
+
+    env: Environment
+    eye: np.ndarray
+    materials: np.ndarray
 
 
 def _object_light(light: np.ndarray | ObjectLight) -> ObjectLight:
@@ -106,7 +122,8 @@ def shade_display(
 
     ``light``: object-frame SH coefficients (n^2, 3) or an :class:`ObjectLight`. ``state``
     is resolved for this mesh first (``"auto"`` AO exponent, lmax capped at the bake's);
-    the formulas are those of :mod:`shvis.bake.display`.
+    the formulas are those of :mod:`shvis.bake.display`; a :class:`Mirror` then blends the
+    picture modes with the reflected environment by Fresnel.
     """
     lit = _object_light(light)
     lights, visibility, local = lit.lights, lit.visibility, lit.local
@@ -135,7 +152,22 @@ def shade_display(
         if visibility is None or np.shape(visibility) != (mesh.n_points, len(lights)):
             raise ValueError(f"visibility must be ({mesh.n_points}, {len(lights)}) for the lights")
         radiance = radiance + light_irradiance(lights, visibility) / np.pi
-    return state.sh_scale * radiance * np.asarray(state.albedo)
+    exitant = state.sh_scale * radiance * np.asarray(state.albedo)
+    if lit.mirror is not None and not parsed.signed:
+        exitant = _mirrored(mesh, exitant, lit.mirror)
+    return exitant
+
+
+def _mirrored(mesh: pv.PolyData, diffuse: np.ndarray, mirror: Mirror) -> np.ndarray:
+    """``(1 - F) diffuse + F L_env(r)`` per vertex (:mod:`shvis.lighting.reflection`)."""
+    points = np.asarray(mesh.points, dtype=np.float64)
+    normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
+    to_eye = mirror.eye[None, :] - points
+    to_eye /= np.linalg.norm(to_eye, axis=1, keepdims=True)
+    f0, specular = mirror.materials[:, 0], mirror.materials[:, 1]
+    fresnel = specular * schlick(f0, np.einsum("ij,ij->i", normals, to_eye))
+    seen = mirror.env.radiance(reflect(to_eye, normals))
+    return (1.0 - fresnel)[:, None] * diffuse + fresnel[:, None] * seen
 
 
 def model_irradiance(

@@ -19,8 +19,9 @@ light turns.
 Also measured, for the issue's numbers: **unshadowed** irradiance of pure SH and the hybrid
 on 2000 Fibonacci normals against every texel of the map (exact), and on a 200k-vertex
 mesh the frame time of hybrid lmax 2 against pure SH lmax 4 (camera turning: nothing is
-retraced), the lights' visibility retrace (the light turned in the object frame) and the
-plan's wall time.
+retraced), the lights' visibility retrace (the light turned in the object frame), plain
+VTK shading with and without VTK's shadow-map pass (the GPU alternative to tracing the
+shadows: it costs every frame) and the plan's wall time.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pyvista as pv
 
 from shvis.bake import bake
 from shvis.bake import generate as G
@@ -173,6 +175,17 @@ def frame_costs(env: Environment, vertices: int) -> dict:
             out[name] = frame_stats(plotter, FRAMES)
         finally:
             plotter.close()
+    for name, shadow_maps in (("vtk_plain", False), ("vtk_shadow_maps", True)):
+        plotter = offscreen_plotter(SIZE)  # the alternative: VTK's own shadow-map pass
+        try:
+            plotter.add_mesh(mesh, color="white", smooth_shading=True)
+            plotter.add_light(pv.Light(position=tuple(split.lights[0].direction), positional=False))
+            if shadow_maps:
+                plotter.enable_shadows()
+            set_view(plotter, baked, "iso")
+            out[name] = frame_stats(plotter, FRAMES)
+        finally:
+            plotter.close()
     shadows = LightShadows(baked)
     turns = iter(range(1, 1000))
 
@@ -209,11 +222,29 @@ def pareto(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
     return front
 
 
+def run_on(out_dir: Path, mesh: str, env: str, quick: bool = False) -> list[Path]:
+    """The accuracy chart of one user scene: ``mesh`` (a file or ``"demo"``) under ``env``.
+
+    Writes ``accuracy_user.json`` and ``accuracy_user_pareto.png`` (the committed report
+    keeps the generated scenes).
+    """
+    from shvis.bake import load_mesh
+    from shvis.lighting.report import load_environment
+
+    scene = G.demo_scene() if mesh == "demo" else load_mesh(mesh)
+    results = {"scenes": {f"{Path(mesh).name} / {Path(env).name}": measure_scene(
+        scene, load_environment(env), quick=quick)}, "quick": quick}  # fmt: skip
+    return _write(Path(out_dir), results, "accuracy_user")
+
+
 def run(out_dir: Path, quick: bool = False) -> list[Path]:
     """Run the suite; returns the files written."""
-    out_dir = Path(out_dir)
     results = measure(quick)
     results["quick"] = quick
+    return _write(Path(out_dir), results, "accuracy")
+
+
+def _write(out_dir: Path, results: dict, stem: str) -> list[Path]:
     fig, axes = new_figure(ncols=len(results["scenes"]), width=4.6, height=4.0)
     for ax, (name, scene) in zip(axes, results["scenes"].items(), strict=True):
         families = {
@@ -236,6 +267,6 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
         ax.set(xlabel="seconds (bake + 900 frames)", ylabel="mean relative error", title=name)
         ax.legend(fontsize=6)
     return [
-        write_json(out_dir / "accuracy.json", results),
-        save_figure(fig, out_dir / "accuracy_pareto.png"),
+        write_json(out_dir / f"{stem}.json", results),
+        save_figure(fig, out_dir / f"{stem}_pareto.png"),
     ]

@@ -537,7 +537,15 @@ def _accuracy(d: dict, rel: str) -> list[str]:
         f"**{sig(f['ratio_median'])}×** at the median. Turning the light in the object frame "
         f"retraces the lights' visibility ({f['shadow_samples']} rays per vertex and light): "
         f"{stats(f['visibility_retrace'])}. `shvis plan` at tol 1 % on this mesh: "
-        f"{secs(f['plan_seconds'])}.",
+        f"{secs(f['plan_seconds'])}."
+        + (
+            f" The GPU alternative, VTK's shadow-map pass, on the same mesh with plain "
+            f"shading: {stats(f['vtk_shadow_maps'])} per frame against "
+            f"{stats(f['vtk_plain'])} without — paid on every frame, where the traced "
+            "visibility is paid only when the light turns."
+            if "vtk_shadow_maps" in f
+            else ""
+        ),
         "",
     ]
     return out + _charts(rel, ["accuracy_pareto.png"])

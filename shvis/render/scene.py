@@ -25,6 +25,7 @@ from shvis.io_utils import atomic_path
 from shvis.lighting import Environment
 from shvis.lighting.lights import extract_lights
 from shvis.lighting.local import SphereLight
+from shvis.lighting.reflection import Material
 from shvis.lighting.report import load_environment
 from shvis.lighting.tonemap import CameraResponse, tonemap
 from shvis.render.gl import gl_limits, render_checked
@@ -105,6 +106,7 @@ def build_scene(
     reference_rays: int = REFERENCE_RAYS,
     lamp: SphereLight | None = None,
     lamp_strength: float = 1.0,
+    mirror: float | None = None,
     **display,
 ) -> Scene:
     """An offscreen plotter with the SH mesh lit by ``env`` (and its skybox).
@@ -113,7 +115,8 @@ def build_scene(
     (:func:`~shvis.lighting.lights.extract_lights`: shadowed direct light plus the
     residual's SH); the ``error`` mode compares with a ``reference_rays`` ray-traced
     reference. ``lamp``: a near sphere light (world units), distance-weighted at
-    ``lamp_strength`` and drawn as a glowing sphere. ``display``:
+    ``lamp_strength`` and drawn as a glowing sphere; ``mirror``: a Fresnel mirror layer of
+    that F0 on every part (:mod:`shvis.lighting.reflection`). ``display``:
     :class:`~shvis.bake.display.DisplayState` fields (mode, exposure, ...).
     """
     if view not in VIEWS:
@@ -141,6 +144,10 @@ def build_scene(
         lamp_strength=lamp_strength,
         **display,
     )
+    if mirror is not None:
+        parts = np.unique(np.asarray(baked.point_data["part_id"])) if (
+            "part_id" in baked.point_data) else np.array([0])  # fmt: skip
+        controller.set_reflections(env, {int(p): Material(mirror) for p in parts}, render=False)
     if lamp is not None:
         shown = tonemap(lamp.radiance[None], controller.shown.exposure)[0]
         plotter.add_mesh(
@@ -205,10 +212,11 @@ def render_file(
     report=None,
     lamp: SphereLight | None = None,
     lamp_strength: float = 1.0,
+    mirror: float | None = None,
 ) -> Path:
     """The whole ``shvis render`` job; returns the PNG written.
 
-    ``max_lights``, ``reference_rays``, ``lamp``, ``lamp_strength``: see
+    ``max_lights``, ``reference_rays``, ``lamp``, ``lamp_strength``, ``mirror``: see
     :func:`build_scene`; ``report`` (a callable
     taking one line) hears the ``error`` mode's mean and p99 error.
 
@@ -252,6 +260,7 @@ def render_file(
             reference_rays=reference_rays,
             lamp=lamp,
             lamp_strength=lamp_strength,
+            mirror=mirror,
             **{k: getattr(state, k) for k in ("mode", "exposure", "operator", "gamma", "response")},
         )
         if report is not None and scene.mesh.shown.parsed.kind == "error":

@@ -29,6 +29,11 @@ A near lamp (:class:`~shvis.lighting.local.SphereLight`, world frame) adds the t
 distance-weighted SH term (``shaders/sh_local_impl.glsl``): its SH seen from the mesh's
 centre, weighted per vertex in the shader by ``(|c - o|^2 / |c - p|^2)^s``.
 
+Mirror parts (:class:`~shvis.lighting.reflection.Material` by ``part_id``,
+:meth:`SHMeshController.set_reflections`) carry their normal, ``f0`` and specular weight
+as five more slots and blend in the environment looked up along the reflected ray, by a
+Schlick Fresnel term (``shaders/sh_reflect_*.glsl``); the CPU reference does the same.
+
 Frames: the transfer lives in the mesh's object frame. With the object turned by
 ``R_obj`` (the actor's orientation) the light it needs is ``L' = rotate(L, R_obj^T)``
 where ``L`` are world-frame light coefficients (``Environment.project`` already includes
@@ -52,6 +57,7 @@ from shvis.bake.light_visibility import LightShadows
 from shvis.bake.reference import ReferenceIrradiance
 from shvis.bake.settings import bake_mode_of, transfer_of
 from shvis.bake.shade import (
+    Mirror,
     ObjectLight,
     display_colors,
     error_colors,
@@ -59,8 +65,10 @@ from shvis.bake.shade import (
     model_irradiance,
     relative_error,
 )
+from shvis.lighting.environment import Environment
 from shvis.lighting.lights import DirectionalLight
 from shvis.lighting.local import LocalLighting, SphereLight, local_lighting
+from shvis.lighting.reflection import Material, part_materials
 from shvis.lighting.tonemap import OPERATOR_IDS, RESPONSE_LUT_SIZE, SRGB, CameraResponse
 from shvis.render.gl import GLLimits, gl_limits
 from shvis.render.shaders import (
@@ -71,7 +79,7 @@ from shvis.render.shaders import (
     texture_inputs,
     tonemap_library,
 )
-from shvis.render.textures import float_texture
+from shvis.render.textures import float_texture, latlong_texture
 from shvis.sh import rotate, rotation_blocks
 from shvis.sh.conventions import check_coeffs, check_rotation, lmax_of
 from shvis.sh.zonal import clamped_cosine_zh
@@ -91,6 +99,9 @@ TEXTURE_WIDTH = 8192
 class SHWarning(UserWarning):
     """A requested band limit was clamped to what the bake or the light provides."""
 
+
+#: Slots of a mirror part's vertex: the normal (3), f0 and the specular weight.
+MIRROR_SLOTS = 5
 
 #: Extracted lights one program takes at most.
 MAX_LIGHTS = 16
@@ -122,13 +133,13 @@ def check_gpu_fit(
     limits: GLLimits,
     path: str,
     n_lights: int = 0,
-    blended: int = 0,
+    extra_slots: int = 0,
     lamp: bool = False,
 ) -> str:
     """The path (``"attributes"`` or ``"texture"``) lmax takes here.
 
-    ``n_lights`` extracted lights and ``blended`` slots of a second keyframe add to the
-    vertex data.
+    ``n_lights`` extracted lights and ``extra_slots`` (a second keyframe, mirror
+    materials) add to the vertex data; ``lamp`` to the uniforms.
 
     Raises ``ValueError`` saying why this context cannot show it, with the estimate and
     the limit.
@@ -145,7 +156,7 @@ def check_gpu_fit(
             f"components; this OpenGL context has {limits.vertex_uniform_components} "
             f"(lmax <= {max_gpu_lmax(limits)} here)"
         )
-    chunks = n_chunks_for(lmax, n_lights + blended)
+    chunks = n_chunks_for(lmax, n_lights + extra_slots)
     max_attr = limits.vertex_attribs - 2  # position and normal
     if path == "auto":
         path = "attributes" if chunks <= max_attr else "texture"
@@ -229,6 +240,8 @@ class SHMeshController:
     ) -> None:
         self.keyframes = keyframes
         self._lamp, self._lamp_strength = lamp, float(lamp_strength)
+        self._mirror_env: Environment | None = None
+        self._materials: dict[int, Material] = {}
         self._pose = float(pose)
         if keyframes is not None:
             baked = keyframes.at(self._pose)
@@ -359,7 +372,11 @@ class SHMeshController:
     def object_light(self) -> ObjectLight:
         """All that lights this mesh, in its object frame, as shown (for the CPU path)."""
         return ObjectLight(
-            self.local_light(), self.local_lights(), self.visibility(), self.local_lighting()
+            self.local_light(),
+            self.local_lights(),
+            self.visibility(),
+            self.local_lighting(),
+            self._mirror(),
         )
 
     def errors(self) -> np.ndarray:
@@ -404,7 +421,7 @@ class SHMeshController:
                 self.limits,
                 self.path_request,
                 len(new_lights),
-                self._blended(shown.lmax),
+                self._extra_slots(shown.lmax),
                 lamp=self._lamp is not None,
             )
         if shown.parsed.kind == "error":
@@ -449,6 +466,46 @@ class SHMeshController:
         self._reference = None
         if self.shown.parsed.kind == "error":
             self.update(state=self.state.replace(mode="sh_ao"), render=render)
+
+    def set_reflections(
+        self, env: Environment | None, materials: dict[int, Material], render: bool = True
+    ) -> None:
+        """Mirror layers per part (``{part_id: Material}``) of ``env`` (world-oriented).
+
+        ``env=None`` or no materials: none. Only turning the same map (the environment's
+        orientation) keeps the program; new materials or a new image rebuild it.
+        """
+        materials = dict(materials) if env is not None else {}
+        for part, material in materials.items():
+            if not isinstance(material, Material):
+                raise ValueError(f"part {part}: a Material is needed, got {material!r}")
+        if not materials and not self._materials:
+            return  # diffuse before and after
+        same_image = (
+            self._mirror_env is not None and env is not None and env.data is self._mirror_env.data
+        )
+        unchanged = materials == self._materials and same_image
+        self._mirror_env, self._materials = (env if materials else None), materials
+        if unchanged:
+            self._apply_uniforms()  # only the orientation moved: uniforms
+        else:
+            self._install(self.lmax)  # the slots hold each vertex's material, and the map
+        if render:
+            self.plotter.render()
+
+    def _mirror(self) -> Mirror | None:
+        """The CPU reference's mirror layer, object frame (the camera as it is now)."""
+        if not self._materials:
+            return None
+        matrix = self.actor.GetUserMatrix()
+        shift = pv.array_from_vtkmatrix(matrix)[:3, 3] if matrix is not None else np.zeros(3)
+        eye = self._rotation.T @ (np.asarray(self.plotter.camera.position) - shift)
+        return Mirror(self._mirror_env.rotated(self._rotation.T), eye, self._vertex_materials())
+
+    def _vertex_materials(self) -> np.ndarray:
+        parts = self.baked.point_data["part_id"] if "part_id" in self.baked.point_data else None
+        ids = np.zeros(self.baked.n_points, int) if parts is None else np.asarray(parts)
+        return part_materials(ids, self._materials)
 
     def set_lamp(
         self, lamp: SphereLight | None, strength: float | None = None, render: bool = True
@@ -553,7 +610,7 @@ class SHMeshController:
             self.limits,
             self.path_request,
             n_lights,
-            self._blended(lmax),
+            self._extra_slots(lmax),
             lamp=self._lamp is not None,
         )
         old = self.actor
@@ -574,13 +631,22 @@ class SHMeshController:
         """Slots of the second keyframe (0 without keyframes)."""
         return (lmax + 1) ** 2 + EXTRA_SLOTS if self.keyframes is not None else 0
 
+    def _extra_slots(self, lmax: int) -> int:
+        """Slots beyond T, AO, bent and the lights: a second keyframe, mirror materials."""
+        return self._blended(lmax) + (MIRROR_SLOTS if self._materials else 0)
+
     def _build(self, lmax: int, path: str, n_lights: int) -> vtkActor:
         n = (lmax + 1) ** 2
         blended = self._blended(lmax)
-        chunks = n_chunks_for(lmax, n_lights + blended)
+        chunks = n_chunks_for(lmax, n_lights + self._extra_slots(lmax))
         slots = np.zeros((self.baked.n_points, chunks * 4), dtype=np.float32)
         self._slots, self._first_light_slot = slots, n + EXTRA_SLOTS
         self._second_set = n + EXTRA_SLOTS + n_lights  # keyframe j's T, AO, bent
+        mirror_slot = self._second_set + blended  # normal, f0, specular
+        if self._materials:
+            normals = np.asarray(self.baked.point_data["Normals"], dtype=np.float32)
+            slots[:, mirror_slot : mirror_slot + 3] = normals
+            slots[:, mirror_slot + 3 : mirror_slot + 5] = self._vertex_materials()
         if self.keyframes is None:
             self._write_set(0, transfer_of(self.baked), self.baked["ao"], self.baked["bent_normal"])
         else:
@@ -610,12 +676,19 @@ class SHMeshController:
             actor.GetProperty().SetTexture("shvisCoeffTex", self._texture)
             inputs, gather = texture_inputs(), texture_gather(chunks, width)
         actor.GetProperty().SetTexture("shvisResponseTex", self.response.texture)
+        if self._materials:
+            self._env_texture = latlong_texture(self._mirror_env)
+            actor.GetProperty().SetTexture("shvisEnvTex", self._env_texture)
         sp = actor.GetShaderProperty()
         sp.AddVertexShaderReplacement(
             "//VTK::Color::Dec",
             True,
             render_shader(
-                "sh_vertex_dec.glsl", inputs=inputs, tonemap=tonemap_library(), lmax=str(lmax)
+                "sh_vertex_dec.glsl",
+                inputs=inputs,
+                tonemap=tonemap_library(),
+                lmax=str(lmax),
+                reflect_dec=render_shader("sh_reflect_dec.glsl") if self._materials else "",
             ),
             False,
         )
@@ -639,6 +712,9 @@ class SHMeshController:
                 else "",
                 local=render_shader("sh_local_impl.glsl", n_coeffs=str(n))
                 if self._lamp is not None
+                else "",
+                reflect=render_shader("sh_reflect_impl.glsl", slot=str(mirror_slot))
+                if self._materials
                 else "",
             ),
             False,
@@ -666,6 +742,10 @@ class SHMeshController:
         u.SetUniformf("shvisScale", state.sh_scale)
         u.SetUniform3f("shvisAlbedo", list(state.albedo))
         tonemap_uniforms(u, state)
+        if self._materials:
+            to_image = self._mirror_env.orientation.T @ self._rotation  # object -> the map's
+            for name, row in zip(("shvisEnvX", "shvisEnvY", "shvisEnvZ"), to_image, strict=True):
+                u.SetUniform3f(name, row.tolist())
         if self._built_lamp:
             lamp = self.local_lighting()
             masked = lamp.sh[: self.n] * coefficient_mask(parsed, lmax)[:, None]

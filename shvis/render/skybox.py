@@ -10,14 +10,14 @@ from __future__ import annotations
 
 import numpy as np
 import pyvista as pv
-from vtkmodules.vtkRenderingCore import vtkActor, vtkTexture
+from vtkmodules.vtkRenderingCore import vtkActor
 from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLPolyDataMapper
 
 from shvis.bake.display import DisplayState
 from shvis.lighting import Environment
 from shvis.render.sh_actor import ResponseTexture, tonemap_uniforms
 from shvis.render.shaders import render_shader, tonemap_library
-from shvis.render.textures import float_texture
+from shvis.render.textures import latlong_texture
 from shvis.sh.conventions import check_rotation
 
 #: Half-depth of the sky quad's bounds (see :class:`Skybox`).
@@ -25,12 +25,6 @@ CULL_PROOF = 1e9
 
 #: ``vtkOpenGLVertexBufferObject::DISABLE_SHIFT_SCALE``: points reach the shader as given.
 DISABLE_SHIFT_SCALE = 0
-
-
-def latlong_texture(env: Environment, width: int | None = None) -> vtkTexture:
-    """A linear float RGB texture of the lat-long map (rows flipped: VTK is bottom-up)."""
-    lat = env if env.kind == "latlong" else env.to_latlong(width)
-    return float_texture(lat.data[::-1], interpolate=True, repeat=True)
 
 
 class Skybox:

@@ -7,6 +7,8 @@ from vtkmodules.util.numpy_support import numpy_to_vtk
 from vtkmodules.vtkCommonDataModel import vtkImageData
 from vtkmodules.vtkRenderingCore import vtkTexture
 
+from shvis.lighting.environment import Environment
+
 
 def float_texture(rows: np.ndarray, interpolate: bool = False, repeat: bool = False) -> vtkTexture:
     """A float32 texture of an (H, W, C) array, row 0 at the texture's bottom (v = 0).
@@ -26,3 +28,9 @@ def float_texture(rows: np.ndarray, interpolate: bool = False, repeat: bool = Fa
     texture.SetRepeat(repeat)
     texture.MipmapOff()
     return texture
+
+
+def latlong_texture(env: Environment, width: int | None = None) -> vtkTexture:
+    """A linear float RGB texture of the lat-long map (rows flipped: VTK is bottom-up)."""
+    lat = env if env.kind == "latlong" else env.to_latlong(width)
+    return float_texture(lat.data[::-1], interpolate=True, repeat=True)

@@ -58,7 +58,7 @@ def window(workbench, qtbot, tmp_path, monkeypatch, small_baked):
     model.display = DisplayState(exposure=-3.0)
     model.auto_exposure = False  # the tests' pictures are made at a fixed -3 EV
     model.set_environment(S.sun_sky().to_environment(256))
-    model.add_mesh(MeshEntry("blob", small_baked))
+    model.add_mesh(MeshEntry("blob", small_baked))  # diffuse: materials start empty
     qtbot.waitExposed(win)
     yield win
 

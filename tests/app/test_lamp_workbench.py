@@ -24,3 +24,19 @@ def test_the_lamp_dock_places_a_lamp_that_lights_the_blob_and_moves(window):
     panel.on.setChecked(False)
     assert window.model.lamp is None and window.view._lamp_actor is None
     assert np.abs(view_pixels(window) - before).max() <= 2
+
+
+def test_the_mirror_box_gives_the_mesh_a_fresnel_layer_that_follows_the_map(window):
+    before = view_pixels(window)
+    window.mesh_list.mirror.setValue(0.9)
+    entry = window.model.meshes[0]
+    assert {m.f0 for m in entry.materials.values()} == {0.9}
+    chrome = view_pixels(window)
+    assert np.abs(chrome - before).mean() > 1
+    ctrl = window.view.meshes[0]
+    built = ctrl.actor
+    window.yaw.setValue(60)  # the same map turned: uniforms only, no new program
+    assert ctrl.actor is built
+    assert np.abs(view_pixels(window) - chrome).mean() > 0.2  # the reflection turned
+    window.mesh_list.mirror.setValue(-0.01)
+    assert window.model.meshes[0].materials == {}
