@@ -31,7 +31,7 @@ from shvis.bake.embree import RayScene
 from shvis.bake.transfer import BakeCancelled, default_threads
 from shvis.lighting.environment import Environment
 from shvis.lighting.frames import latlong_row_solid_angles, latlong_theta_edges
-from shvis.lighting.local import SphereLight
+from shvis.lighting.local import NearLight
 from shvis.lighting.tonemap import REC709
 from shvis.sh.batch_rotation import zyz_matrices
 
@@ -108,7 +108,7 @@ def reference_irradiance(
     threads: int | None = None,
     progress=None,
     cancel=None,
-    lights: Sequence[SphereLight] = (),
+    lights: Sequence[NearLight] = (),
 ) -> ReferenceIrradiance:
     """Shadowed irradiance ``E`` (V, 3) and its standard error at ``vertices`` (default all).
 
@@ -131,11 +131,11 @@ def reference_irradiance(
     progress, cancel : callables, optional
         ``progress(done, total)`` after each chunk; ``cancel()`` returning True stops with
         :class:`~shvis.bake.transfer.BakeCancelled`.
-    lights : sequence of SphereLight
-        Near emitters (world units, as the mesh): ``rays`` more samples each per vertex,
-        uniform in the solid angle the sphere subtends, each ``L Omega max(0, n . w) V / rays``
-        with ``V`` an Embree ray that must reach the sphere's surface unblocked. The
-        emitters themselves block nothing (the environment passes them).
+    lights : sequence of SphereLight or RectLight
+        Near emitters (world units, as the mesh): ``rays`` more samples each per vertex
+        (a sphere: uniform in the solid angle it subtends; a rectangle: uniform in its
+        area), each ``L max(0, n . w) V / pdf`` with ``V`` an Embree ray that must reach
+        the emitter unblocked. The emitters themselves block nothing.
     """
     if rays < 4 or rays % 2:
         raise ValueError(f"rays must be even and >= 4 (half per strategy), got {rays}")
@@ -184,34 +184,23 @@ def reference_irradiance(
 
 
 def _emitter_terms(scene, light, rng, points, normals, rays, lift) -> np.ndarray:
-    """Terms ``L Omega max(0, n . w) V`` (C, rays, 3) of one sphere light, per vertex."""
-    c = len(points)
+    """Terms ``L max(0, n . w) V / pdf`` (C, rays, 3) of one near emitter, per vertex.
+
+    The emitter draws its own samples (:meth:`~shvis.lighting.local.SphereLight.sample`):
+    unit directions, the distance to its surface along each, and ``1 / pdf`` per sample.
+    """
     origins = points + lift * normals
-    axis, distance, half_angle = light.seen_from(origins)
-    cos_a = np.cos(half_angle)
-    omega = 2 * np.pi * (1 - cos_a)  # (C,)
-    z = 1 - rng.random((c, rays)) * (1 - cos_a)[:, None]  # uniform in solid angle
-    phi = 2 * np.pi * rng.random((c, rays))
-    r = np.sqrt(np.maximum(1 - z**2, 0.0))
-    local = np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=-1)
-    alpha = np.arctan2(axis[:, 1], axis[:, 0])
-    beta = np.arccos(np.clip(axis[:, 2], -1.0, 1.0))
-    frames = zyz_matrices(alpha, beta, np.zeros(c))
-    dirs = np.einsum("cij,ckj->cki", frames, local)
+    dirs, reach, inverse_pdf = light.sample(origins, rays, rng)
     cos = np.einsum("ckj,cj->ck", dirs, normals)
-    # distance to the sphere's near surface along each ray: d cos b - sqrt(r^2 - d^2 sin^2 b)
-    d = distance[:, None]
-    inside = np.maximum(light.radius**2 - d**2 * (1 - z**2), 0.0)
-    reach = d * z - np.sqrt(inside)
-    up = cos > 0
-    visible = np.zeros((c, rays), dtype=bool)
+    up = (cos > 0) & (inverse_pdf > 0)
+    visible = np.zeros(cos.shape, dtype=bool)
     flat = np.flatnonzero(up.ravel())
     if flat.size:
         starts = np.repeat(origins, rays, axis=0)[flat]
         visible.ravel()[flat] = ~scene.occluded(
             starts, dirs.reshape(-1, 3)[flat], reach.ravel()[flat] * (1 - 1e-6)
         )
-    weight = np.where(visible, cos, 0.0) * omega[:, None]
+    weight = np.where(visible, cos, 0.0) * inverse_pdf
     return weight[..., None] * light.radiance[None, None, :]
 
 

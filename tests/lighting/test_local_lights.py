@@ -10,7 +10,7 @@ from shvis.bake import generate as G
 from shvis.bake.reference import reference_irradiance
 from shvis.lighting.environment import Environment
 from shvis.lighting.irradiance import irradiance_from_sh
-from shvis.lighting.local import SphereLight, distance_weights, sampled_sh
+from shvis.lighting.local import RectLight, SphereLight, distance_weights, sampled_sh
 
 L = np.array([3.0, 2.0, 1.0])
 
@@ -89,3 +89,27 @@ def test_distance_weighting_and_radiance_sampling_approach_the_truth_as_the_ligh
     # point still misses the inverse-square fall-off across the plane
     assert errors["weighted"][-1] < 0.05 and errors["sampled"][-1] < 0.05
     assert errors["single"][-1] < 0.1
+
+
+def test_a_rectangle_light_lambert_formula_its_sh_and_the_reference_agree():
+    """Three independent ways to the irradiance of a square emitter above a plane: the
+    polygon formula, the SH of its solid angle (grid integral), Monte Carlo on its area."""
+    rect = RectLight([0.2, 1.0, -0.1], [0.3, 0.0, 0.0], [0.0, 0.0, 0.25], L)  # faces -y
+    np.testing.assert_allclose(rect.normal, [0.0, -1.0, 0.0])
+    plane = prepare_mesh(pv.Plane(i_resolution=2, j_resolution=2, direction=(0, 1, 0)))
+    centre = int(np.argmin(np.linalg.norm(plane.points, axis=1)))
+    up = np.array([[0.0, 1.0, 0.0]])
+    lambert = rect.irradiance_at(plane.points[[centre]], up)[0]
+    sh = rect.sh_at(plane.points[[centre]], 12)[0]
+    np.testing.assert_allclose(irradiance_from_sh(sh, up)[0], lambert, rtol=5e-3)
+    ref = reference_irradiance(plane, black(), rays=8192, seed=4, vertices=[centre], lights=[rect])
+    assert np.all(np.abs(ref.irradiance[0] - lambert) < 4 * ref.stderr[0] + 1e-3 * lambert)
+    # far away and small it is a point source: E = L A cos_s cos_e / d^2
+    far = RectLight([0.0, 30.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.0, 0.1], L)
+    point = L * far.area / 30.0**2
+    np.testing.assert_allclose(far.irradiance_at(np.zeros((1, 3)), up)[0], point, rtol=1e-4)
+    # seen from behind it gives nothing
+    behind = RectLight([0.0, 1.0, 0.0], [0.3, 0.0, 0.0], [0.0, 0.0, -0.25], L)  # faces +y
+    assert np.all(behind.irradiance_at(np.zeros((1, 3)), up) == 0)
+    with pytest.raises(ValueError, match="orthogonal"):
+        RectLight([0, 1, 0], [1.0, 0.0, 0.0], [1.0, 0.0, 1.0], L)
