@@ -27,7 +27,7 @@ from PyQt5.QtWidgets import (
 )
 
 from shvis.app.model import MeshEntry, SceneModel
-from shvis.bake.settings import settings_of
+from shvis.bake.settings import part_ids_of, settings_of
 from shvis.lighting.reflection import Material
 
 
@@ -158,8 +158,7 @@ class MeshListPanel(QWidget):
         if index is None:
             return
         entry = self.model.meshes[index]
-        parts = np.unique(np.asarray(entry.baked.point_data["part_id"])) if (
-            "part_id" in entry.baked.point_data) else np.array([0])  # fmt: skip
+        parts = np.unique(part_ids_of(entry.baked))
         materials = {} if value < 0 else {int(p): Material(value) for p in parts}
         self.model.set_materials(index, materials)
 

@@ -6,10 +6,9 @@ import numpy as np
 import pyvista as pv
 
 from shvis.app.model import SceneModel
-from shvis.lighting.tonemap import tonemap
 from shvis.render.legend import Legend
 from shvis.render.scene import set_view
-from shvis.render.sh_actor import SHMeshController
+from shvis.render.sh_actor import SHMeshController, add_lamp_actor
 from shvis.render.skybox import Skybox
 
 
@@ -176,15 +175,7 @@ class SceneView:
             self._lamp_actor = None
         lamp = self.model.lamp
         if lamp is not None:
-            shown = tonemap(lamp.radiance[None], self.model.display.exposure)[0]
-            self._lamp_actor = self.plotter.add_mesh(
-                pv.Sphere(radius=lamp.radius, center=lamp.position),
-                color=tuple(float(c) for c in shown),
-                lighting=False,
-                reset_camera=False,
-                pickable=False,
-                render=False,
-            )
+            self._lamp_actor = add_lamp_actor(self.plotter, lamp, self.model.display.exposure)
         self.plotter.render()
 
     def on_pose(self) -> None:

@@ -154,6 +154,13 @@ def transfer_of(mesh: pv.PolyData) -> np.ndarray:
     return t
 
 
+def part_ids_of(mesh: pv.PolyData) -> np.ndarray:
+    """Each point's ``part_id`` (N,) int; all 0 for a mesh without parts."""
+    if "part_id" not in mesh.point_data:
+        return np.zeros(mesh.n_points, dtype=int)
+    return np.asarray(mesh.point_data["part_id"]).astype(int)
+
+
 def transfer_lmax(mesh: pv.PolyData) -> int:
     """Band limit of a baked mesh's transfer."""
     return lmax_of(transfer_of(mesh).shape[1])

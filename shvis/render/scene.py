@@ -20,18 +20,18 @@ from shvis.bake.cache import cache_path, load_baked
 from shvis.bake.display import DisplayState, parse_mode
 from shvis.bake.generate import demo_scene
 from shvis.bake.reference import reference_irradiance
-from shvis.bake.settings import BakeSettings, settings_of, transfer_lmax
+from shvis.bake.settings import BakeSettings, part_ids_of, settings_of, transfer_lmax
 from shvis.io_utils import atomic_path
 from shvis.lighting import Environment
 from shvis.lighting.lights import extract_lights
 from shvis.lighting.local import SphereLight
 from shvis.lighting.reflection import Material
 from shvis.lighting.report import load_environment
-from shvis.lighting.tonemap import CameraResponse, tonemap
+from shvis.lighting.tonemap import CameraResponse
 from shvis.render.gl import gl_limits, render_checked
 from shvis.render.legend import Legend
 from shvis.render.offscreen import ensure_opengl, offscreen_plotter
-from shvis.render.sh_actor import SHMeshController, add_sh_mesh, check_gpu_fit
+from shvis.render.sh_actor import SHMeshController, add_lamp_actor, add_sh_mesh, check_gpu_fit
 from shvis.render.skybox import Skybox
 from shvis.sh.euler import euler_yaw_pitch_roll
 
@@ -145,17 +145,10 @@ def build_scene(
         **display,
     )
     if mirror is not None:
-        parts = np.unique(np.asarray(baked.point_data["part_id"])) if (
-            "part_id" in baked.point_data) else np.array([0])  # fmt: skip
+        parts = np.unique(part_ids_of(baked))
         controller.set_reflections(env, {int(p): Material(mirror) for p in parts}, render=False)
     if lamp is not None:
-        shown = tonemap(lamp.radiance[None], controller.shown.exposure)[0]
-        plotter.add_mesh(
-            pv.Sphere(radius=lamp.radius, center=lamp.position),
-            color=tuple(float(c) for c in shown),
-            lighting=False,
-            reset_camera=False,
-        )
+        add_lamp_actor(plotter, lamp, controller.shown.exposure)
     sky = Skybox(plotter, env, controller.state) if skybox else None
     if controller.shown.parsed.kind == "error":
         Legend(plotter).show(controller.shown, controller.error_top)

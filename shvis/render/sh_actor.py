@@ -55,7 +55,7 @@ from shvis.bake.display import CPU_KINDS, KIND_IDS, DisplayState, coefficient_ma
 from shvis.bake.keyframes import KeyframeBake
 from shvis.bake.light_visibility import LightShadows
 from shvis.bake.reference import ReferenceIrradiance
-from shvis.bake.settings import bake_mode_of, transfer_of
+from shvis.bake.settings import bake_mode_of, part_ids_of, transfer_of
 from shvis.bake.shade import (
     Mirror,
     ObjectLight,
@@ -69,7 +69,13 @@ from shvis.lighting.environment import Environment
 from shvis.lighting.lights import DirectionalLight
 from shvis.lighting.local import LocalLighting, SphereLight, local_lighting
 from shvis.lighting.reflection import Material, part_materials
-from shvis.lighting.tonemap import OPERATOR_IDS, RESPONSE_LUT_SIZE, SRGB, CameraResponse
+from shvis.lighting.tonemap import (
+    OPERATOR_IDS,
+    RESPONSE_LUT_SIZE,
+    SRGB,
+    CameraResponse,
+    tonemap,
+)
 from shvis.render.gl import GLLimits, gl_limits
 from shvis.render.shaders import (
     attribute_gather,
@@ -283,12 +289,17 @@ class SHMeshController:
         """The lamp in the object frame: its SH at the mesh centre and per-vertex weights."""
         if self._lamp is None:
             return None
+        local, origin = self._lamp_in_object_frame()
+        points = np.asarray(self.baked.points, dtype=np.float64)
+        return local_lighting(local, points, origin, self.lmax, self._lamp_strength)
+
+    def _lamp_in_object_frame(self) -> tuple[SphereLight, np.ndarray]:
+        """The lamp moved into the object frame, and the mesh centre it is seen from."""
         matrix = self.actor.GetUserMatrix() if getattr(self, "actor", None) else None
         shift = pv.array_from_vtkmatrix(matrix)[:3, 3] if matrix is not None else np.zeros(3)
         local = replace(self._lamp, position=self._rotation.T @ (self._lamp.position - shift))
-        points = np.asarray(self.baked.points, dtype=np.float64)
-        origin = 0.5 * (points.min(axis=0) + points.max(axis=0))
-        return local_lighting(local, points, origin, self.lmax, self._lamp_strength)
+        low, high = self.baked.bounds[::2], self.baked.bounds[1::2]
+        return local, 0.5 * (np.asarray(low) + np.asarray(high))
 
     @property
     def pose(self) -> float:
@@ -487,7 +498,7 @@ class SHMeshController:
         unchanged = materials == self._materials and same_image
         self._mirror_env, self._materials = (env if materials else None), materials
         if unchanged:
-            self._apply_uniforms()  # only the orientation moved: uniforms
+            self._set_env_uniforms()  # only the orientation moved
         else:
             self._install(self.lmax)  # the slots hold each vertex's material, and the map
         if render:
@@ -503,9 +514,7 @@ class SHMeshController:
         return Mirror(self._mirror_env.rotated(self._rotation.T), eye, self._vertex_materials())
 
     def _vertex_materials(self) -> np.ndarray:
-        parts = self.baked.point_data["part_id"] if "part_id" in self.baked.point_data else None
-        ids = np.zeros(self.baked.n_points, int) if parts is None else np.asarray(parts)
-        return part_materials(ids, self._materials)
+        return part_materials(part_ids_of(self.baked), self._materials)
 
     def set_lamp(
         self, lamp: SphereLight | None, strength: float | None = None, render: bool = True
@@ -742,18 +751,16 @@ class SHMeshController:
         u.SetUniformf("shvisScale", state.sh_scale)
         u.SetUniform3f("shvisAlbedo", list(state.albedo))
         tonemap_uniforms(u, state)
-        if self._materials:
-            to_image = self._mirror_env.orientation.T @ self._rotation  # object -> the map's
-            for name, row in zip(("shvisEnvX", "shvisEnvY", "shvisEnvZ"), to_image, strict=True):
-                u.SetUniform3f(name, row.tolist())
-        if self._built_lamp:
-            lamp = self.local_lighting()
-            masked = lamp.sh[: self.n] * coefficient_mask(parsed, lmax)[:, None]
+        self._set_env_uniforms()
+        if self._built_lamp:  # the shader weighs the vertices itself: no per-vertex work here
+            lamp, origin = self._lamp_in_object_frame()
+            sh = lamp.sh_at(origin[None], lmax)[0]
+            masked = sh * coefficient_mask(parsed, lmax)[:, None]
             u.SetUniform1fv("shvisLocal", 3 * self.n, masked.astype(np.float32).ravel().tolist())
             u.SetUniform3f("shvisLocalPos", lamp.position.tolist())
-            offset = lamp.position - lamp.origin
+            offset = lamp.position - origin
             u.SetUniformf("shvisLocalOriginDist2", float(offset @ offset))
-            u.SetUniformf("shvisLocalStrength", lamp.strength)
+            u.SetUniformf("shvisLocalStrength", self._lamp_strength)
         if self.keyframes is not None:
             i, j, t = self.keyframes.bracket(self._pose)
             if (i, j) != self._bracket:
@@ -786,6 +793,15 @@ class SHMeshController:
         self._write_set(0, kf.transfer[i], kf.ao[i], kf.bent[i])
         self._write_set(self._second_set, kf.transfer[j], kf.ao[j], kf.bent[j])
         return i, j
+
+    def _set_env_uniforms(self) -> None:
+        """The rows of ``O^T R_obj`` that take object directions into the mirrored map."""
+        if not self._materials:
+            return
+        u = self.vertex_uniforms
+        to_image = self._mirror_env.orientation.T @ self._rotation
+        for name, row in zip(("shvisEnvX", "shvisEnvY", "shvisEnvZ"), to_image, strict=True):
+            u.SetUniform3f(name, row.tolist())
 
     def _upload_visibility(self, visibility: np.ndarray) -> None:
         """Write the lights' visibility into the vertex data (only when it changed)."""
@@ -841,6 +857,19 @@ class SHMeshController:
             self._cpu_actor.SetOrientation(self.actor.GetOrientation())
             self._cpu_actor.SetVisibility(on)
         self.actor.SetVisibility(not on)
+
+
+def add_lamp_actor(plotter: pv.Plotter, lamp: SphereLight, exposure: float):
+    """The lamp drawn as a sphere of its tonemapped colour (unlit); returns the actor."""
+    shown = tonemap(lamp.radiance[None], exposure)[0]
+    return plotter.add_mesh(
+        pv.Sphere(radius=lamp.radius, center=lamp.position),
+        color=tuple(float(c) for c in shown),
+        lighting=False,
+        reset_camera=False,
+        pickable=False,
+        render=False,
+    )
 
 
 def _check_lights(lights) -> tuple[DirectionalLight, ...]:

@@ -94,9 +94,7 @@ class AccuracyPanel(PlotPanel):
         view = getattr(self.window(), "view", None)
         if view is None or index >= len(view.meshes):
             raise RuntimeError("the Accuracy panel lives in the workbench window")
-        ctrl = view.meshes[index]
-        ctrl.update(reference=self.model.reference(index), render=False)
-        return ctrl.errors()
+        return view.meshes[index].errors()  # the view holds the model's reference already
 
     def _shadows_for(self, baked) -> LightShadows:
         if self._shadows is None or self._shadows.mesh is not baked:
