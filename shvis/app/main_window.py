@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import sys
 import warnings
+from dataclasses import replace
 from pathlib import Path
 
 from PyQt5.QtCore import QSettings, Qt, QTimer, pyqtSignal
@@ -601,7 +602,8 @@ class MainWindow(QMainWindow):
     def trace_reference(self, missing_only: bool = False) -> TaskJob | None:
         """Ray-trace every mesh's reference irradiance at the current orientation.
 
-        The error view and the Accuracy panel compare with it. With ``missing_only`` only
+        The error view and the Accuracy panel compare with it; the lamp, if on, is in it.
+        With ``missing_only`` only
         meshes without a current reference are traced (None when there are none).
         A reference finished after the orientation changed is dropped as stale.
         """
@@ -618,7 +620,7 @@ class MainWindow(QMainWindow):
         ]
         if not todo:
             return None
-        env = self.model.oriented_environment()
+        env, lamp = self.model.oriented_environment(), self.model.lamp
         entries = [self.model.meshes[i] for i in todo]
         keys = [self.model.reference_key(i) for i in todo]
         total = sum(e.baked.n_points for e in entries)
@@ -626,10 +628,14 @@ class MainWindow(QMainWindow):
         def work(progress, cancel):
             done, out = 0, []
             for entry in entries:
+                lamps = [] if lamp is None else [
+                    replace(lamp, position=entry.rotation.T @ lamp.position)
+                ]  # fmt: skip
                 ref = reference_irradiance(
                     entry.baked,
                     env.rotated(entry.rotation.T),
                     rays=GUI_REFERENCE_RAYS,
+                    lights=lamps,
                     progress=lambda d, _t, base=done: progress(base + d, total),
                     cancel=cancel,
                 )
@@ -696,8 +702,6 @@ class MainWindow(QMainWindow):
 
     def default_bake(self) -> BakeSettings:
         """:data:`GUI_BAKE` at the live band limit."""
-        from dataclasses import replace
-
         return replace(GUI_BAKE, lmax=self.model.lmax)
 
     def screenshot_dialog(self) -> None:

@@ -165,9 +165,15 @@ class SceneModel:
         return stored[1]
 
     def reference_key(self, index: int) -> tuple:
-        """What a reference of mesh ``index`` depends on: the map, its and the mesh's turn."""
+        """What a reference of mesh ``index`` depends on: map, turns, pose and the lamp."""
         entry = self.meshes[index]
-        return (id(self.environment), self.env_angles, entry.rotation.tobytes())
+        return (
+            id(self.environment),
+            self.env_angles,
+            entry.rotation.tobytes(),
+            entry.pose,
+            id(self.lamp),
+        )
 
     def band_choice(self) -> LmaxChoice:
         """``choose_lmax`` of the current environment for irradiance at 1 % (cached)."""

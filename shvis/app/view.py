@@ -168,8 +168,10 @@ class SceneView:
 
     def on_lamp(self) -> None:
         """Light every mesh with the model's lamp and draw the lamp as a glowing sphere."""
-        for ctrl in self.meshes:
+        for index, ctrl in enumerate(self.meshes):
             ctrl.set_lamp(self.model.lamp, self.model.lamp_strength, render=False)
+            if self.model.reference(index) is None:  # traced without this lamp: stale
+                ctrl.clear_reference(render=False)
         if self._lamp_actor is not None:
             self.plotter.remove_actor(self._lamp_actor, render=False)
             self._lamp_actor = None

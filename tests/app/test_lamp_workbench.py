@@ -40,3 +40,24 @@ def test_the_mirror_box_gives_the_mesh_a_fresnel_layer_that_follows_the_map(wind
     assert np.abs(view_pixels(window) - chrome).mean() > 0.2  # the reflection turned
     window.mesh_list.mirror.setValue(-0.01)
     assert window.model.meshes[0].materials == {}
+
+
+def test_the_error_views_reference_holds_the_lamp_and_a_lamp_change_makes_it_stale(
+    window, qtbot
+):
+    job = window.trace_reference()
+    with qtbot.waitSignal(job.succeeded, timeout=120_000):
+        pass
+    dark = window.model.reference(0).irradiance.mean()
+    window.lamp_panel.boxes["radiance"].setValue(400.0)
+    window.lamp_panel.on.setChecked(True)
+    assert window.model.reference(0) is None  # traced without the lamp
+    window.model.set_display(mode="error")
+    assert window.view.meshes[0].mode == "sh_ao"  # a stale reference is never shown
+    job = window.trace_reference()
+    with qtbot.waitSignal(job.succeeded, timeout=120_000):
+        pass
+    assert window.model.reference(0).irradiance.mean() > dark * 1.05  # the lamp is in it
+    assert window.view.meshes[0].mode == "error"
+    window.lamp_panel.on.setChecked(False)
+    assert window.view.meshes[0].mode == "sh_ao"

@@ -34,7 +34,7 @@ class AccuracyPanel(PlotPanel):
         self.layout().addWidget(self.trace_button)
         self._shadows: LightShadows | None = None
         self.stats: dict[str, tuple[float, float]] = {}  # what the panel shows, for tests
-        self.listen("meshes", "selection", "light", "display", "environment")
+        self.listen("meshes", "selection", "light", "display", "environment", "lamp", "pose")
         self.refresh()
 
     def refresh(self) -> None:
