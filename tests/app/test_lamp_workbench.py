@@ -42,9 +42,7 @@ def test_the_mirror_box_gives_the_mesh_a_fresnel_layer_that_follows_the_map(wind
     assert window.model.meshes[0].materials == {}
 
 
-def test_the_error_views_reference_holds_the_lamp_and_a_lamp_change_makes_it_stale(
-    window, qtbot
-):
+def test_the_error_views_reference_holds_the_lamp_and_a_lamp_change_makes_it_stale(window, qtbot):
     job = window.trace_reference()
     with qtbot.waitSignal(job.succeeded, timeout=120_000):
         pass
