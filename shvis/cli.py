@@ -28,6 +28,7 @@ BENCH_SUITES = (
     "hybrid",
     "accuracy",
     "scale",
+    "memory",
     "keyframes",
     "dynamic",
 )
@@ -54,12 +55,15 @@ def _demo(args: argparse.Namespace) -> int:
     if needs_virtual_display():
         shot = args.screenshot or DEMO_SCREENSHOT
         print(f"no display: running the workbench under Xvfb, saving {shot}")
-        return rerun_under_xvfb(
-            ["demo", "--screenshot", str(shot), *(["--lid"] if args.lid else [])]
-        )
+        extra = (["--lid"] if args.lid else []) + (["--dynamic"] if args.dynamic else [])
+        return rerun_under_xvfb(["demo", "--screenshot", str(shot), *extra])
     from shvis.app.main import run_workbench
 
-    return run_workbench([], None, args.screenshot, demo=not args.lid, lid=args.lid)
+    if args.lid and args.dynamic:
+        raise UserError("--lid and --dynamic are two demos: give one")
+    return run_workbench(
+        [], None, args.screenshot, demo=not args.lid, lid=args.lid, dynamic=args.dynamic
+    )
 
 
 def _view(args: argparse.Namespace) -> int:
@@ -172,7 +176,7 @@ def _bake(args: argparse.Namespace) -> None:
     output = args.output or Path(args.mesh).with_suffix(".baked.vtp").name
     if args.workers is not None and args.scheduler is not None:
         raise UserError("give --workers N (a local cluster) or --scheduler ADDRESS, not both")
-    with _dask_client(args) as client:
+    with _dask_client(args) as client, _results_scratch(mesh.n_points, output) as scratch:
         bar, progress = _progress_bar(f"bake {args.mode}", mesh.n_points)
         start = time.perf_counter()
         try:
@@ -187,15 +191,35 @@ def _bake(args: argparse.Namespace) -> None:
                 threads=args.threads,
                 progress=progress,
                 client=client,
+                scratch=scratch,
             )
         finally:
             bar.close()
-    seconds = time.perf_counter() - start
-    what = "reused the cache" if reused else f"baked in {seconds:.2f} s"
-    print(
-        f"{what}: {output} (lmax {args.lmax}, {args.mode}, {args.rays} rays); "
-        f"AO mean {float(baked['ao'].mean()):.3f}"
-    )
+        seconds = time.perf_counter() - start
+        what = "reused the cache" if reused else f"baked in {seconds:.2f} s"
+        print(
+            f"{what}: {output} (lmax {args.lmax}, {args.mode}, {args.rays} rays); "
+            f"AO mean {float(baked['ao'].mean()):.3f}"
+            + ("" if scratch is None or reused else "; results were memory-mapped")
+        )
+
+
+#: Meshes from this many vertices bake into memory-mapped results (``shvis bake``).
+MEMORY_MAPPED_VERTICES = 1_000_000
+
+
+@contextlib.contextmanager
+def _results_scratch(n_vertices: int, output: Path | str):
+    """A scratch directory beside ``output`` for a large bake's mapped results, or None."""
+    if n_vertices < MEMORY_MAPPED_VERTICES:
+        yield None
+        return
+    import tempfile
+
+    parent = Path(output).resolve().parent
+    parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=parent, prefix=".shvis-bake-") as scratch:
+        yield Path(scratch)
 
 
 @contextlib.contextmanager
@@ -472,6 +496,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--lid",
         action="store_true",
         help="the keyframe demo: a box whose hinged lid the pose slider swings",
+    )
+    demo.add_argument(
+        "--dynamic",
+        action="store_true",
+        help="the demo scene with a chrome ball and a near lamp lighting each other "
+        "(drag them in Move object mode)",
     )
     demo.set_defaults(func=_demo)
 

@@ -7,11 +7,17 @@
   motion is yaw (0.5 degree per pixel), vertical motion is pitch; the camera stays.
 * ``"object"`` -- VTK's trackball-actor style on the *selected* mesh only (the others are
   not pickable during the drag): left drag rotates, middle drag translates; its light
-  follows the rotation as ``rotate(L, R^T)``.
+  follows the rotation as ``rotate(L, R^T)``, and the move is recorded in the model (the
+  neighbours' light follows it). The lamp's glowing sphere can be dragged the same way;
+  where it is let go the model's lamp goes.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
+
+import numpy as np
+import pyvista as pv
 from vtkmodules.vtkInteractionStyle import (
     vtkInteractorStyleTrackballActor,
     vtkInteractorStyleTrackballCamera,
@@ -46,6 +52,7 @@ class Interaction:
         # observers never see that button's release, the style's EndInteractionEvent does
         self._styles["camera"].AddObserver("EndInteractionEvent", self._on_release)
         self._styles["object"].AddObserver("EndInteractionEvent", self._all_pickable)
+        self._styles["object"].AddObserver("EndInteractionEvent", self._lamp_dragged)
         self.iren.AddObserver("LeftButtonPressEvent", self._on_press, 10.0)
         self.iren.AddObserver("LeftButtonReleaseEvent", self._on_release, 10.0)
         self.iren.AddObserver("MouseMoveEvent", self._on_move, 10.0)
@@ -71,6 +78,16 @@ class Interaction:
         for ctrl in self.view.meshes:
             for actor in ctrl.actors():
                 actor.PickableOn()
+
+    def _lamp_dragged(self, obj=None, event=None) -> None:
+        """The lamp's sphere was dragged: put the model's lamp where it was left."""
+        actor, lamp = self.view.lamp_actor, self.model.lamp
+        if actor is None or lamp is None:
+            return
+        m = pv.array_from_vtkmatrix(actor.GetMatrix())
+        centre = m[:3, :3] @ lamp.position + m[:3, 3]
+        if not np.allclose(centre, lamp.position):
+            self.model.set_lamp(replace(lamp, position=centre))  # redrawn there, lit anew
 
     def _on_release(self, obj, event) -> None:
         pos = self.iren.GetEventPosition()
@@ -115,6 +132,11 @@ class Interaction:
             return
         ctrl = self.view.meshes[index]
         ctrl.follow_actor(render=False)
-        if not (ctrl.rotation == self.model.meshes[index].rotation).all():
-            self.model.set_mesh_rotation(index, ctrl.rotation)  # panels, light, render
+        entry = self.model.meshes[index]
+        rotation, translation = ctrl.rotation, ctrl.translation
+        if not (
+            np.array_equal(rotation, entry.rotation)
+            and np.array_equal(translation, entry.translation)
+        ):  # panels, light, the neighbours' light, render
+            self.model.set_mesh_placement(index, rotation, translation)
         self.view.on_selection()

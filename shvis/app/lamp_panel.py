@@ -48,6 +48,8 @@ class LampPanel(QWidget):
             self.boxes[name] = box
         self.boxes["strength"].setToolTip("0: the lamp as seen from each mesh's centre only")
         self.on.toggled.connect(lambda _=False: self.apply())
+        model.events.lamp.connect(self.show_model)
+        self.show_model()
 
     def lamp(self) -> SphereLight | None:
         """The lamp the controls describe (None when off)."""
@@ -56,6 +58,24 @@ class LampPanel(QWidget):
         b = self.boxes
         position = np.array([b["x"].value(), b["y"].value(), b["z"].value()])
         return SphereLight(position, b["radius"].value(), [b["radiance"].value()] * 3)
+
+    def show_model(self) -> None:
+        """Show the model's lamp (set from the API or dragged in the view) without re-sending."""
+        lamp = self.model.lamp
+        widgets = [self.on, *self.boxes.values()]
+        for w in widgets:
+            w.blockSignals(True)
+        try:
+            self.on.setChecked(lamp is not None)
+            if lamp is not None:
+                for name, value in zip("xyz", lamp.position, strict=True):
+                    self.boxes[name].setValue(float(value))
+                self.boxes["radius"].setValue(lamp.radius)
+                self.boxes["radiance"].setValue(float(lamp.radiance.mean()))
+            self.boxes["strength"].setValue(self.model.lamp_strength)
+        finally:
+            for w in widgets:
+                w.blockSignals(False)
 
     def apply(self) -> None:
         """Send the controls to the model (a lamp inside a mesh is the user's business)."""

@@ -20,6 +20,13 @@ DEMO_BAKE = {"lmax": 6, "mode": "shadowed", "rays": 256, "scheme": "fibonacci"}
 LID_ANGLES = tuple(range(0, 121, 10))
 LID_BAKE = {"lmax": 4, "mode": "shadowed", "rays": 128, "scheme": "fibonacci"}
 LID_POSE = 55.0
+#: The dynamic demo (thesis part II): the demo scene, a chrome ball beside it that lights
+#: it and is lit by it (its cube map), and a near lamp -- drag either in *Move object*.
+BALL_RADIUS = 0.45
+BALL_AT = (1.75, -0.55, 0.75)
+BALL_BAKE = {"lmax": 6, "mode": "unshadowed", "rays": 256, "scheme": "fibonacci"}
+CHROME_F0 = 0.9
+DYNAMIC_LAMP = ((-1.4, 1.3, 1.4), 0.15, 400.0)
 
 
 def needs_virtual_display() -> bool:
@@ -48,10 +55,12 @@ def run_workbench(
     response: str | None = None,
     import_options: dict | None = None,
     lid: bool = False,
+    dynamic: bool = False,
 ) -> int:
     """Open the window; with ``screenshot``, save it once everything is baked and exit.
 
     ``lid``: the keyframe demo (a box with a hinged lid, posed by the *pose* slider);
+    ``dynamic``: the demo scene with a chrome ball and a lamp, lighting each other;
     ``response``: an HDR Shop camera response curve (``.m``) to tonemap with;
     ``import_options``: ``orient`` and ``up`` for the meshes opened (see
     :mod:`shvis.bake.orient`).
@@ -111,6 +120,22 @@ def run_workbench(
     if demo:
         pending["n"] += 1
         window.start_bake(demo_scene(), "demo", BakeSettings(**DEMO_BAKE))
+    if dynamic:
+        from shvis.bake.generate import ball
+        from shvis.lighting.local import SphereLight
+        from shvis.lighting.reflection import Material
+
+        position, radius, radiance = DYNAMIC_LAMP
+        model.set_lamp(SphereLight(position, radius, [radiance] * 3))
+        model.set_neighbours(True)
+        window.neighbours_action.setChecked(True)
+        pending["n"] += 1
+        window.start_bake(
+            ball(BALL_RADIUS),
+            "chrome ball",
+            BakeSettings(**BALL_BAKE),
+            entry_options={"translation": BALL_AT, "materials": {0: Material(CHROME_F0)}},
+        )
     if lid:
         from shvis.bake.keyframes import hinged_box
 

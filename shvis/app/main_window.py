@@ -290,6 +290,14 @@ class MainWindow(QMainWindow):
         self._action(view_menu, "&Reset camera", self.reset_camera, "Home")
         self._action(view_menu, "&Frame selected", self.frame_selected, "Ctrl+F")
         self._action(view_menu, "&Trace reference (error view)", self.trace_reference, "Ctrl+R")
+        self.neighbours_action = self._action(
+            view_menu,
+            "Objects &light each other",
+            lambda: self.model.set_neighbours(self.neighbours_action.isChecked()),
+            "Ctrl+L",
+        )
+        self.neighbours_action.setCheckable(True)
+        self.neighbours_action.setChecked(self.model.neighbours)
         view_menu.addSeparator()
         for dock in self.findChildren(QDockWidget):
             view_menu.addAction(dock.toggleViewAction())
@@ -522,8 +530,12 @@ class MainWindow(QMainWindow):
         settings: BakeSettings | None = None,
         source=None,
         replace: int | None = None,
+        entry_options: dict | None = None,
     ) -> BakeJob:
-        """Bake ``mesh`` (a PolyData, or a loader run in the job) with a progress dialog."""
+        """Bake ``mesh`` (a PolyData, or a loader run in the job) with a progress dialog.
+
+        ``entry_options``: more :class:`MeshEntry` fields (``translation``, ``materials``).
+        """
         settings = (settings or self.default_bake()).validate()
         job = BakeJob(mesh, name, settings, self)
         dialog = BakeProgressDialog(job, name, self)
@@ -531,7 +543,9 @@ class MainWindow(QMainWindow):
 
         def done(baked) -> None:
             try:
-                entry = MeshEntry(name, baked, source, warnings=tuple(job.warnings))
+                entry = MeshEntry(
+                    name, baked, source, warnings=tuple(job.warnings), **(entry_options or {})
+                )
                 if replace is None:
                     self.model.add_mesh(entry)
                 else:

@@ -54,6 +54,8 @@ class MeshEntry:
     baked: pv.PolyData
     source: str | None = None
     rotation: np.ndarray = field(default_factory=lambda: np.eye(3))  # object -> world
+    #: Where the object's origin sits in the world (world units).
+    translation: np.ndarray = field(default_factory=lambda: np.zeros(3))
     visible: bool = True
     warnings: tuple[str, ...] = ()  # what loading and baking said about the file
     #: A keyframed bake of a moving part; ``baked`` is then its bake at ``pose`` (degrees).
@@ -67,6 +69,7 @@ class MeshEntry:
             self.baked = self.keyframes.at(self.pose)
         transfer_lmax(self.baked)  # an (N, n) transfer, or ValueError before it joins
         self.rotation = np.asarray(self.rotation, dtype=np.float64)
+        self.translation = np.asarray(self.translation, dtype=np.float64).reshape(3)
 
     @property
     def lmax(self) -> int:
@@ -93,6 +96,8 @@ class SceneModel:
     #: A near sphere light (world units), distance-weighted at :attr:`lamp_strength`.
     lamp: SphereLight | None = None
     lamp_strength: float = 1.0
+    #: The visible meshes light each other (:mod:`shvis.render.neighbourhood`).
+    neighbours: bool = False
 
     def __post_init__(self) -> None:
         self.events = SceneEvents()
@@ -375,11 +380,33 @@ class SceneModel:
 
     def set_mesh_rotation(self, index: int, R: np.ndarray) -> None:
         """Record that mesh ``index`` was turned by ``R`` (its light follows)."""
+        self.set_mesh_placement(index, rotation=R)
+
+    def set_mesh_translation(self, index: int, t) -> None:
+        """Record that mesh ``index``'s origin was moved to ``t`` (world units)."""
+        self.set_mesh_placement(index, translation=t)
+
+    def set_mesh_placement(self, index: int, rotation=None, translation=None) -> None:
+        """Turn and/or move mesh ``index`` at once (None keeps a part): one light change."""
         self._check_index(index)
         entry = self.meshes[index]
-        old = entry.rotation
-        entry.rotation = np.asarray(R, dtype=np.float64)
-        self._transaction(lambda: setattr(entry, "rotation", old), self.events.light)
+        old = (entry.rotation, entry.translation)
+        new_r = old[0] if rotation is None else np.asarray(rotation, dtype=np.float64)
+        new_t = old[1] if translation is None else np.asarray(translation, float).reshape(3)
+        if not np.all(np.isfinite(new_t)):
+            raise ValueError(f"translation must be finite, got {new_t}")
+
+        def undo() -> None:
+            entry.rotation, entry.translation = old
+
+        entry.rotation, entry.translation = new_r, new_t
+        self._transaction(undo, self.events.light)
+
+    def set_neighbours(self, on: bool) -> None:
+        """Let the visible meshes light each other (cube maps from each one's origin)."""
+        old = self.neighbours
+        self.neighbours = bool(on)
+        self._transaction(lambda: setattr(self, "neighbours", old), self.events.light)
 
     def light_rotation(self) -> np.ndarray:
         """The rotation the selected mesh's light goes through: ``R_obj^T R_env``."""

@@ -7,6 +7,7 @@ import pyvista as pv
 
 from shvis.app.model import SceneModel
 from shvis.render.legend import Legend
+from shvis.render.neighbourhood import Neighbourhood
 from shvis.render.scene import set_view
 from shvis.render.sh_actor import SHMeshController, add_lamp_actor
 from shvis.render.skybox import Skybox
@@ -24,6 +25,8 @@ class SceneView:
         self._glyph_source: int | None = None
         self._outline = None
         self._lamp_actor = None
+        #: The visible meshes lighting each other, while the model asks for it.
+        self.neighbourhood: Neighbourhood | None = None
         self.legend = Legend(plotter)
         self._slots = {
             "environment": self.on_environment,
@@ -122,7 +125,25 @@ class SceneView:
                 entry.materials,
                 render=False,
             )
+            if not np.array_equal(ctrl.translation, entry.translation):
+                ctrl.set_translation(entry.translation, render=False)
+        self._update_neighbours()
         self._show_legend()
+
+    def _update_neighbours(self) -> None:
+        """Each visible mesh's light with what the others change of it (or without)."""
+        lit = [c for c, e in zip(self.meshes, self.model.meshes, strict=False) if e.visible]
+        lamp = () if self.model.lamp is None else (self.model.lamp,)
+        # one mesh alone still mirrors the lamp
+        wanted = self.model.neighbours and (len(lit) >= 2 or any(c.has_mirrors for c in lit))
+        if self.neighbourhood is not None and (not wanted or self.neighbourhood.controllers != lit):
+            self.neighbourhood.clear(render=False)
+            self.neighbourhood = None
+        if wanted:
+            if self.neighbourhood is None:
+                self.neighbourhood = Neighbourhood(lit)
+            self.neighbourhood.reflected = lamp  # the lamp lights the meshes its own way
+            self.neighbourhood.update(render=False)
 
     def on_meshes(self) -> None:
         """Rebuild the SH actors for the model's meshes (all built before any is swapped)."""
@@ -145,6 +166,7 @@ class SceneView:
                         lamp_strength=self.model.lamp_strength,
                     )
                     ctrl.set_rotation(entry.rotation, render=False)
+                    ctrl.set_translation(entry.translation, render=False)
                     if entry.materials:
                         ctrl.set_reflections(
                             self.model.oriented_environment(), entry.materials, render=False
@@ -155,9 +177,13 @@ class SceneView:
                     ctrl.remove()
                 raise
         grew = len(built) > len(self.meshes)
+        if self.neighbourhood is not None:
+            self.neighbourhood.close()
+            self.neighbourhood = None
         for ctrl in self.meshes:
             ctrl.remove()
         self.meshes = built
+        self._update_neighbours()
         self._show_legend()
         self.on_visibility(render=False)
         if first and self.model.meshes:
@@ -178,19 +204,30 @@ class SceneView:
         lamp = self.model.lamp
         if lamp is not None:
             self._lamp_actor = add_lamp_actor(self.plotter, lamp, self.model.display.exposure)
+        self._update_neighbours()  # mirrors show the lamp where it now is
         self.plotter.render()
+
+    @property
+    def lamp_actor(self):
+        """The glowing sphere drawn for the model's lamp (None without one)."""
+        return self._lamp_actor
 
     def on_pose(self) -> None:
         """Move every keyframed mesh's part to its pose (the shader blends the keyframes)."""
         for ctrl, entry in zip(self.meshes, self.model.meshes, strict=False):
             if entry.keyframes is not None and ctrl.pose != entry.pose:
                 ctrl.set_pose(entry.pose, render=False)
+        if self.neighbourhood is not None:  # a part moved: the others see a new shape
+            self.neighbourhood.close()
+            self.neighbourhood = None
+        self._update_neighbours()
         self.plotter.render()
 
     def on_visibility(self, render: bool = True) -> None:
         """Show exactly the meshes the model marks visible."""
         for ctrl, entry in zip(self.meshes, self.model.meshes, strict=False):
             ctrl.actor.SetVisibility(entry.visible)
+        self._update_neighbours()  # a hidden mesh lights nothing
         if render:
             self.plotter.render()
 

@@ -21,12 +21,15 @@ import contextlib
 import logging
 import threading
 from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
 
+from shvis.bake.bake_arrays import BakeArrays
 from shvis.bake.embree import RayScene
 from shvis.bake.settings import BakeSettings
 from shvis.bake.transfer import BakeCancelled, CancelFn, ProgressFn, chunk_size, trace_transfer
+from shvis.sh import n_coeffs
 
 #: Bake chunks per Dask task (a task of 256-ray vertices: 16 x 1024 vertices).
 CHUNKS_PER_TASK = 16
@@ -79,13 +82,15 @@ def traced_on_dask(
     settings: BakeSettings,
     progress: ProgressFn | None = None,
     cancel: CancelFn | None = None,
+    scratch: Path | str | None = None,
     chunks_per_task: int | None = None,
 ) -> tuple[np.ndarray | None, np.ndarray, np.ndarray]:
-    """Transfer, AO and bent normals of a traced bake run on a ``distributed.Client``.
+    """Transfer, AO and bent normals (float32) of a traced bake run on a ``distributed.Client``.
 
     ``key`` names the mesh (:func:`shvis.bake.transfer.mesh_hash`) for the workers' scene
-    cache. Equal to the local bake bit for bit (module docstring). ``chunks_per_task``
-    defaults to :data:`CHUNKS_PER_TASK`.
+    cache. Equal to the local bake bit for bit (module docstring). Each task's rows are
+    written into :class:`~shvis.bake.bake_arrays.BakeArrays` as it finishes (memory-mapped
+    in ``scratch`` if given). ``chunks_per_task`` defaults to :data:`CHUNKS_PER_TASK`.
     """
     chunks_per_task = chunks_per_task or CHUNKS_PER_TASK
     from distributed import as_completed
@@ -109,26 +114,21 @@ def traced_on_dask(
         for start, stop in task_ranges(n, settings.rays, chunks_per_task)
     ]
     want_basis = settings.mode != "unshadowed+ao"
-    transfer = np.empty((n, (settings.lmax + 1) ** 2), np.float32) if want_basis else None
-    ao = np.empty(n)
-    bent = np.empty((n, 3))
+    out = BakeArrays.allocate(n, n_coeffs(settings.lmax) if want_basis else None, scratch)
     done = 0
     try:
         for future in as_completed(futures):
             if cancel is not None and cancel():
                 raise BakeCancelled("bake cancelled")
             start, t, a, b = future.result()
-            stop = start + len(a)
-            if want_basis:
-                transfer[start:stop] = t
-            ao[start:stop], bent[start:stop] = a, b
+            out.write(slice(start, start + len(a)), t, a, b)
             done += len(a)
             future.release()
             if progress is not None:
                 progress(done, n)
     finally:
         client.cancel(futures)
-    return transfer, ao, bent
+    return out.transfer, out.ao, out.bent
 
 
 @contextlib.contextmanager

@@ -1,7 +1,8 @@
 """Generated meshes: benchmark blobs, the demo scene and analytic-visibility test scenes.
 
 Everything is built in code (no downloads). Y is up. All meshes come back through
-:func:`shvis.bake.mesh_io.prepare_mesh`, i.e. with ``Normals`` and ``part_id``.
+:func:`shvis.bake.mesh_io.prepare_mesh`, i.e. with ``Normals`` and ``part_id`` -- except
+:func:`large_torus`, built straight in numpy for memory benchmarks at 10M vertices.
 """
 
 from __future__ import annotations
@@ -38,6 +39,59 @@ def blob(
             r -= rng.uniform(0.25, 0.4) * np.exp(-((angle / rng.uniform(0.12, 0.22)) ** 2))
     sphere.points = radius * dirs * r[:, None]
     return prepare_mesh(sphere.clean(), f"blob {target_vertices} seed {seed}", keep_order=False)
+
+
+def large_torus(target_vertices: int, ridges: int = 12, rows: int = 1 << 16) -> pv.PolyData:
+    """A ridged torus of about ``target_vertices`` vertices, built in numpy blocks.
+
+    Major radius 1, tube radius 0.3 swelling and narrowing by 30 % ``ridges`` times
+    round the tube's length (the inner side and the narrows are shadowed). Closed and periodic, no poles;
+    ``Normals`` from central differences of the grid (their own blocks of ``rows`` rings),
+    ``part_id`` 0. No VTK filters run, so the memory is the mesh's own arrays (24 bytes a
+    point for the points, the same for the normals, 48 a point for the faces).
+    """
+    if target_vertices < 100:
+        raise ValueError(f"target_vertices must be >= 100, got {target_vertices}")
+    n_u = max(8, int(np.sqrt(target_vertices * 3.0)))  # rings along the tube
+    n_v = max(8, target_vertices // n_u)  # points round each ring
+
+    def ring_points(i: np.ndarray) -> np.ndarray:
+        u = (i % n_u)[:, None] * (2 * np.pi / n_u)
+        v = np.arange(n_v)[None, :] * (2 * np.pi / n_v)
+        r = 0.3 * (1.0 + 0.3 * np.cos(ridges * u))
+        radial = 1.0 + r * np.cos(v)
+        return np.stack(
+            [radial * np.cos(u), r * np.sin(v), radial * np.sin(u)], axis=-1
+        ).astype(np.float64)
+
+    points = np.empty((n_u * n_v, 3))
+    normals = np.empty((n_u * n_v, 3))
+    for start in range(0, n_u, rows):
+        i = np.arange(start, min(start + rows, n_u))
+        here = ring_points(i)
+        du = ring_points(i + 1) - ring_points(i - 1 + n_u)
+        dv = np.roll(here, -1, axis=1) - np.roll(here, 1, axis=1)
+        n = np.cross(dv, du)
+        n /= np.linalg.norm(n, axis=-1, keepdims=True)
+        points[start * n_v : (i[-1] + 1) * n_v] = here.reshape(-1, 3)
+        normals[start * n_v : (i[-1] + 1) * n_v] = n.reshape(-1, 3)
+    i, j = np.divmod(np.arange(n_u * n_v, dtype=np.int64), n_v)
+    a, b = i * n_v + j, ((i + 1) % n_u) * n_v + j
+    c, d = ((i + 1) % n_u) * n_v + (j + 1) % n_v, i * n_v + (j + 1) % n_v
+    faces = np.empty((2 * len(a), 3), np.int64)
+    faces[0::2, 0], faces[0::2, 1], faces[0::2, 2] = a, c, b  # counter-clockwise seen
+    faces[1::2, 0], faces[1::2, 1], faces[1::2, 2] = a, d, c  # from outside
+    del i, j, a, b, c, d
+    mesh = pv.PolyData.from_regular_faces(points, faces)
+    mesh.point_data["Normals"] = normals
+    mesh.point_data["part_id"] = np.zeros(len(points), np.int32)
+    return mesh
+
+
+def ball(radius: float = 0.45, resolution: int = 96) -> pv.PolyData:
+    """A UV sphere of ``radius`` about the origin (one part): the dynamic demo's chrome ball."""
+    sphere = pv.Sphere(radius=radius, theta_resolution=resolution, phi_resolution=resolution)
+    return prepare_mesh(sphere, f"ball r={radius:g}")
 
 
 def ground_plane(size: float = 6.0, resolution: int = 60, height: float = 0.0) -> pv.PolyData:

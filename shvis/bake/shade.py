@@ -103,12 +103,26 @@ class Mirror:
     """The specular layer of :mod:`shvis.lighting.reflection`, object frame.
 
     ``env``: the environment turned into the object frame; ``eye`` (3,): the camera's
-    position; ``materials`` (N, 2): each vertex's ``(f0, specular)``.
+    position; ``materials`` (N, 2): each vertex's ``(f0, specular)``; ``near``: what the
+    object sees of its neighbours (:func:`neighbour_layers`), shown over ``env``.
     """
 
     env: Environment
     eye: np.ndarray
     materials: np.ndarray
+    near: tuple[Environment, Environment] | None = None
+
+
+def neighbour_layers(rgba: np.ndarray, to_object: np.ndarray) -> tuple[Environment, Environment]:
+    """A world lat-long premultiplied RGBA map as two environments in the object frame.
+
+    ``(rgb, alpha)``, each looked up bilinearly like the GPU's texture; ``to_object``:
+    ``R_obj^T``. See :func:`shvis.bake.neighbours.neighbour_view`.
+    """
+    rgba = np.asarray(rgba, dtype=np.float32)
+    rgb = Environment.from_array(rgba[..., :3], "latlong")
+    alpha = Environment.from_array(np.repeat(rgba[..., 3:], 3, axis=-1), "latlong")
+    return rgb.rotated(to_object), alpha.rotated(to_object)
 
 
 def _object_light(light: np.ndarray | ObjectLight) -> ObjectLight:
@@ -166,7 +180,11 @@ def _mirrored(mesh: pv.PolyData, diffuse: np.ndarray, mirror: Mirror) -> np.ndar
     to_eye /= np.linalg.norm(to_eye, axis=1, keepdims=True)
     f0, specular = mirror.materials[:, 0], mirror.materials[:, 1]
     fresnel = specular * schlick(f0, np.einsum("ij,ij->i", normals, to_eye))
-    seen = mirror.env.radiance(reflect(to_eye, normals))
+    mirrored = reflect(to_eye, normals)
+    seen = mirror.env.radiance(mirrored)
+    if mirror.near is not None:  # neighbours over the far map: premultiplied "over"
+        rgb, alpha = mirror.near
+        seen = seen * (1.0 - alpha.radiance(mirrored)) + rgb.radiance(mirrored)
     return (1.0 - fresnel)[:, None] * diffuse + fresnel[:, None] * seen
 
 

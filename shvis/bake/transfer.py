@@ -42,11 +42,13 @@ import threading
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pyvista as pv
 from threadpoolctl import threadpool_limits
 
+from shvis.bake.bake_arrays import BakeArrays, result_array
 from shvis.bake.embree import RayScene
 from shvis.bake.settings import BakeSettings, settings_of
 from shvis.sh import n_coeffs
@@ -69,9 +71,12 @@ class BakeCancelled(Exception):
 def mesh_hash(mesh: pv.PolyData) -> str:
     """SHA-256 of the points, faces and normals: what a cached bake depends on."""
     h = hashlib.sha256()
-    h.update(np.ascontiguousarray(mesh.points, dtype=np.float64).tobytes())
-    h.update(np.ascontiguousarray(mesh.regular_faces, dtype=np.int64).tobytes())
-    h.update(np.ascontiguousarray(mesh.point_data["Normals"], dtype=np.float64).tobytes())
+    for part, dtype in (
+        (mesh.points, np.float64),
+        (mesh.regular_faces, np.int64),
+        (mesh.point_data["Normals"], np.float64),
+    ):
+        h.update(memoryview(np.ascontiguousarray(part, dtype=dtype)).cast("B"))  # no copy
     return h.hexdigest()
 
 
@@ -90,6 +95,7 @@ def bake(
     progress: ProgressFn | None = None,
     cancel: CancelFn | None = None,
     client=None,
+    scratch: Path | str | None = None,
 ) -> pv.PolyData:
     """Bake transfer, AO and bent normals; returns a copy of ``mesh`` carrying them.
 
@@ -109,6 +115,12 @@ def bake(
     client : distributed.Client, optional
         Trace on this Dask cluster instead (:mod:`shvis.bake.distributed`): the same result
         bit for bit; ``threads`` is then each worker's business.
+    scratch : path, optional
+        A directory for the results as memory-mapped ``.npy`` files
+        (:mod:`shvis.bake.bake_arrays`); the returned mesh's arrays are views of them, so
+        keep the directory until the mesh is saved, and it shares ``mesh``'s points, faces
+        and normals rather than copying them. For meshes whose results should not sit in
+        memory (10M vertices: 1 GB of lmax-4 transfer, 1 GB of mesh).
 
     Returns
     -------
@@ -130,18 +142,20 @@ def bake(
         from shvis.bake.distributed import traced_on_dask  # it imports this module
 
         transfer, ao, bent = traced_on_dask(
-            client, mesh_hash(mesh), points, normals, faces, settings, progress, cancel
+            client, mesh_hash(mesh), points, normals, faces, settings, progress, cancel, scratch
         )
     else:
         transfer, ao, bent = trace_transfer(
-            points, normals, faces, settings, threads, progress, cancel
+            points, normals, faces, settings, threads, progress, cancel, scratch=scratch
         )
     if settings.mode == "unshadowed+ao":
-        transfer = _unshadowed(normals, settings.lmax)[0]
-    out = mesh.copy(deep=True)
-    out.point_data["sh_transfer"] = transfer.astype(np.float32)
-    out.point_data["ao"] = ao.astype(np.float32)
-    out.point_data["bent_normal"] = bent.astype(np.float32)
+        transfer = _closed_form_transfer(normals, settings.lmax, scratch)
+    # a large bake (``scratch``) shares the input's points, faces and normals: no copy
+    out = mesh.copy(deep=scratch is None)
+    # float32 arrays (memory-mapped ones too) go to VTK as they are: no copy
+    out.point_data["sh_transfer"] = np.asarray(transfer, np.float32)
+    out.point_data["ao"] = np.asarray(ao, np.float32)
+    out.point_data["bent_normal"] = np.asarray(bent, np.float32)
     for key, value in asdict(settings).items():
         out.field_data[f"bake_{key}"] = [value]
     out.field_data["bake_source_hash"] = [mesh_hash(mesh)]
@@ -154,6 +168,16 @@ def _unshadowed(normals: np.ndarray, lmax: int) -> tuple[np.ndarray, np.ndarray,
     if valid.any():
         transfer[valid] = rotate_zonal(clamped_cosine_zh(lmax), normals[valid]) / np.pi
     return transfer, valid.astype(float), np.where(valid[:, None], normals, 0.0)
+
+
+def _closed_form_transfer(
+    normals: np.ndarray, lmax: int, scratch: Path | str | None, rows: int = 1 << 18
+) -> np.ndarray:
+    """The unshadowed transfer at every normal, float32, built ``rows`` vertices at a time."""
+    out = result_array("sh_transfer", (len(normals), n_coeffs(lmax)), scratch)
+    for start in range(0, len(normals), rows):
+        out[start : start + rows] = _unshadowed(normals[start : start + rows], lmax)[0]
+    return out
 
 
 def twist_angles(seed: int, vertices: np.ndarray) -> np.ndarray:
@@ -334,11 +358,22 @@ def bake_vertices(
 
 
 def trace_transfer(
-    points, normals, faces, settings: BakeSettings, threads, progress, cancel, ids=None, scene=None
+    points,
+    normals,
+    faces,
+    settings: BakeSettings,
+    threads,
+    progress,
+    cancel,
+    ids=None,
+    scene=None,
+    scratch: Path | str | None = None,
 ):
     """Transfer (V, n) or None, AO (V,), bent normals (V, 3) of vertices ``ids`` (all).
 
-    The traced bake's work: chunks of :func:`chunk_size` vertices on ``threads`` workers.
+    The traced bake's work: chunks of :func:`chunk_size` vertices on ``threads`` workers,
+    each written into :class:`~shvis.bake.bake_arrays.BakeArrays` as it finishes (float32;
+    memory-mapped files in ``scratch`` if given).
     """
     own_scene = scene is None
     scene = RayScene(points, faces) if own_scene else scene
@@ -396,24 +431,30 @@ def trace_transfer(
         ao[dead], bent[dead] = 0.0, 0.0
         return start, _Chunk(transfer, ao, bent, hits)
 
+    out = BakeArrays.allocate(
+        len(plan.ids), n_coeffs(settings.lmax) if want_basis else None, scratch
+    )
+    hit_parts: dict[int, tuple] = {}
+
+    def store(start: int, part: _Chunk) -> None:
+        out.write(slice(start, start + len(part.ao)), part.transfer, part.ao, part.bent)
+        if want_hits:
+            hit_parts[start] = part.hits
+
     try:
         # the workers are the parallelism: BLAS threads of their own would spin on the cores
         # Embree traces on (process-wide while the bake runs)
         with threadpool_limits(1, user_api="blas"):
-            results = _run_chunks(
-                work, starts, threads, len(plan.ids), plan.chunk, progress, cancel
-            )
+            _run_chunks(work, starts, threads, len(plan.ids), progress, cancel, store)
     finally:
         if own_scene:
             scene.close()  # now, in this thread -- not whenever a traceback lets go of it
-    transfer = np.concatenate([results[s].transfer for s in starts]) if want_basis else None
-    ao = np.concatenate([results[s].ao for s in starts])
-    bent = np.concatenate([results[s].bent for s in starts])
     if want_hits:
-        hit_parts = [results[s].hits for s in starts]
-        src, prim, u, v = (np.concatenate([h[k] for h in hit_parts]) for k in range(4))
-        transfer = _bounce(transfer, faces, src, prim, u, v, n_rays, settings)
-    return transfer, ao, bent
+        src, prim, u, v = (np.concatenate([hit_parts[s][k] for s in starts]) for k in range(4))
+        out.transfer[:] = _bounce(
+            np.asarray(out.transfer), faces, src, prim, u, v, n_rays, settings
+        )
+    return out.transfer, out.ao, out.bent
 
 
 def _bounce(direct, faces, src, prim, u, v, n_rays, settings):
@@ -443,10 +484,12 @@ def default_threads() -> int:
     return os.cpu_count() or 1
 
 
-def _run_chunks(work, starts, threads, total, chunk, progress, cancel):
-    """Run ``work(start)`` for every chunk on a pool; poll ``cancel``; report progress."""
+def _run_chunks(work, starts, threads, total, progress, cancel, store) -> None:
+    """Run ``work(start)`` for every chunk on a pool, ``store`` each result as it comes.
+
+    Polls ``cancel``; reports progress. ``store`` runs in the calling thread.
+    """
     workers = max(1, threads or default_threads())
-    results: dict[int, _Chunk] = {}
     stop = threading.Event()
     pending: set[Future] = set()
     queue = list(reversed(starts))
@@ -462,11 +505,10 @@ def _run_chunks(work, starts, threads, total, chunk, progress, cancel):
                 finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
                 for fut in finished:
                     start, part = fut.result()
-                    results[start] = part
+                    store(start, part)
                     done += len(part.ao)
                     if progress is not None:
                         progress(done, total)
         finally:
             for fut in pending:
                 fut.cancel()
-    return results

@@ -15,6 +15,13 @@ coefficients at every vertex, the best any SH method can do -- which isolates th
 near-field approximation the methods make. Also timed: each method's
 per-frame work when the light moves (the SH of the emitter at the points; per-vertex
 weights), scaled to 200k vertices.
+
+**Neighbours** (:mod:`shvis.render.neighbourhood`): the per-frame cost of every object's
+cube map -- ray-cast over the other objects and the lamp, projected, the uniforms set on
+each SH actor -- for 1 to 4 blobs (30k vertices each, lmax 4, in a row) at 8^2, 16^2 and
+32^2 faces (min / median / max of 7 updates); and what the face size costs in accuracy: a
+black sphere at ``d / r = 2`` beside a small sphere under a uniform sky, the irradiance of
+the side facing it against the closed form ``pi L (1 - (r/d)^2)``.
 """
 
 from __future__ import annotations
@@ -27,9 +34,11 @@ from shvis.bake import bake
 from shvis.bake import generate as G
 from shvis.bake.reference import reference_irradiance
 from shvis.bake.shade import relative_error
-from shvis.bench.common import best_time, new_figure, save_figure, write_json
+from shvis.bake.neighbours import Body, local_environment
+from shvis.bench.common import best_time, new_figure, save_figure, time_stats, write_json
 from shvis.lighting.environment import Environment
 from shvis.lighting.local import SphereLight, distance_weights, sampled_sh
+from shvis.sh import clamped_cosine_zh, n_coeffs, rotate_zonal
 
 LMAX = 6
 RATIOS = (1.5, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0)
@@ -110,12 +119,64 @@ def measure(quick: bool) -> dict:
     }
 
 
+FACE_SIZES = (8, 16, 32)
+NEIGHBOUR_COUNTS = (1, 2, 3, 4)
+
+
+def measure_neighbours(quick: bool) -> dict:
+    """Per-frame cost of the neighbours' cube maps, and their accuracy per face size."""
+    import pyvista as pv
+
+    from shvis.bake import prepare_mesh
+    from shvis.render.neighbourhood import Neighbourhood
+    from shvis.render.offscreen import offscreen_plotter
+    from shvis.render.sh_actor import add_sh_mesh
+
+    lmax = 4
+    sky = np.zeros((n_coeffs(lmax), 3))
+    sky[0] = np.sqrt(4 * np.pi)
+    baked = bake(G.blob(8000 if quick else 30_000, seed=6), lmax, "shadowed", 64)
+    lamp = SphereLight([0.0, 3.0, 1.0], 0.3, [20.0, 20.0, 20.0])
+    costs = []
+    plotter = offscreen_plotter((320, 240))
+    try:
+        for count in NEIGHBOUR_COUNTS:
+            ctrls = [add_sh_mesh(plotter, baked, sky) for _ in range(count)]
+            for k, ctrl in enumerate(ctrls):
+                ctrl.set_translation([2.5 * k, 0.0, 0.0], render=False)
+            for size in FACE_SIZES:
+                hood = Neighbourhood(ctrls, face_size=size, emitters=[lamp])
+                stats = time_stats(lambda h=hood: h.update(render=False), repeat=7)
+                costs.append({"objects": count, "face_size": size, "seconds": stats})
+                hood.close()
+            for ctrl in ctrls:
+                ctrl.remove()
+    finally:
+        plotter.close()
+
+    def sphere(radius):
+        mesh = pv.Sphere(radius=radius, theta_resolution=80, phi_resolution=80)
+        return bake(prepare_mesh(mesh), lmax=8, mode="unshadowed")
+
+    far = np.zeros((n_coeffs(8), 3))
+    far[0] = np.sqrt(4 * np.pi)
+    target, black = Body(sphere(0.05)), Body(sphere(0.5), albedo=0.0, translation=[1.0, 0, 0])
+    zh = rotate_zonal(clamped_cosine_zh(8), np.array([[1.0, 0.0, 0.0]]))[0]
+    accuracy = []
+    for size in (*FACE_SIZES, 64):
+        change = local_environment(0, [target, black], far, 8, size)
+        facing = float(zh @ (far + change)[:, 0] / np.pi)
+        accuracy.append({"face_size": size, "facing": facing, "exact": 0.75})
+    return {"vertices_each": baked.n_points, "lmax": lmax, "costs": costs, "accuracy": accuracy}
+
+
 def run(out_dir: Path, quick: bool = False) -> list[Path]:
     """Run the suite; returns the files written."""
     out_dir = Path(out_dir)
     results = measure(quick)
+    results["neighbours"] = measure_neighbours(quick)
     results["quick"] = quick
-    fig, axes = new_figure(ncols=2, width=4.8)
+    fig, axes = new_figure(ncols=3, width=4.8)
     rows = results["rows"]
     ratios = [r["ratio"] for r in rows]
     for ax, key, title, ylabel in (
@@ -134,6 +195,20 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
         ax.axvline(5.0, color="grey", ls=":", lw=1, label="Lambert's five times")
         ax.set(xlabel="light distance / object radius", ylabel=ylabel, title=title)
         ax.legend(fontsize=6)
+    costs = results["neighbours"]["costs"]
+    for size in FACE_SIZES:
+        rows_of = [c for c in costs if c["face_size"] == size]
+        axes[2].plot(
+            [c["objects"] for c in rows_of],
+            [c["seconds"]["median"] * 1e3 for c in rows_of],
+            "o-",
+            label=f"{size}² faces",
+        )
+    axes[2].axhline(10.0, color="grey", ls=":", lw=1, label="10 ms")
+    axes[2].set(
+        xlabel="objects", ylabel="ms per update (median)", title="neighbours' cube maps per frame"
+    )
+    axes[2].legend(fontsize=6)
     return [
         write_json(out_dir / "dynamic.json", results),
         save_figure(fig, out_dir / "dynamic.png"),

@@ -2,7 +2,7 @@
 
 Every number in the report is read from a suite's JSON (``sh.json``, ``env.json``,
 ``bake.json``, ``render.json``, ``app.json``, ``hybrid.json``, ``accuracy.json``,
-``scale.json``, ``keyframes.json``, ``dynamic.json``); nothing
+``scale.json``, ``memory.json``, ``keyframes.json``, ``dynamic.json``); nothing
 is measured here, so the same JSON always gives the same bytes. Charts are linked from the
 results folder, relative to the report. The thesis' own timings (sashimi, 2004) are the
 only constants.
@@ -23,7 +23,8 @@ from shvis.io_utils import atomic_path
 
 #: The suites in report order, with the JSON each one writes.
 SUITES = (
-    "sh", "env", "bake", "render", "app", "hybrid", "accuracy", "scale", "keyframes", "dynamic",
+    "sh", "env", "bake", "render", "app", "hybrid", "accuracy", "scale", "memory", "keyframes",
+    "dynamic",
 )  # fmt: skip
 
 
@@ -579,6 +580,41 @@ def _scale(d: dict, rel: str) -> list[str]:
     return out + _charts(rel, ["scale.png"])
 
 
+def _memory(d: dict, rel: str) -> list[str]:
+    out = ["## Memory of large bakes — `shvis bench memory`", "", *_machine(d)]
+    out += [
+        f"A generated ridged torus baked at lmax 4, shadowed, {d['rays']} rays on "
+        f"{d['workers']} Dask worker processes and saved as `.vtp`, each case in a process "
+        "of its own. *Own* is the client's peak anonymous memory (sampled `RssAnon`: the "
+        "mesh and whatever else it holds itself); *RSS* its kernel high-water mark "
+        "(`VmHWM`), which also counts resident pages of the memory-mapped results; "
+        "workers: each one's `VmHWM`.",
+        "",
+    ]
+
+    def gb(x: float) -> str:
+        return f"{sig(x / 1e9)} GB"
+
+    rows = [
+        [
+            f"{c['vertices']:,}",
+            "mapped" if c["memory_mapped"] else "in memory",
+            gb(c["mesh_bytes"]),
+            gb(c["result_bytes"]),
+            gb(c["client_peak_anon"]),
+            gb(c["client_peak_rss"]),
+            gb(max(c["worker_peak_rss"])),
+            f"{secs(c['seconds']['bake'])} / {secs(c['seconds']['save'])}",
+        ]
+        for c in d["cases"]
+    ]
+    out += table(
+        ["vertices", "results", "mesh", "results size", "own", "RSS", "worker", "bake / save"],
+        rows,
+    )
+    return out + _charts(rel, ["memory.png"])
+
+
 def _keyframes(d: dict, rel: str) -> list[str]:
     out = ["## Keyframed transfer of a moving part — `shvis bench keyframes`", "", *_machine(d)]
     st = d["settings"]
@@ -643,7 +679,38 @@ def _dynamic(d: dict, rel: str) -> list[str]:
     out += table(["d / R", *(f"{n}: near / total" for n in names)], rows)
     costs = ", ".join(f"{n} {ms(t)}" for n, t in d["per_frame_seconds_200k"].items())
     out += [f"CPU work per light move at 200k vertices: {costs}.", ""]
+    if "neighbours" in d:
+        out += _neighbours(d["neighbours"])
     return out + _charts(rel, ["dynamic.png"])
+
+
+def _neighbours(nb: dict) -> list[str]:
+    out = [
+        "### Objects lighting each other",
+        "",
+        f"Per-frame cost of every object's cube map (ray-cast with Embree over the other "
+        f"objects and a lamp, projected at lmax {nb['lmax']}, uniforms set on each SH actor; "
+        f"blobs of {nb['vertices_each']:,} vertices), min / median / max of 7 updates:",
+        "",
+    ]
+    sizes = sorted({c["face_size"] for c in nb["costs"]})
+    counts = sorted({c["objects"] for c in nb["costs"]})
+    cell = {(c["objects"], c["face_size"]): c["seconds"] for c in nb["costs"]}
+    out += table(
+        ["objects", *(f"{s}² faces" for s in sizes)],
+        [[k, *(stats(cell[k, s], ms) for s in sizes)] for k in counts],
+    )
+    acc = ", ".join(
+        f"{a['face_size']}²: {sig(a['facing'])} ({pct(abs(a['facing'] - a['exact']) / a['exact'])})"
+        for a in nb["accuracy"]
+    )
+    out += [
+        "Face size against the closed form: a black sphere at d / r = 2 beside a small one "
+        f"under a uniform sky leaves the side facing it {sig(nb['accuracy'][0]['exact'])} of "
+        f"its irradiance; the cube map gives {acc}.",
+        "",
+    ]
+    return out
 
 
 _SECTIONS: dict[str, Callable[[dict, str], list[str]]] = {
@@ -655,6 +722,7 @@ _SECTIONS: dict[str, Callable[[dict, str], list[str]]] = {
     "hybrid": _hybrid,
     "accuracy": _accuracy,
     "scale": _scale,
+    "memory": _memory,
     "keyframes": _keyframes,
     "dynamic": _dynamic,
 }

@@ -124,7 +124,7 @@ def project_latlong_dense(image: np.ndarray, lmax: int) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=2)
-def _cube_weighted_basis(size: int, lmax: int) -> np.ndarray:
+def cube_weighted_basis(size: int, lmax: int) -> np.ndarray:
     """``Y(d_t) Omega_t`` for every texel of an S-face cube: (6 S^2, n), read-only, cached."""
     dirs = cube_directions(size).reshape(-1, 3)
     omega = np.tile(cube_texel_solid_angles(size).reshape(-1), 6)
@@ -137,4 +137,4 @@ def project_cube(faces: np.ndarray, lmax: int) -> np.ndarray:
     """Exact-solid-angle projection of (6, S, S, C) cube faces: (n, C)."""
     lmax = check_lmax(lmax)
     size, c = faces.shape[1], faces.shape[3]
-    return _cube_weighted_basis(size, lmax).T @ faces.reshape(-1, c).astype(np.float64)
+    return cube_weighted_basis(size, lmax).T @ faces.reshape(-1, c).astype(np.float64)

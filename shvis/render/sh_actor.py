@@ -47,6 +47,7 @@ from dataclasses import replace
 
 import numpy as np
 import pyvista as pv
+from vtkmodules.util.numpy_support import numpy_to_vtk
 from vtkmodules.vtkCommonDataModel import vtkDataObject
 from vtkmodules.vtkRenderingCore import vtkActor, vtkTexture
 from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLPolyDataMapper
@@ -58,6 +59,7 @@ from shvis.bake.reference import ReferenceIrradiance
 from shvis.bake.settings import bake_mode_of, part_ids_of, transfer_of
 from shvis.bake.shade import (
     Mirror,
+    neighbour_layers,
     ObjectLight,
     display_colors,
     error_colors,
@@ -258,6 +260,8 @@ class SHMeshController:
         self.baked_lmax = lmax_of(transfer.shape[1])
         self.path_request = path
         self._light_world = check_coeffs(light).astype(np.float64)
+        self._neighbour_light: np.ndarray | None = None
+        self._neighbour_view: np.ndarray | None = None
         self._rotation = np.eye(3)
         self._lights_world = _check_lights(lights)
         self.shadows = LightShadows(baked)
@@ -355,10 +359,29 @@ class SHMeshController:
         """Every VTK actor of this mesh in the plotter."""
         return [a for a in (self.actor, self._cpu_actor) if a is not None]
 
+    @property
+    def world_light(self) -> np.ndarray:
+        """The far light's world-frame coefficients (n^2, 3), without the neighbours."""
+        return self._light_world
+
+    @property
+    def translation(self) -> np.ndarray:
+        """Where the object's origin is in the world (the actor's user matrix)."""
+        matrix = self.actor.GetUserMatrix() if self.actor is not None else None
+        return pv.array_from_vtkmatrix(matrix)[:3, 3] if matrix is not None else np.zeros(3)
+
     def local_light(self) -> np.ndarray:
-        """Light in the object frame at the shown lmax: ``rotate(L, R_obj^T)`` (n, 3)."""
+        """Light in the object frame at the shown lmax: ``rotate(L, R_obj^T)`` (n, 3).
+
+        ``L`` is the far light plus what the neighbours change of it
+        (:meth:`set_neighbour_light`).
+        """
+        light = self._light_world[: self.n].copy()
+        if self._neighbour_light is not None:
+            k = min(self.n, len(self._neighbour_light))
+            light[:k] += self._neighbour_light[:k]
         blocks = rotation_blocks(self._rotation.T, self.lmax)
-        return rotate(self._light_world[: self.n], None, blocks=blocks)
+        return rotate(light, None, blocks=blocks)
 
     def local_lights(self) -> tuple[DirectionalLight, ...]:
         """The lights in the object frame: each direction turned by ``R_obj^T``."""
@@ -511,7 +534,12 @@ class SHMeshController:
         matrix = self.actor.GetUserMatrix()
         shift = pv.array_from_vtkmatrix(matrix)[:3, 3] if matrix is not None else np.zeros(3)
         eye = self._rotation.T @ (np.asarray(self.plotter.camera.position) - shift)
-        return Mirror(self._mirror_env.rotated(self._rotation.T), eye, self._vertex_materials())
+        near = None
+        if self._neighbour_view is not None:
+            near = neighbour_layers(self._neighbour_view, self._rotation.T)
+        return Mirror(
+            self._mirror_env.rotated(self._rotation.T), eye, self._vertex_materials(), near
+        )
 
     def _vertex_materials(self) -> np.ndarray:
         return part_materials(part_ids_of(self.baked), self._materials)
@@ -559,6 +587,52 @@ class SHMeshController:
                 self.shown.replace(mode="sh_ao"),
             )
         self._apply_uniforms()
+        if render:
+            self.plotter.render()
+
+    def set_neighbour_light(self, change: np.ndarray | None, render: bool = True) -> None:
+        """What the other objects change of this one's light: world SH (k, 3), or None.
+
+        :func:`shvis.bake.neighbours.local_environment`'s result; added to the far light
+        before it is turned into the object frame (GPU and CPU alike).
+        """
+        self._neighbour_light = None if change is None else check_coeffs(change).astype(float)
+        self._apply_uniforms()
+        if render:
+            self.plotter.render()
+
+    def set_neighbour_view(self, rgba: np.ndarray | None, render: bool = True) -> None:
+        """What this object's mirrors see of its neighbours: a world lat-long RGBA map.
+
+        :func:`shvis.bake.neighbours.neighbour_view` (premultiplied; None: nothing).
+        Shown over the mirrored environment by the shader and the CPU reference alike;
+        only the texture's data changes.
+        """
+        self._neighbour_view = None if rgba is None else np.asarray(rgba, np.float32)
+        if self._materials:
+            image = self._neighbour_texture.GetInput()
+            rows = np.ascontiguousarray(self._neighbour_view_rows())
+            h, w, c = rows.shape
+            image.SetDimensions(w, h, 1)
+            image.GetPointData().SetScalars(numpy_to_vtk(rows.reshape(-1, c), deep=True))
+            image.Modified()
+        self._show_cpu(self.shown.parsed.kind in CPU_KINDS)
+        if render:
+            self.plotter.render()
+
+    @property
+    def has_mirrors(self) -> bool:
+        """Whether some part has a mirror layer."""
+        return bool(self._materials)
+
+    def set_translation(self, t, render: bool = True) -> None:
+        """Move the object's origin to ``t`` (world units); the rotation stays."""
+        m = pv.array_from_vtkmatrix(self.actor.GetUserMatrix())
+        m[:3, 3] = np.asarray(t, dtype=np.float64)
+        matrix = pv.vtkmatrix_from_array(m)
+        for actor in self.actors():
+            actor.SetUserMatrix(matrix)
+        self._apply_uniforms()  # the lamp is seen from the new place
         if render:
             self.plotter.render()
 
@@ -631,6 +705,8 @@ class SHMeshController:
             actor.SetPosition(old.GetPosition())
             actor.SetOrientation(old.GetOrientation())
             actor.SetVisibility(old.GetVisibility())
+            if old.GetUserMatrix() is not None:  # where it was moved to
+                actor.SetUserMatrix(old.GetUserMatrix())
             self.plotter.remove_actor(old, render=False)
         self._place()
         self._apply_uniforms()  # VTK declares custom uniforms only when it compiles
@@ -688,6 +764,10 @@ class SHMeshController:
         if self._materials:
             self._env_texture = latlong_texture(self._mirror_env)
             actor.GetProperty().SetTexture("shvisEnvTex", self._env_texture)
+            self._neighbour_texture = float_texture(
+                self._neighbour_view_rows(), interpolate=True, repeat=True
+            )
+            actor.GetProperty().SetTexture("shvisNeighbourTex", self._neighbour_texture)
         sp = actor.GetShaderProperty()
         sp.AddVertexShaderReplacement(
             "//VTK::Color::Dec",
@@ -795,13 +875,22 @@ class SHMeshController:
         return i, j
 
     def _set_env_uniforms(self) -> None:
-        """The rows of ``O^T R_obj`` that take object directions into the mirrored map."""
+        """The rows of ``O^T R_obj`` (object directions into the mirrored map) and of
+        ``R_obj`` (into the world, for the neighbours' map)."""
         if not self._materials:
             return
         u = self.vertex_uniforms
         to_image = self._mirror_env.orientation.T @ self._rotation
         for name, row in zip(("shvisEnvX", "shvisEnvY", "shvisEnvZ"), to_image, strict=True):
             u.SetUniform3f(name, row.tolist())
+        for name, row in zip(("shvisWorldX", "shvisWorldY", "shvisWorldZ"), self._rotation):
+            u.SetUniform3f(name, row.tolist())
+
+    def _neighbour_view_rows(self) -> np.ndarray:
+        """The neighbours' map as texture rows (bottom-up); nothing seen: one clear texel."""
+        if self._neighbour_view is None:
+            return np.zeros((1, 2, 4), np.float32)
+        return self._neighbour_view[::-1]
 
     def _upload_visibility(self, visibility: np.ndarray) -> None:
         """Write the lights' visibility into the vertex data (only when it changed)."""
@@ -867,7 +956,7 @@ def add_lamp_actor(plotter: pv.Plotter, lamp: SphereLight, exposure: float):
         color=tuple(float(c) for c in shown),
         lighting=False,
         reset_camera=False,
-        pickable=False,
+        pickable=True,  # the workbench's object mode drags it
         render=False,
     )
 

@@ -52,6 +52,8 @@ def window(workbench, qtbot, tmp_path, monkeypatch, small_baked):
     model.env_angles = (0.0, 0.0, 0.0)
     model.max_lights = 0
     model.lamp = None
+    model.neighbours = False
+    win.neighbours_action.setChecked(False)
     win.lamp_panel.on.blockSignals(True)
     win.lamp_panel.on.setChecked(False)
     win.lamp_panel.on.blockSignals(False)

@@ -96,3 +96,32 @@ def test_the_cli_with_two_workers_writes_the_same_transfer(tmp_path):
     assert main(["bake", str(path), "-o", str(tmp_path / "local.vtp")]) == 0
     assert_same_bake(load_baked(tmp_path / "dask.vtp"), load_baked(tmp_path / "local.vtp"))
     assert main(["bake", str(path), "--workers", "2", "--scheduler", "tcp://x:1"]) == 2
+
+
+@pytest.mark.parametrize("mode", ["shadowed", "unshadowed+ao"])
+def test_memory_mapped_results_are_the_bake_bit_for_bit(client, mesh, mode, tmp_path):
+    local = bake(mesh, 4, mode, 64, seed=5)
+    for where, c in (("local", None), ("dask", client)):
+        scratch = tmp_path / where
+        mapped = bake(mesh, 4, mode, 64, seed=5, client=c, scratch=scratch)
+        assert_same_bake(mapped, local)
+        for k, name in enumerate(FIELDS):  # the mesh's arrays are the files, not copies
+            on_disk = np.load(scratch / f"{name}.npy", mmap_mode="r+")
+            on_disk[0] = 100.0 + k
+            on_disk.flush()
+            assert np.all(np.asarray(mapped[name])[0] == 100.0 + k), name
+
+
+@pytest.mark.slow
+def test_the_cli_maps_a_large_bake_and_leaves_no_scratch(tmp_path, monkeypatch, capsys):
+    import shvis.cli
+    from shvis.cli import main
+
+    path = tmp_path / "blob.ply"
+    G.blob(4000, seed=3).save(path)
+    assert main(["bake", str(path), "-o", str(tmp_path / "plain.vtp")]) == 0
+    monkeypatch.setattr(shvis.cli, "MEMORY_MAPPED_VERTICES", 1000)
+    assert main(["bake", str(path), "-o", str(tmp_path / "mapped.vtp"), "--workers", "2"]) == 0
+    assert "memory-mapped" in capsys.readouterr().out
+    assert_same_bake(load_baked(tmp_path / "mapped.vtp"), load_baked(tmp_path / "plain.vtp"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["blob.ply", "mapped.vtp", "plain.vtp"]

@@ -1,0 +1,111 @@
+"""Meshes lighting each other in the workbench, and dragging things in the view (Qt, VTK)."""
+
+import numpy as np
+import pytest
+import pyvista as pv
+
+from shvis.app.model import MeshEntry
+from shvis.bake import bake, prepare_mesh
+from shvis.lighting.environment import Environment
+from tests.app.test_workbench import display_point, view_pixels
+
+
+def facing(ctrl, direction):
+    normals = np.asarray(ctrl.baked.point_data["Normals"])
+    return ctrl.model_irradiance()[np.argmax(normals @ np.asarray(direction, float)), 0]
+
+
+@pytest.fixture
+def two_meshes(window):
+    """The blob and a big grey ball beside it, on +x, under a uniform sky: the ball is
+    darker than the sky it hides (albedo 0.3), so it darkens whatever faces it."""
+    window.model.set_environment(Environment.from_array(np.ones((32, 64, 3)), "latlong"))
+    window.model.set_display(albedo=(0.3, 0.3, 0.3))
+    ball = bake(prepare_mesh(pv.Sphere(radius=0.6)), 4, "unshadowed")
+    window.model.add_mesh(MeshEntry("ball", ball, translation=(1.8, 0.0, 0.0)))
+    window.plotter.reset_camera()
+    return window
+
+
+def test_the_view_menu_lets_the_meshes_light_each_other_and_back(two_meshes):
+    win = two_meshes
+    blob = win.view.meshes[0]
+    np.testing.assert_allclose(win.view.meshes[1].translation, [1.8, 0, 0])
+    before, alone = view_pixels(win), facing(blob, [1, 0, 0])
+    away = facing(blob, [-1, 0, 0])
+    win.neighbours_action.trigger()  # the menu item, as a click does
+    assert win.model.neighbours and win.view.neighbourhood is not None
+    assert facing(blob, [1, 0, 0]) < 0.97 * alone  # the ball hides sky from that side
+    assert facing(blob, [-1, 0, 0]) == pytest.approx(away, rel=0.01)
+    assert np.abs(view_pixels(win) - before).max() > 3
+    win.model.set_visible(1, False)  # a hidden mesh lights nothing
+    assert facing(blob, [1, 0, 0]) == pytest.approx(alone, rel=1e-6)
+    win.model.set_visible(1, True)
+    win.neighbours_action.trigger()
+    assert not win.model.neighbours and win.view.neighbourhood is None
+    assert facing(blob, [1, 0, 0]) == pytest.approx(alone, rel=1e-6)
+    assert np.abs(view_pixels(win) - before).max() <= 1
+
+
+def test_a_middle_drag_of_the_ball_towards_the_blob_changes_it_more(two_meshes):
+    win = two_meshes
+    blob, ball = win.view.meshes
+    origin = np.asarray(blob.baked.center)
+
+    def change_facing_the_ball():
+        """How much the ball darkens the blob's vertex facing it (irradiance, channel 0)."""
+        towards = ball.translation - origin
+        win.model.set_neighbours(False)
+        alone = facing(blob, towards / np.linalg.norm(towards))
+        win.model.set_neighbours(True)
+        return alone - facing(blob, towards / np.linalg.norm(towards))
+
+    before = change_facing_the_ball()
+    assert before > 0
+    win.model.set_selected(1)
+    win.plotter.render()
+    at = display_point(win, (1.8, 0.0, 0.0))
+    towards = display_point(win, origin)
+    win.interaction.set_mode("object")
+    try:
+        iren = win.interaction.iren
+        iren.SetEventPosition(*at)
+        iren.InvokeEvent("MiddleButtonPressEvent")
+        step = ((towards[0] - at[0]) // 3, (towards[1] - at[1]) // 3)
+        iren.SetEventPosition(at[0] + step[0], at[1] + step[1])  # a third of the way in
+        iren.InvokeEvent("MouseMoveEvent")
+        iren.InvokeEvent("MiddleButtonReleaseEvent")
+    finally:
+        win.interaction.set_mode("camera")
+    moved = win.model.meshes[1].translation
+    assert np.linalg.norm(moved - origin) < 1.6  # the model knows where it went
+    np.testing.assert_allclose(ball.translation, moved)
+    assert change_facing_the_ball() > 1.2 * before  # closer: a bigger change
+
+
+def test_dragging_the_lamps_sphere_moves_the_lamp(window):
+    win = window
+    panel = win.lamp_panel
+    panel.boxes["radiance"].setValue(400.0)
+    panel.on.setChecked(True)
+    start = win.model.lamp.position.copy()
+    win.plotter.reset_camera()
+    win.plotter.render()
+    at = display_point(win, start)
+    win.interaction.set_mode("object")
+    try:
+        iren = win.interaction.iren
+        iren.SetEventPosition(*at)
+        iren.InvokeEvent("MiddleButtonPressEvent")
+        iren.SetEventPosition(at[0] - 60, at[1])
+        iren.InvokeEvent("MouseMoveEvent")
+        iren.InvokeEvent("MiddleButtonReleaseEvent")
+    finally:
+        win.interaction.set_mode("camera")
+    moved = win.model.lamp.position
+    assert np.linalg.norm(moved - start) > 0.1
+    assert win.view.meshes[0].lamp.position[0] == pytest.approx(moved[0])  # lit from there
+    assert panel.boxes["x"].value() == pytest.approx(moved[0], abs=0.01)  # the dock follows
+    np.testing.assert_allclose(
+        np.asarray(win.view.lamp_actor.GetCenter()), moved, atol=0.02
+    )  # redrawn where it was let go
