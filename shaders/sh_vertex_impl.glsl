@@ -29,6 +29,7 @@ ${local}
   vec3 shvisDirect = vec3(0.0);
 ${lights}
   vec3 shvisExitant = shvisScale * shvisAlbedo * (shvisRadiance * shvisAoFactor + shvisDirect);
+  float shvisAlpha = 1.0;  // glass parts' opacity (sh_reflect_impl.glsl)
 ${reflect}
   vec3 shvisDisplay = shvisKind == 1
     ? vec3(min(shvisAo, 1.0))
@@ -36,4 +37,4 @@ ${reflect}
     ? shvisDiverging(shvisExitant, shvisExposure)
     : shvisTonemap(shvisExitant, shvisExposure, shvisOperator, shvisGamma, shvisResponse,
                    shvisResponseTex);
-  shvisColorVSOutput = vec4(shvisDisplay, 1.0);
+  shvisColorVSOutput = vec4(shvisDisplay, shvisAlpha);

@@ -357,7 +357,7 @@ def _render(args: argparse.Namespace) -> None:
             max_lights=args.lights,
             reference_rays=args.reference_rays,
             report=print,
-            lamp=args.lamp,
+            lamps=tuple(args.lamp or ()),
             lamp_strength=args.lamp_strength,
             mirror=args.mirror,
         )
@@ -652,15 +652,17 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument(
         "--lamp",
         type=_lamp,
+        action="append",
         default=None,
         metavar="X,Y,Z,RADIUS,RADIANCE",
-        help="a near sphere light (world units; distance-weighted SH, drawn as a sphere)",
+        help="a near sphere light (world units; distance-weighted SH, drawn as a sphere); "
+        "repeat it for more lamps",
     )
     render.add_argument(
         "--lamp-strength",
         type=float,
         default=1.0,
-        help="the lamp's distance-weighting exponent (0: seen from the mesh centre only)",
+        help="the lamps' distance-weighting exponent (0: seen from the mesh centre only)",
     )
     render.add_argument(
         "--mirror",

@@ -8,8 +8,8 @@
 * ``"object"`` -- VTK's trackball-actor style on the *selected* mesh only (the others are
   not pickable during the drag): left drag rotates, middle drag translates; its light
   follows the rotation as ``rotate(L, R^T)``, and the move is recorded in the model (the
-  neighbours' light follows it). The lamp's glowing sphere can be dragged the same way;
-  where it is let go the model's lamp goes.
+  neighbours' light follows it). A lamp's glowing sphere can be dragged the same way;
+  where it is let go that lamp goes.
 """
 
 from __future__ import annotations
@@ -80,14 +80,15 @@ class Interaction:
                 actor.PickableOn()
 
     def _lamp_dragged(self, obj=None, event=None) -> None:
-        """The lamp's sphere was dragged: put the model's lamp where it was left."""
-        actor, lamp = self.view.lamp_actor, self.model.lamp
-        if actor is None or lamp is None:
-            return
-        m = pv.array_from_vtkmatrix(actor.GetMatrix())
-        centre = m[:3, :3] @ lamp.position + m[:3, 3]
-        if not np.allclose(centre, lamp.position):
-            self.model.set_lamp(replace(lamp, position=centre))  # redrawn there, lit anew
+        """A lamp's sphere was dragged: put that lamp where it was left."""
+        lamps = list(self.model.lamps)
+        for k, (actor, lamp) in enumerate(zip(self.view.lamp_actors, lamps, strict=False)):
+            m = pv.array_from_vtkmatrix(actor.GetMatrix())
+            centre = m[:3, :3] @ lamp.position + m[:3, 3]
+            if not np.allclose(centre, lamp.position):
+                lamps[k] = replace(lamp, position=centre)
+        if lamps != list(self.model.lamps):
+            self.model.set_lamps(lamps)  # redrawn there, lit anew
 
     def _on_release(self, obj, event) -> None:
         pos = self.iren.GetEventPosition()

@@ -1,34 +1,61 @@
-"""The lamp dock: one near sphere light -- on or off, where, how big, how bright.
+"""The lamp dock: near sphere lights -- a list of them, on or off, where, how big, how bright.
 
-The lamp lights every mesh by the thesis' distance weighting (its SH seen from each
-mesh's centre, weighted per vertex by ``(|c - o| / |c - p|)^(2 s)``, ``s`` the strength:
-0 is the single-point environment) and is drawn as a glowing sphere. Positions are in
-world units. Changes go through :meth:`shvis.app.model.SceneModel.set_lamp`.
+Each lamp lights every mesh by the thesis' distance weighting (its SH seen from each
+mesh's centre, weighted per vertex by ``(|c - o| / |c - p|)^(2 s)``, ``s`` the strength
+shared by all lamps: 0 is the single-point environment) and is drawn as a glowing sphere,
+which *Move object* mode drags. *Add* puts a new lamp beside the last one, *Remove* takes
+the chosen one out; the boxes edit the lamp chosen in the list. *lamps on* switches them
+all (the list is kept while off). Positions are in world units. Changes go through
+:meth:`shvis.app.model.SceneModel.set_lamps`; the dock follows the model's ``lamp`` event
+(a lamp dragged in the view, or set from the API).
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
-from PyQt5.QtWidgets import QCheckBox, QDoubleSpinBox, QFormLayout, QWidget
+from PyQt5.QtWidgets import (
+    QCheckBox,
+    QDoubleSpinBox,
+    QFormLayout,
+    QHBoxLayout,
+    QListWidget,
+    QPushButton,
+    QWidget,
+)
 
 from shvis.app.model import SceneModel
 from shvis.lighting.local import SphereLight
 
 #: Where a new lamp goes: beside the scene's meshes, up and to the right.
 START = (1.6, 1.4, 0.6)
+#: How far each added lamp sits from the one before it (world units).
+STEP = (-1.0, 0.0, 0.8)
 
 
 class LampPanel(QWidget):
-    """Lamp on/off, position x y z, radius, radiance and weighting strength."""
+    """Lamps on/off, the list of lamps, the chosen one's x y z, radius, radiance; strength."""
 
     title = "Lamp"
 
     def __init__(self, model: SceneModel, parent=None) -> None:
         super().__init__(parent)
         self.model = model
+        #: The lamps listed (kept while they are switched off).
+        self.entries: list[SphereLight] = []
         form = QFormLayout(self)
-        self.on = QCheckBox("lamp on")
+        self.on = QCheckBox("lamps on")
         form.addRow(self.on)
+        self.list = QListWidget()
+        self.list.setMaximumHeight(90)
+        form.addRow(self.list)
+        row = QHBoxLayout()
+        self.add_button = QPushButton("Add")
+        self.remove_button = QPushButton("Remove")
+        row.addWidget(self.add_button)
+        row.addWidget(self.remove_button)
+        form.addRow(row)
         self.boxes: dict[str, QDoubleSpinBox] = {}
         for name, low, high, step, value in (
             ("x", -100.0, 100.0, 0.1, START[0]),
@@ -46,37 +73,98 @@ class LampPanel(QWidget):
             box.valueChanged.connect(lambda _=0.0: self.apply())
             form.addRow(name, box)
             self.boxes[name] = box
-        self.boxes["strength"].setToolTip("0: the lamp as seen from each mesh's centre only")
+        self.boxes["strength"].setToolTip("0: the lamps as seen from each mesh's centre only")
         self.on.toggled.connect(lambda _=False: self.apply())
+        self.add_button.clicked.connect(lambda _=False: self.add_lamp())
+        self.remove_button.clicked.connect(lambda _=False: self.remove_lamp())
+        self.list.currentRowChanged.connect(lambda _=0: self._show_chosen())
         model.events.lamp.connect(self.show_model)
         self.show_model()
 
-    def lamp(self) -> SphereLight | None:
-        """The lamp the controls describe (None when off)."""
-        if not self.on.isChecked():
-            return None
+    def lamp(self) -> SphereLight:
+        """The lamp the boxes describe."""
         b = self.boxes
         position = np.array([b["x"].value(), b["y"].value(), b["z"].value()])
         return SphereLight(position, b["radius"].value(), [b["radiance"].value()] * 3)
 
-    def show_model(self) -> None:
-        """Show the model's lamp (set from the API or dragged in the view) without re-sending."""
-        lamp = self.model.lamp
-        widgets = [self.on, *self.boxes.values()]
-        for w in widgets:
-            w.blockSignals(True)
-        try:
-            self.on.setChecked(lamp is not None)
-            if lamp is not None:
-                for name, value in zip("xyz", lamp.position, strict=True):
-                    self.boxes[name].setValue(float(value))
-                self.boxes["radius"].setValue(lamp.radius)
-                self.boxes["radiance"].setValue(float(lamp.radiance.mean()))
-            self.boxes["strength"].setValue(self.model.lamp_strength)
-        finally:
-            for w in widgets:
-                w.blockSignals(False)
+    def add_lamp(self) -> None:
+        """A new lamp, a step from the last one (at :data:`START` for the first), chosen."""
+        last = self.entries[-1] if self.entries else None
+        position = np.asarray(START) if last is None else last.position + np.asarray(STEP)
+        template = self.lamp() if last is None else last
+        self.entries.append(replace(template, position=position))
+        self._block(True)
+        self.on.setChecked(True)
+        self._block(False)
+        self._refill(len(self.entries) - 1)
+        self.apply()
+
+    def remove_lamp(self) -> None:
+        """Take the chosen lamp out of the list (and the scene)."""
+        row = self.list.currentRow()
+        if 0 <= row < len(self.entries):
+            del self.entries[row]
+            self._refill(min(row, len(self.entries) - 1))
+            self.apply()
 
     def apply(self) -> None:
-        """Send the controls to the model (a lamp inside a mesh is the user's business)."""
-        self.model.set_lamp(self.lamp(), self.boxes["strength"].value())
+        """The boxes into the chosen lamp, and the list (or nothing, when off) to the model."""
+        if self.on.isChecked() and not self.entries:
+            self.entries.append(self.lamp())
+            self._refill(0)
+        row = self.list.currentRow()
+        if 0 <= row < len(self.entries):
+            self.entries[row] = self.lamp()
+            self.list.item(row).setText(_label(row, self.entries[row]))
+        lamps = tuple(self.entries) if self.on.isChecked() else ()
+        self.model.set_lamps(lamps, self.boxes["strength"].value())
+
+    def show_model(self) -> None:
+        """Show the model's lamps (dragged in the view or set from the API); sends nothing."""
+        if self.model.lamps:
+            self.entries = list(self.model.lamps)
+        self._block(True)
+        try:
+            self.on.setChecked(bool(self.model.lamps))
+            self.boxes["strength"].setValue(self.model.lamp_strength)
+        finally:
+            self._block(False)
+        row = self.list.currentRow()
+        self._refill(row if 0 <= row < len(self.entries) else len(self.entries) - 1)
+
+    def _refill(self, row: int) -> None:
+        """The list rows from :attr:`entries`, ``row`` chosen, its values in the boxes."""
+        self.list.blockSignals(True)
+        try:
+            self.list.clear()
+            for k, lamp in enumerate(self.entries):
+                self.list.addItem(_label(k, lamp))
+            if 0 <= row < len(self.entries):
+                self.list.setCurrentRow(row)
+        finally:
+            self.list.blockSignals(False)
+        self.remove_button.setEnabled(bool(self.entries))
+        self._show_chosen()
+
+    def _show_chosen(self) -> None:
+        row = self.list.currentRow()
+        if not 0 <= row < len(self.entries):
+            return
+        lamp = self.entries[row]
+        self._block(True)
+        try:
+            for name, value in zip("xyz", lamp.position, strict=True):
+                self.boxes[name].setValue(float(value))
+            self.boxes["radius"].setValue(lamp.radius)
+            self.boxes["radiance"].setValue(float(lamp.radiance.mean()))
+        finally:
+            self._block(False)
+
+    def _block(self, on: bool) -> None:
+        for widget in (self.on, *self.boxes.values()):
+            widget.blockSignals(on)
+
+
+def _label(index: int, lamp: SphereLight) -> str:
+    x, y, z = lamp.position
+    return f"lamp {index + 1}: ({x:.2f}, {y:.2f}, {z:.2f}) r {lamp.radius:g}"

@@ -126,7 +126,7 @@ def run_workbench(
         from shvis.lighting.reflection import Material
 
         position, radius, radiance = DYNAMIC_LAMP
-        model.set_lamp(SphereLight(position, radius, [radiance] * 3))
+        model.set_lamps([SphereLight(position, radius, [radiance] * 3)])
         model.set_neighbours(True)
         window.neighbours_action.setChecked(True)
         pending["n"] += 1

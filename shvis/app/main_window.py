@@ -634,7 +634,7 @@ class MainWindow(QMainWindow):
         ]
         if not todo:
             return None
-        env, lamp = self.model.oriented_environment(), self.model.lamp
+        env, lamps = self.model.oriented_environment(), self.model.lamps
         entries = [self.model.meshes[i] for i in todo]
         keys = [self.model.reference_key(i) for i in todo]
         total = sum(e.baked.n_points for e in entries)
@@ -642,14 +642,15 @@ class MainWindow(QMainWindow):
         def work(progress, cancel):
             done, out = 0, []
             for entry in entries:
-                lamps = [] if lamp is None else [
-                    replace(lamp, position=entry.rotation.T @ lamp.position)
-                ]  # fmt: skip
+                seen = [  # each lamp in the mesh's frame
+                    replace(lamp, position=entry.rotation.T @ (lamp.position - entry.translation))
+                    for lamp in lamps
+                ]
                 ref = reference_irradiance(
                     entry.baked,
                     env.rotated(entry.rotation.T),
                     rays=GUI_REFERENCE_RAYS,
-                    lights=lamps,
+                    lights=seen,
                     progress=lambda d, _t, base=done: progress(base + d, total),
                     cancel=cancel,
                 )

@@ -3,7 +3,8 @@
 One row per :class:`~shvis.app.model.MeshEntry` (checkbox: visible). Below the list, the
 selected mesh's bake settings (band limit, mode, rays and scheme, vertices) and what
 loading and baking said about its file; for a keyframed mesh a *pose* slider (degrees);
-a *mirror F0* box giving the whole mesh a Fresnel mirror layer.
+a materials row: which part (all, or one ``part_id``), its Fresnel mirror *F0* and its
+*glass* transmission (:class:`~shvis.lighting.reflection.Material`).
 Changes go through the model; the widget follows the model's ``meshes``, ``selection``,
 ``visibility`` and ``pose`` events.
 """
@@ -15,6 +16,7 @@ from collections.abc import Callable
 import numpy as np
 from PyQt5.QtCore import Qt
 from PyQt5.QtWidgets import (
+    QComboBox,
     QDoubleSpinBox,
     QHBoxLayout,
     QLabel,
@@ -87,13 +89,30 @@ class MeshListPanel(QWidget):
         self.mirror.setToolTip(
             "Mirror layer of the whole mesh: Fresnel F0 (0.04 clear coat, 0.9 chrome)"
         )
-        self.mirror.valueChanged.connect(self._mirror_changed)
-        pose_row.addWidget(QLabel("mirror F0"))
-        pose_row.addWidget(self.mirror)
+        self.mirror.valueChanged.connect(self._material_changed)
+        self.glass = QDoubleSpinBox()
+        self.glass.setRange(0.0, 1.0)
+        self.glass.setSingleStep(0.1)
+        self.glass.setToolTip(
+            "Glass: the share of unreflected light that passes through (0 opaque, 0.9 a "
+            "window); needs a mirror F0"
+        )
+        self.glass.valueChanged.connect(self._material_changed)
+        self.part = QComboBox()
+        self.part.setToolTip("The part (part_id) the mirror and glass boxes set")
+        self.part.activated.connect(lambda _=0: self._sync_materials())
+        self.part.setSizeAdjustPolicy(QComboBox.AdjustToMinimumContentsLengthWithIcon)
+        self.part.setMinimumContentsLength(6)
+        material_row = QHBoxLayout()
+        material_row.addWidget(self.part)
+        for label, box in (("F0", self.mirror), ("glass", self.glass)):
+            material_row.addWidget(QLabel(label))
+            material_row.addWidget(box)
         layout = QVBoxLayout(self)
         layout.addWidget(self.list, 1)
         layout.addLayout(buttons)
         layout.addLayout(pose_row)
+        layout.addLayout(material_row)
         layout.addWidget(self.info)
         self.list.currentRowChanged.connect(self._row_chosen)
         self.list.itemChanged.connect(self._item_changed)
@@ -143,23 +162,56 @@ class MeshListPanel(QWidget):
             self.pose.blockSignals(False)
         self.pose.setEnabled(keyed)
         self.pose_label.setEnabled(keyed)
-        self.mirror.blockSignals(True)
-        if entry is not None and entry.materials:
-            self.mirror.setValue(next(iter(entry.materials.values())).f0)
-        else:
-            self.mirror.setValue(-0.01)
-        self.mirror.blockSignals(False)
-        self.mirror.setEnabled(entry is not None)
         if not keyed:
             self.pose_label.setText("pose")
+        self._sync_parts()
 
-    def _mirror_changed(self, value: float) -> None:
+    def _sync_parts(self) -> None:
+        """The part chooser: all parts, then each ``part_id`` of the selected mesh."""
+        entry = self.model.selected_mesh()
+        parts = [] if entry is None else [int(p) for p in np.unique(part_ids_of(entry.baked))]
+        wanted = ["all parts"] + [f"part {p}" for p in parts] if len(parts) > 1 else ["all parts"]
+        if [self.part.itemText(i) for i in range(self.part.count())] != wanted:
+            self.part.clear()
+            self.part.addItems(wanted)
+        self.part.setEnabled(len(wanted) > 1)
+        self._sync_materials()
+
+    def _chosen_parts(self, entry) -> list[int]:
+        parts = [int(p) for p in np.unique(part_ids_of(entry.baked))]
+        text = self.part.currentText()
+        return [int(text.split()[1])] if text.startswith("part ") else parts
+
+    def _sync_materials(self) -> None:
+        """The mirror and glass boxes show the chosen part's material (the first's)."""
+        entry = self.model.selected_mesh()
+        material = None
+        if entry is not None:
+            material = next(
+                (entry.materials[p] for p in self._chosen_parts(entry) if p in entry.materials),
+                None,
+            )
+        for box, value in (
+            (self.mirror, -0.01 if material is None else material.f0),
+            (self.glass, 0.0 if material is None else material.transmission),
+        ):
+            box.blockSignals(True)
+            box.setValue(value)
+            box.blockSignals(False)
+            box.setEnabled(entry is not None)
+
+    def _material_changed(self, _value: float = 0.0) -> None:
         index = self.model.selected
         if index is None:
             return
         entry = self.model.meshes[index]
-        parts = np.unique(part_ids_of(entry.baked))
-        materials = {} if value < 0 else {int(p): Material(value) for p in parts}
+        materials = dict(entry.materials)
+        f0, glass = self.mirror.value(), self.glass.value()
+        for part in self._chosen_parts(entry):
+            if f0 < 0:
+                materials.pop(part, None)
+            else:
+                materials[part] = Material(f0, transmission=glass)
         self.model.set_materials(index, materials)
 
     def _pose_moved(self, value: int) -> None:

@@ -93,8 +93,8 @@ class SceneModel:
     auto_exposure: bool = True
     #: Suns and lamps taken out of the map as shadowed lights (0: pure SH).
     max_lights: int = 0
-    #: A near sphere light (world units), distance-weighted at :attr:`lamp_strength`.
-    lamp: SphereLight | None = None
+    #: Near sphere lights (world units), distance-weighted at :attr:`lamp_strength`.
+    lamps: tuple[SphereLight, ...] = ()
     lamp_strength: float = 1.0
     #: The visible meshes light each other (:mod:`shvis.render.neighbourhood`).
     neighbours: bool = False
@@ -170,14 +170,15 @@ class SceneModel:
         return stored[1]
 
     def reference_key(self, index: int) -> tuple:
-        """What a reference of mesh ``index`` depends on: map, turns, pose and the lamp."""
+        """What a reference of mesh ``index`` depends on: map, placement, pose and lamps."""
         entry = self.meshes[index]
         return (
             id(self.environment),
             self.env_angles,
             entry.rotation.tobytes(),
+            entry.translation.tobytes(),
             entry.pose,
-            id(self.lamp),
+            tuple(id(lamp) for lamp in self.lamps),
         )
 
     def band_choice(self) -> LmaxChoice:
@@ -220,18 +221,20 @@ class SceneModel:
                 emits.append(self.events.display)
         self._transaction(undo, *emits)
 
-    def set_lamp(self, lamp: SphereLight | None, strength: float | None = None) -> None:
-        """Place (or with None remove) the near lamp; ``strength``: the weighting exponent."""
-        if lamp is not None and not isinstance(lamp, SphereLight):
-            raise ValueError(f"lamp must be a SphereLight or None, got {lamp!r}")
+    def set_lamps(self, lamps, strength: float | None = None) -> None:
+        """Place the near lamps (``()``: none); ``strength``: the weighting exponent."""
+        lamps = tuple(lamps)
+        for lamp in lamps:
+            if not isinstance(lamp, SphereLight):
+                raise ValueError(f"a lamp must be a SphereLight, got {lamp!r}")
         if strength is not None and not (np.isfinite(strength) and strength >= 0):
             raise ValueError(f"lamp strength must be >= 0, got {strength}")
-        old = (self.lamp, self.lamp_strength)
+        old = (self.lamps, self.lamp_strength)
 
         def undo() -> None:
-            self.lamp, self.lamp_strength = old
+            self.lamps, self.lamp_strength = old
 
-        self.lamp = lamp
+        self.lamps = lamps
         if strength is not None:
             self.lamp_strength = float(strength)
         self._transaction(undo, self.events.lamp)

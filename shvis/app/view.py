@@ -24,7 +24,7 @@ class SceneView:
         self._glyphs = None
         self._glyph_source: int | None = None
         self._outline = None
-        self._lamp_actor = None
+        self._lamp_actors: list = []
         #: The visible meshes lighting each other, while the model asks for it.
         self.neighbourhood: Neighbourhood | None = None
         self.legend = Legend(plotter)
@@ -128,13 +128,19 @@ class SceneView:
             if not np.array_equal(ctrl.translation, entry.translation):
                 ctrl.set_translation(entry.translation, render=False)
         self._update_neighbours()
+        self._sync_depth_peeling()
         self._show_legend()
+
+    def _sync_depth_peeling(self) -> None:
+        """Depth peeling (glass parts turn it on) only while some mesh has glass."""
+        renderer = self.plotter.renderer
+        if renderer.GetUseDepthPeeling() and not any(c.has_glass for c in self.meshes):
+            renderer.SetUseDepthPeeling(False)
 
     def _update_neighbours(self) -> None:
         """Each visible mesh's light with what the others change of it (or without)."""
         lit = [c for c, e in zip(self.meshes, self.model.meshes, strict=False) if e.visible]
-        lamp = () if self.model.lamp is None else (self.model.lamp,)
-        # one mesh alone still mirrors the lamp
+        # one mesh alone still mirrors the lamps
         wanted = self.model.neighbours and (len(lit) >= 2 or any(c.has_mirrors for c in lit))
         if self.neighbourhood is not None and (not wanted or self.neighbourhood.controllers != lit):
             self.neighbourhood.clear(render=False)
@@ -142,7 +148,7 @@ class SceneView:
         if wanted:
             if self.neighbourhood is None:
                 self.neighbourhood = Neighbourhood(lit)
-            self.neighbourhood.reflected = lamp  # the lamp lights the meshes its own way
+            self.neighbourhood.reflected = self.model.lamps  # they light the meshes themselves
             self.neighbourhood.update(render=False)
 
     def on_meshes(self) -> None:
@@ -162,7 +168,7 @@ class SceneView:
                         reference=self.model.reference(index),
                         keyframes=entry.keyframes,
                         pose=entry.pose,
-                        lamp=self.model.lamp,
+                        lamps=self.model.lamps,
                         lamp_strength=self.model.lamp_strength,
                     )
                     ctrl.set_rotation(entry.rotation, render=False)
@@ -193,24 +199,24 @@ class SceneView:
         self.on_selection()
 
     def on_lamp(self) -> None:
-        """Light every mesh with the model's lamp and draw the lamp as a glowing sphere."""
+        """Light every mesh with the model's lamps and draw each as a glowing sphere."""
         for index, ctrl in enumerate(self.meshes):
-            ctrl.set_lamp(self.model.lamp, self.model.lamp_strength, render=False)
-            if self.model.reference(index) is None:  # traced without this lamp: stale
+            ctrl.set_lamps(self.model.lamps, self.model.lamp_strength, render=False)
+            if self.model.reference(index) is None:  # traced without these lamps: stale
                 ctrl.clear_reference(render=False)
-        if self._lamp_actor is not None:
-            self.plotter.remove_actor(self._lamp_actor, render=False)
-            self._lamp_actor = None
-        lamp = self.model.lamp
-        if lamp is not None:
-            self._lamp_actor = add_lamp_actor(self.plotter, lamp, self.model.display.exposure)
-        self._update_neighbours()  # mirrors show the lamp where it now is
+        for actor in self._lamp_actors:
+            self.plotter.remove_actor(actor, render=False)
+        exposure = self.model.display.exposure
+        self._lamp_actors = [
+            add_lamp_actor(self.plotter, lamp, exposure) for lamp in self.model.lamps
+        ]
+        self._update_neighbours()  # mirrors show the lamps where they now are
         self.plotter.render()
 
     @property
-    def lamp_actor(self):
-        """The glowing sphere drawn for the model's lamp (None without one)."""
-        return self._lamp_actor
+    def lamp_actors(self) -> list:
+        """The glowing spheres drawn for the model's lamps, in their order."""
+        return list(self._lamp_actors)
 
     def on_pose(self) -> None:
         """Move every keyframed mesh's part to its pose (the shader blends the keyframes)."""
@@ -226,7 +232,7 @@ class SceneView:
     def on_visibility(self, render: bool = True) -> None:
         """Show exactly the meshes the model marks visible."""
         for ctrl, entry in zip(self.meshes, self.model.meshes, strict=False):
-            ctrl.actor.SetVisibility(entry.visible)
+            ctrl.set_visible(entry.visible, render=False)
         self._update_neighbours()  # a hidden mesh lights nothing
         if render:
             self.plotter.render()

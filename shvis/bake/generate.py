@@ -41,14 +41,16 @@ def blob(
     return prepare_mesh(sphere.clean(), f"blob {target_vertices} seed {seed}", keep_order=False)
 
 
-def large_torus(target_vertices: int, ridges: int = 12, rows: int = 1 << 16) -> pv.PolyData:
+def large_torus(target_vertices: int, ridges: int = 12, rows: int = 256) -> pv.PolyData:
     """A ridged torus of about ``target_vertices`` vertices, built in numpy blocks.
 
     Major radius 1, tube radius 0.3 swelling and narrowing by 30 % ``ridges`` times
-    round the tube's length (the inner side and the narrows are shadowed). Closed and periodic, no poles;
-    ``Normals`` from central differences of the grid (their own blocks of ``rows`` rings),
-    ``part_id`` 0. No VTK filters run, so the memory is the mesh's own arrays (24 bytes a
-    point for the points, the same for the normals, 48 a point for the faces).
+    round the tube's length (the inner side and the narrows are shadowed). Closed and
+    periodic, no poles; ``Normals`` from central differences of the grid; points,
+    normals and faces built ``rows`` rings at a time; ``part_id`` 0. No VTK filters run
+    and VTK takes the face array as it is, so the memory is the mesh's own arrays (24
+    bytes a point for the points, the same for the normals, 48 a point for the faces, 8
+    for VTK's offsets).
     """
     if target_vertices < 100:
         raise ValueError(f"target_vertices must be >= 100, got {target_vertices}")
@@ -60,9 +62,9 @@ def large_torus(target_vertices: int, ridges: int = 12, rows: int = 1 << 16) -> 
         v = np.arange(n_v)[None, :] * (2 * np.pi / n_v)
         r = 0.3 * (1.0 + 0.3 * np.cos(ridges * u))
         radial = 1.0 + r * np.cos(v)
-        return np.stack(
-            [radial * np.cos(u), r * np.sin(v), radial * np.sin(u)], axis=-1
-        ).astype(np.float64)
+        return np.stack([radial * np.cos(u), r * np.sin(v), radial * np.sin(u)], axis=-1).astype(
+            np.float64
+        )
 
     points = np.empty((n_u * n_v, 3))
     normals = np.empty((n_u * n_v, 3))
@@ -75,14 +77,16 @@ def large_torus(target_vertices: int, ridges: int = 12, rows: int = 1 << 16) -> 
         n /= np.linalg.norm(n, axis=-1, keepdims=True)
         points[start * n_v : (i[-1] + 1) * n_v] = here.reshape(-1, 3)
         normals[start * n_v : (i[-1] + 1) * n_v] = n.reshape(-1, 3)
-    i, j = np.divmod(np.arange(n_u * n_v, dtype=np.int64), n_v)
-    a, b = i * n_v + j, ((i + 1) % n_u) * n_v + j
-    c, d = ((i + 1) % n_u) * n_v + (j + 1) % n_v, i * n_v + (j + 1) % n_v
-    faces = np.empty((2 * len(a), 3), np.int64)
-    faces[0::2, 0], faces[0::2, 1], faces[0::2, 2] = a, c, b  # counter-clockwise seen
-    faces[1::2, 0], faces[1::2, 1], faces[1::2, 2] = a, d, c  # from outside
-    del i, j, a, b, c, d
-    mesh = pv.PolyData.from_regular_faces(points, faces)
+    faces = np.empty((2 * n_u * n_v, 3), np.int64)
+    j = np.arange(n_v, dtype=np.int64)[None, :]
+    for start in range(0, n_u, rows):  # quads of ring i to ring i + 1, a block at a time
+        i = np.arange(start, min(start + rows, n_u), dtype=np.int64)[:, None]
+        a, b = (i * n_v + j).ravel(), (((i + 1) % n_u) * n_v + j).ravel()
+        c, d = (((i + 1) % n_u) * n_v + (j + 1) % n_v).ravel(), (i * n_v + (j + 1) % n_v).ravel()
+        block = faces[2 * start * n_v : 2 * (start + len(i)) * n_v]
+        block[0::2, 0], block[0::2, 1], block[0::2, 2] = a, c, b  # counter-clockwise seen
+        block[1::2, 0], block[1::2, 1], block[1::2, 2] = a, d, c  # from outside
+    mesh = pv.PolyData.from_regular_faces(points, faces, deep=False)  # VTK keeps the array
     mesh.point_data["Normals"] = normals
     mesh.point_data["part_id"] = np.zeros(len(points), np.int32)
     return mesh

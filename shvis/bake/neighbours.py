@@ -67,13 +67,18 @@ def texel_tables(face_size: int, lmax: int) -> tuple[np.ndarray, np.ndarray, np.
 
 @dataclass(eq=False)
 class Body:
-    """One object: its baked mesh (object frame), albedo and pose ``x_world = R x + t``."""
+    """One object: its baked mesh (object frame), albedo and pose ``x_world = R x + t``.
+
+    ``clear`` (F,) marks faces the others see through (glass parts): they are left out of
+    its scene.
+    """
 
     baked: pv.PolyData
     albedo: np.ndarray = field(default_factory=lambda: np.full(3, 0.8))
     rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
     translation: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    scene: RayScene = field(init=False, repr=False)
+    clear: np.ndarray | None = None
+    scene: RayScene | None = field(init=False, repr=False)
     faces: np.ndarray = field(init=False, repr=False)
     transfer: np.ndarray = field(init=False, repr=False)
     local_origin: np.ndarray = field(init=False)
@@ -83,8 +88,9 @@ class Body:
         self.rotation = np.asarray(self.rotation, dtype=np.float64)
         self.translation = np.asarray(self.translation, dtype=np.float64)
         points = np.asarray(self.baked.points, dtype=np.float64)
-        self.faces = np.asarray(self.baked.regular_faces, dtype=np.int64)
-        self.scene = RayScene(points, self.faces)
+        faces = np.asarray(self.baked.regular_faces, dtype=np.int64)
+        self.faces = faces if self.clear is None else faces[~np.asarray(self.clear, bool)]
+        self.scene = RayScene(points, self.faces) if len(self.faces) else None
         self.transfer = np.asarray(transfer_of(self.baked), dtype=np.float64)
         self.local_origin = 0.5 * (points.min(axis=0) + points.max(axis=0))
 
@@ -105,6 +111,8 @@ class Body:
 
         Also returns the barycentrics as the columns of the second array: ``(prim, u, v)``.
         """
+        if self.scene is None:  # all clear: nothing to hit
+            return np.full(len(dirs), np.inf), np.zeros((len(dirs), 3))
         o = self.rotation.T @ (origin - self.translation)
         d = dirs @ self.rotation  # rows R^T d
         res = self.scene.intersect(np.broadcast_to(o, d.shape), d)
@@ -131,7 +139,8 @@ class Body:
 
     def close(self) -> None:
         """Release the Embree scene."""
-        self.scene.close()
+        if self.scene is not None:
+            self.scene.close()
 
 
 def _emitter_distance(light: SphereLight, origin: np.ndarray, dirs: np.ndarray) -> np.ndarray:
@@ -151,8 +160,10 @@ def seen_radiance(
     far_light: np.ndarray,
     emitters: Sequence[SphereLight] = (),
 ) -> tuple[np.ndarray, np.ndarray]:
-    """What rays from ``origin`` along ``dirs`` (T, 3) see first of the bodies (but
-    ``skip``) and the emitters: radiance (T, 3) and a mask (T,) of the rays that hit."""
+    """What rays from ``origin`` along ``dirs`` (T, 3) see first: radiance (T, 3), hit (T,).
+
+    The bodies (all but ``skip``) and the emitters; ``hit`` marks the rays that hit.
+    """
     nearest = np.full(len(dirs), np.inf)
     radiance = np.zeros((len(dirs), 3))
     for k, body in enumerate(bodies):

@@ -21,7 +21,7 @@ from shvis.bake.reference import ReferenceIrradiance
 from shvis.bake.settings import bake_mode_of, transfer_of
 from shvis.lighting.environment import Environment
 from shvis.lighting.local import LocalLighting
-from shvis.lighting.reflection import reflect, schlick
+from shvis.lighting.reflection import glass_opacity, reflect, schlick
 from shvis.lighting.tonemap import diverging, to_uint8, tonemap
 from shvis.sh.conventions import check_coeffs, lmax_of
 from shvis.sh.zonal import clamped_cosine_zh, rotate_zonal
@@ -86,15 +86,15 @@ class ObjectLight:
 
     ``sh`` (n, 3): the SH light (the residual's when lights were taken out); ``lights``:
     extracted :class:`~shvis.lighting.DirectionalLight` s with their cosine ``visibility``
-    (N, K), adding the direct term in the modes that show it; ``local``: a near lamp
-    (:class:`~shvis.lighting.local.LocalLighting`), adding ``w_v (T . L_lamp)`` to the SH
-    part in the transfer modes (``shaders/sh_local_impl.glsl``).
+    (N, K), adding the direct term in the modes that show it; ``local``: the near lamps
+    (:class:`~shvis.lighting.local.LocalLighting` each), adding ``w_v (T . L_lamp)`` per
+    lamp to the SH part in the transfer modes (``shaders/sh_local_impl.glsl``).
     """
 
     sh: np.ndarray
     lights: tuple = ()
     visibility: np.ndarray | None = None
-    local: LocalLighting | None = None
+    local: tuple[LocalLighting, ...] = ()
     mirror: Mirror | None = None
 
 
@@ -103,8 +103,9 @@ class Mirror:
     """The specular layer of :mod:`shvis.lighting.reflection`, object frame.
 
     ``env``: the environment turned into the object frame; ``eye`` (3,): the camera's
-    position; ``materials`` (N, 2): each vertex's ``(f0, specular)``; ``near``: what the
-    object sees of its neighbours (:func:`neighbour_layers`), shown over ``env``.
+    position; ``materials`` (N, 3): each vertex's ``(f0, specular, transmission)``;
+    ``near``: what the object sees of its neighbours (:func:`neighbour_layers`), shown over
+    ``env``.
     """
 
     env: Environment
@@ -156,9 +157,9 @@ def shade_display(
     else:
         transfer = transfer_of(mesh)[:, :n].astype(np.float64)
     radiance = transfer @ local_sh
-    if local is not None and parsed.shader_kind == "transfer":
-        lamp = local.sh[:n] * coefficient_mask(parsed, state.lmax)[:, None]
-        radiance = radiance + (transfer @ lamp) * local.weights[:, None]
+    for lamp_light in local if parsed.shader_kind == "transfer" else ():
+        lamp = lamp_light.sh[:n] * coefficient_mask(parsed, state.lmax)[:, None]
+        radiance = radiance + (transfer @ lamp) * lamp_light.weights[:, None]
     k = state.ao_factor_exponent()
     if k:
         radiance *= ao[:, None] ** k
@@ -172,20 +173,43 @@ def shade_display(
     return exitant
 
 
-def _mirrored(mesh: pv.PolyData, diffuse: np.ndarray, mirror: Mirror) -> np.ndarray:
-    """``(1 - F) diffuse + F L_env(r)`` per vertex (:mod:`shvis.lighting.reflection`)."""
+def _fresnel(mesh: pv.PolyData, mirror: Mirror) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``F`` (N,) at each vertex for the eye, the unit directions to it and the normals."""
     points = np.asarray(mesh.points, dtype=np.float64)
     normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
     to_eye = mirror.eye[None, :] - points
     to_eye /= np.linalg.norm(to_eye, axis=1, keepdims=True)
     f0, specular = mirror.materials[:, 0], mirror.materials[:, 1]
-    fresnel = specular * schlick(f0, np.einsum("ij,ij->i", normals, to_eye))
+    return specular * schlick(f0, np.einsum("ij,ij->i", normals, to_eye)), to_eye, normals
+
+
+def display_opacity(light: np.ndarray | ObjectLight, mesh: pv.PolyData, state: DisplayState):
+    """Per-vertex opacity (N,) of the picture: ``1 - (1 - F) t`` on glass parts, else 1.
+
+    Only picture modes show glass (as the shader: not ``ao``, not the signed views).
+    """
+    lit = _object_light(light)
+    parsed = state.parsed
+    if lit.mirror is None or parsed.kind == "ao" or parsed.signed:
+        return np.ones(mesh.n_points)
+    fresnel = _fresnel(mesh, lit.mirror)[0]
+    return glass_opacity(fresnel, lit.mirror.materials[:, 2])
+
+
+def _mirrored(mesh: pv.PolyData, diffuse: np.ndarray, mirror: Mirror) -> np.ndarray:
+    """``(F L_env(r) + (1 - F)(1 - t) diffuse) / alpha`` per vertex.
+
+    ``t`` = 0: ``(1 - F) diffuse + F L_env(r)`` (:mod:`shvis.lighting.reflection`).
+    """
+    fresnel, to_eye, normals = _fresnel(mesh, mirror)
+    transmission = mirror.materials[:, 2]
     mirrored = reflect(to_eye, normals)
     seen = mirror.env.radiance(mirrored)
     if mirror.near is not None:  # neighbours over the far map: premultiplied "over"
         rgb, alpha = mirror.near
         seen = seen * (1.0 - alpha.radiance(mirrored)) + rgb.radiance(mirrored)
-    return (1.0 - fresnel)[:, None] * diffuse + fresnel[:, None] * seen
+    kept = ((1.0 - fresnel) * (1.0 - transmission))[:, None] * diffuse + fresnel[:, None] * seen
+    return kept / np.maximum(glass_opacity(fresnel, transmission), 1e-4)[:, None]
 
 
 def model_irradiance(

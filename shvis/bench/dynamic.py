@@ -32,9 +32,9 @@ import numpy as np
 
 from shvis.bake import bake
 from shvis.bake import generate as G
+from shvis.bake.neighbours import Body, local_environment
 from shvis.bake.reference import reference_irradiance
 from shvis.bake.shade import relative_error
-from shvis.bake.neighbours import Body, local_environment
 from shvis.bench.common import best_time, new_figure, save_figure, time_stats, write_json
 from shvis.lighting.environment import Environment
 from shvis.lighting.local import SphereLight, distance_weights, sampled_sh

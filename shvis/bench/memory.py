@@ -49,8 +49,11 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     mapped = [c for c in cases if c["memory_mapped"]]
     v = np.array([c["vertices"] for c in mapped], float)
     gib = 2.0**30
+    ax.loglog(
+        v, [c["phase_peak_anon"]["bake"] / gib for c in mapped], "o-", label="client: own, baking"
+    )
     for key, label, style in (
-        ("client_peak_anon", "client: own memory (peak RssAnon)", "o-"),
+        ("client_peak_anon", "client: own, any phase", "d-"),
         ("client_peak_rss", "client: peak RSS (with mapped pages)", "s--"),
         ("mesh_bytes", "mesh arrays", "k:"),
         ("result_bytes", "bake results", "r:"),
@@ -59,7 +62,11 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     ax.loglog(v, [max(c["worker_peak_rss"]) / gib for c in mapped], "^-", label="worker peak RSS")
     base = next(c for c in cases if not c["memory_mapped"])
     ax.loglog(
-        [base["vertices"]], [base["client_peak_anon"] / gib], "x", ms=10, label="in memory: own"
+        [base["vertices"]],
+        [base["phase_peak_anon"]["bake"] / gib],
+        "x",
+        ms=10,
+        label="in memory: own, baking",
     )
     ax.set(
         xlabel="vertices",

@@ -10,7 +10,8 @@ prints one JSON line: seconds per phase, the output's size, and memory in bytes 
 * ``client_peak_rss``: the kernel's high-water mark of this process (``VmHWM``), which
   counts the memory-mapped result pages while they are resident;
 * ``client_peak_anon``: the highest anonymous memory (``RssAnon``, sampled every 20 ms) --
-  what the process holds itself, the mesh included, the page cache not;
+  what the process holds itself, the mesh included, the page cache not -- and
+  ``phase_peak_anon``, the same per phase (``mesh``: building it; ``bake``; ``save``);
 * ``worker_peak_rss``: each worker's ``VmHWM`` (its own: the counter restarts at exec,
   unlike ``ru_maxrss``, which a spawned process inherits from its parent).
 
@@ -43,6 +44,7 @@ class AnonSampler(threading.Thread):
         self.interval, self.peak, self.done = interval, status_bytes("RssAnon"), threading.Event()
 
     def run(self) -> None:
+        """Sample until stopped."""
         while not self.done.wait(self.interval):
             self.peak = max(self.peak, status_bytes("RssAnon"))
 
@@ -62,12 +64,22 @@ def probe(vertices: int, rays: int, workers: int, out_dir: Path, mapped: bool = 
     from shvis.bake.distributed import local_client
     from shvis.bake.generate import large_torus
 
-    sampler = AnonSampler()
-    sampler.start()
+    phases: dict[str, int] = {}
+
+    def phase(name: str, sampler: AnonSampler | None) -> AnonSampler:
+        """End the running phase (its peak recorded) and start sampling the next."""
+        if sampler is not None:
+            phases[name] = sampler.stop()
+        fresh = AnonSampler()
+        fresh.start()
+        return fresh
+
     with local_client(workers) as client:
+        sampler = phase("", None)
         t0 = time.perf_counter()
         mesh = large_torus(vertices)
         t1 = time.perf_counter()
+        sampler = phase("mesh", sampler)
         anon_mesh = status_bytes("RssAnon")
         with tempfile.TemporaryDirectory(dir=out_dir, prefix=".bake-") as scratch:
             baked = bake(
@@ -79,14 +91,16 @@ def probe(vertices: int, rays: int, workers: int, out_dir: Path, mapped: bool = 
                 scratch=scratch if mapped else None,
             )
             t2 = time.perf_counter()
+            sampler = phase("bake", sampler)
             path = save_baked(baked, Path(out_dir) / f"torus-{vertices}.vtp")
             t3 = time.perf_counter()
+            sampler = phase("save", sampler)
             result_bytes = sum(
                 baked.point_data[k].nbytes for k in ("sh_transfer", "ao", "bent_normal")
             )
             del baked
         worker_peaks = client.run(status_bytes, "VmHWM")
-    peak_anon = sampler.stop()
+    sampler.stop()
     return {
         "vertices": mesh.n_points,
         "triangles": mesh.n_cells,
@@ -98,7 +112,8 @@ def probe(vertices: int, rays: int, workers: int, out_dir: Path, mapped: bool = 
         "result_bytes": int(result_bytes),
         "file_bytes": path.stat().st_size,
         "client_anon_after_mesh": anon_mesh,
-        "client_peak_anon": peak_anon,
+        "client_peak_anon": max(phases.values()),
+        "phase_peak_anon": phases,
         "client_peak_rss": status_bytes("VmHWM"),
         "worker_peak_rss": sorted(worker_peaks.values()),
     }
@@ -114,9 +129,7 @@ def main() -> None:
     parser.add_argument("--in-memory", action="store_true", help="results in RAM (baseline)")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    print(
-        json.dumps(probe(args.vertices, args.rays, args.workers, args.out, not args.in_memory))
-    )
+    print(json.dumps(probe(args.vertices, args.rays, args.workers, args.out, not args.in_memory)))
 
 
 if __name__ == "__main__":

@@ -586,9 +586,9 @@ def _memory(d: dict, rel: str) -> list[str]:
         f"A generated ridged torus baked at lmax 4, shadowed, {d['rays']} rays on "
         f"{d['workers']} Dask worker processes and saved as `.vtp`, each case in a process "
         "of its own. *Own* is the client's peak anonymous memory (sampled `RssAnon`: the "
-        "mesh and whatever else it holds itself); *RSS* its kernel high-water mark "
-        "(`VmHWM`), which also counts resident pages of the memory-mapped results; "
-        "workers: each one's `VmHWM`.",
+        "mesh and whatever else it holds itself) while building the mesh / baking / saving; "
+        "*RSS* its kernel high-water mark (`VmHWM`), which also counts resident pages of the "
+        "memory-mapped results; *worker*: the largest worker `VmHWM`.",
         "",
     ]
 
@@ -601,7 +601,7 @@ def _memory(d: dict, rel: str) -> list[str]:
             "mapped" if c["memory_mapped"] else "in memory",
             gb(c["mesh_bytes"]),
             gb(c["result_bytes"]),
-            gb(c["client_peak_anon"]),
+            " / ".join(gb(c["phase_peak_anon"][k]) for k in ("mesh", "bake", "save")),
             gb(c["client_peak_rss"]),
             gb(max(c["worker_peak_rss"])),
             f"{secs(c['seconds']['bake'])} / {secs(c['seconds']['save'])}",
@@ -609,7 +609,16 @@ def _memory(d: dict, rel: str) -> list[str]:
         for c in d["cases"]
     ]
     out += table(
-        ["vertices", "results", "mesh", "results size", "own", "RSS", "worker", "bake / save"],
+        [
+            "vertices",
+            "results",
+            "mesh",
+            "results size",
+            "own: mesh / bake / save",
+            "RSS",
+            "worker",
+            "bake / save",
+        ],
         rows,
     )
     return out + _charts(rel, ["memory.png"])

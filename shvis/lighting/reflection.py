@@ -8,6 +8,12 @@ eye, ``F = s`` at grazing incidence), ``r = reflect(-v, n) = 2 (n . v) n - v``, 
 exitant radiance ``(1 - F) diffuse + F L_env(r)`` -- the environment looked up along the
 reflected ray (the same bilinear lat-long lookup on the CPU and, as a float texture, in
 the shader). ``s`` (``specular``) scales the whole layer: 0 is a purely diffuse part.
+
+**Glass** (figures 21-22: windows): ``transmission t`` lets that fraction of what is not
+reflected through, so the surface shows ``F L_env(r) + (1 - F)(1 - t) diffuse`` over
+``(1 - F) t`` of what lies behind it: drawn with opacity ``alpha = 1 - (1 - F) t`` and
+colour ``(F L_env(r) + (1 - F)(1 - t) diffuse) / alpha`` (blended after tone mapping, as
+VTK blends; thin glass: no refraction, no tint). ``t = 0`` is the opaque mirror above.
 """
 
 from __future__ import annotations
@@ -19,16 +25,19 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Material:
-    """A part's specular layer: ``f0`` (reflectance facing the eye) and ``specular`` weight.
+    """A part's specular layer: ``f0``, ``specular`` weight and ``transmission``.
 
-    Chrome is about ``Material(0.9)``, car paint's clear coat ``Material(0.04)``.
+    ``f0`` is the reflectance facing the eye; ``transmission`` (glass) the share of the
+    unreflected light that passes through. Chrome is about ``Material(0.9)``, car
+    paint's clear coat ``Material(0.04)``, a window ``Material(0.04, transmission=0.9)``.
     """
 
     f0: float = 0.04
     specular: float = 1.0
+    transmission: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("f0", "specular"):
+        for name in ("f0", "specular", "transmission"):
             value = float(getattr(self, name))
             if not 0.0 <= value <= 1.0:
                 raise ValueError(f"{name} must be in [0, 1], got {value}")
@@ -48,9 +57,14 @@ def reflect(to_eye: np.ndarray, normals: np.ndarray) -> np.ndarray:
 
 
 def part_materials(part_ids: np.ndarray, materials: dict[int, Material]) -> np.ndarray:
-    """Per-vertex ``(f0, specular)`` (N, 2) from each vertex's part (0, 0 without one)."""
-    out = np.zeros((len(part_ids), 2))
+    """Per-vertex ``(f0, specular, transmission)`` (N, 3) by part (zeros without one)."""
+    out = np.zeros((len(part_ids), 3))
     for part, material in materials.items():
         mask = np.asarray(part_ids) == part
-        out[mask] = (material.f0, material.specular)
+        out[mask] = (material.f0, material.specular, material.transmission)
     return out
+
+
+def glass_opacity(fresnel: np.ndarray, transmission: np.ndarray) -> np.ndarray:
+    """Opacity ``1 - (1 - F) t`` of a surface reflecting ``F`` and passing ``t`` of the rest."""
+    return 1.0 - (1.0 - np.asarray(fresnel, float)) * np.asarray(transmission, float)

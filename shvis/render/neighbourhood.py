@@ -48,7 +48,7 @@ class Neighbourhood:
         self.emitters = tuple(emitters)
         self.reflected = tuple(reflected)
         self.view_height = int(view_height)
-        self.bodies = [Body(c.baked, albedo=c.state.albedo) for c in self.controllers]
+        self.bodies = [self._body(c) for c in self.controllers]
         #: Seconds the last :meth:`update` took (cube maps, projection, uniforms).
         self.last_seconds = 0.0
 
@@ -57,6 +57,11 @@ class Neighbourhood:
         start = time.perf_counter()
         if not self.controllers:
             return []
+        for k, ctrl in enumerate(self.controllers):
+            clear = ctrl.clear_faces()
+            if not np.array_equal(clear, self.bodies[k].clear):  # its glass changed
+                self.bodies[k].close()
+                self.bodies[k] = self._body(ctrl)
         for body, ctrl in zip(self.bodies, self.controllers, strict=True):
             body.move(ctrl.rotation, ctrl.translation)
             body.albedo = np.asarray(ctrl.state.albedo, dtype=np.float64)
@@ -73,6 +78,11 @@ class Neighbourhood:
         if render and self.controllers:
             self.controllers[0].plotter.render()
         return changes
+
+    @staticmethod
+    def _body(ctrl: SHMeshController) -> Body:
+        """The ray-cast stand-in of one mesh: glass parts are seen through."""
+        return Body(ctrl.baked, albedo=ctrl.state.albedo, clear=ctrl.clear_faces())
 
     def clear(self, render: bool = True) -> None:
         """Back to the far light alone for every mesh; the scenes are released."""

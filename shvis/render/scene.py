@@ -9,6 +9,7 @@ for the +y/-y views (up = -Z / +Z). Environment rotations given as ``yaw,pitch,r
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -104,7 +105,7 @@ def build_scene(
     plotter: pv.Plotter | None = None,
     max_lights: int = 0,
     reference_rays: int = REFERENCE_RAYS,
-    lamp: SphereLight | None = None,
+    lamps: Sequence[SphereLight] = (),
     lamp_strength: float = 1.0,
     mirror: float | None = None,
     **display,
@@ -114,8 +115,8 @@ def build_scene(
     ``max_lights`` > 0 takes that many lights out of the map
     (:func:`~shvis.lighting.lights.extract_lights`: shadowed direct light plus the
     residual's SH); the ``error`` mode compares with a ``reference_rays`` ray-traced
-    reference. ``lamp``: a near sphere light (world units), distance-weighted at
-    ``lamp_strength`` and drawn as a glowing sphere; ``mirror``: a Fresnel mirror layer of
+    reference. ``lamps``: near sphere lights (world units), distance-weighted at
+    ``lamp_strength`` and drawn as glowing spheres; ``mirror``: a Fresnel mirror layer of
     that F0 on every part (:mod:`shvis.lighting.reflection`). ``display``:
     :class:`~shvis.bake.display.DisplayState` fields (mode, exposure, ...).
     """
@@ -131,8 +132,7 @@ def build_scene(
     light = env.project(light_lmax) if light is None else light
     reference = None
     if parse_mode(display.get("mode", "sh_ao"), light_lmax).kind == "error":
-        emitters = [lamp] if lamp is not None else []
-        reference = reference_irradiance(baked, env, rays=reference_rays, lights=emitters)
+        reference = reference_irradiance(baked, env, rays=reference_rays, lights=list(lamps))
     controller = add_sh_mesh(
         plotter,
         baked,
@@ -140,14 +140,14 @@ def build_scene(
         lmax=lmax,
         lights=lights,
         reference=reference,
-        lamp=lamp,
+        lamps=lamps,
         lamp_strength=lamp_strength,
         **display,
     )
     if mirror is not None:
         parts = np.unique(part_ids_of(baked))
         controller.set_reflections(env, {int(p): Material(mirror) for p in parts}, render=False)
-    if lamp is not None:
+    for lamp in lamps:
         add_lamp_actor(plotter, lamp, controller.shown.exposure)
     sky = Skybox(plotter, env, controller.state) if skybox else None
     if controller.shown.parsed.kind == "error":
@@ -203,13 +203,13 @@ def render_file(
     max_lights: int = 0,
     reference_rays: int = REFERENCE_RAYS,
     report=None,
-    lamp: SphereLight | None = None,
+    lamps: Sequence[SphereLight] = (),
     lamp_strength: float = 1.0,
     mirror: float | None = None,
 ) -> Path:
     """The whole ``shvis render`` job; returns the PNG written.
 
-    ``max_lights``, ``reference_rays``, ``lamp``, ``lamp_strength``, ``mirror``: see
+    ``max_lights``, ``reference_rays``, ``lamps``, ``lamp_strength``, ``mirror``: see
     :func:`build_scene`; ``report`` (a callable
     taking one line) hears the ``error`` mode's mean and p99 error.
 
@@ -251,7 +251,7 @@ def render_file(
             plotter=plotter,
             max_lights=max_lights,
             reference_rays=reference_rays,
-            lamp=lamp,
+            lamps=lamps,
             lamp_strength=lamp_strength,
             mirror=mirror,
             **{k: getattr(state, k) for k in ("mode", "exposure", "operator", "gamma", "response")},

@@ -25,9 +25,11 @@ moves the part's points, sets the blend and re-uploads the sets only when the po
 a keyframe. The CPU reference interpolates the same keyframes in numpy
 (:meth:`~shvis.bake.keyframes.KeyframeBake.at`).
 
-A near lamp (:class:`~shvis.lighting.local.SphereLight`, world frame) adds the thesis'
-distance-weighted SH term (``shaders/sh_local_impl.glsl``): its SH seen from the mesh's
-centre, weighted per vertex in the shader by ``(|c - o|^2 / |c - p|^2)^s``.
+Near lamps (:class:`~shvis.lighting.local.SphereLight` s, world frame, up to
+:data:`MAX_LAMPS`) add the thesis' distance-weighted SH term each
+(``shaders/sh_local_impl.glsl``): a lamp's SH seen from the mesh's centre, weighted per
+vertex in the shader by ``(|c - o|^2 / |c - p|^2)^s``. The lamp count is part of the
+program; where they are is uniforms.
 
 Mirror parts (:class:`~shvis.lighting.reflection.Material` by ``part_id``,
 :meth:`SHMeshController.set_reflections`) carry their normal, ``f0`` and specular weight
@@ -43,6 +45,7 @@ the environment's orientation).
 from __future__ import annotations
 
 import warnings
+from collections.abc import Sequence
 from dataclasses import replace
 
 import numpy as np
@@ -59,12 +62,13 @@ from shvis.bake.reference import ReferenceIrradiance
 from shvis.bake.settings import bake_mode_of, part_ids_of, transfer_of
 from shvis.bake.shade import (
     Mirror,
-    neighbour_layers,
     ObjectLight,
     display_colors,
+    display_opacity,
     error_colors,
     error_scale_top,
     model_irradiance,
+    neighbour_layers,
     relative_error,
 )
 from shvis.lighting.environment import Environment
@@ -108,11 +112,13 @@ class SHWarning(UserWarning):
     """A requested band limit was clamped to what the bake or the light provides."""
 
 
-#: Slots of a mirror part's vertex: the normal (3), f0 and the specular weight.
-MIRROR_SLOTS = 5
+#: Slots of a mirror part's vertex: the normal (3), f0, the specular weight, transmission.
+MIRROR_SLOTS = 6
 
 #: Extracted lights one program takes at most.
 MAX_LIGHTS = 16
+#: Near lamps one program takes at most.
+MAX_LAMPS = 8
 
 
 def n_chunks_for(lmax: int, n_lights: int = 0) -> int:
@@ -120,10 +126,10 @@ def n_chunks_for(lmax: int, n_lights: int = 0) -> int:
     return -(-((lmax + 1) ** 2 + EXTRA_SLOTS + n_lights) // 4)
 
 
-def uniform_components(lmax: int, n_lights: int = 0, lamp: bool = False) -> int:
-    """Vertex uniform components the SH program needs (light, band weights, lights, lamp)."""
+def uniform_components(lmax: int, n_lights: int = 0, lamps: int = 0) -> int:
+    """Vertex uniform components the SH program needs (light, band weights, lights, lamps)."""
     n = (lmax + 1) ** 2
-    lamp_components = 3 * n + 5 if lamp else 0
+    lamp_components = (3 * n + 4) * lamps + 1 if lamps else 0
     return 3 * n + (lmax + 1) + 3 * n_lights + lamp_components + RESERVED_UNIFORM_COMPONENTS
 
 
@@ -142,12 +148,12 @@ def check_gpu_fit(
     path: str,
     n_lights: int = 0,
     extra_slots: int = 0,
-    lamp: bool = False,
+    lamps: int = 0,
 ) -> str:
     """The path (``"attributes"`` or ``"texture"``) lmax takes here.
 
     ``n_lights`` extracted lights and ``extra_slots`` (a second keyframe, mirror
-    materials) add to the vertex data; ``lamp`` to the uniforms.
+    materials) add to the vertex data; ``lamps`` near lamps to the uniforms.
 
     Raises ``ValueError`` saying why this context cannot show it, with the estimate and
     the limit.
@@ -156,8 +162,10 @@ def check_gpu_fit(
         raise ValueError(f"path must be one of {', '.join(PATHS)}, got {path!r}")
     if not 0 <= n_lights <= MAX_LIGHTS:
         raise ValueError(f"at most {MAX_LIGHTS} extracted lights per mesh, got {n_lights}")
+    if not 0 <= lamps <= MAX_LAMPS:
+        raise ValueError(f"at most {MAX_LAMPS} near lamps per mesh, got {lamps}")
     n = (lmax + 1) ** 2
-    need = uniform_components(lmax, n_lights, lamp)
+    need = uniform_components(lmax, n_lights, lamps)
     if need > limits.vertex_uniform_components:
         raise ValueError(
             f"lmax {lmax} needs {n} coefficients per vertex and {need} vertex uniform "
@@ -243,11 +251,11 @@ class SHMeshController:
         reference: ReferenceIrradiance | None = None,
         keyframes: KeyframeBake | None = None,
         pose: float = 0.0,
-        lamp: SphereLight | None = None,
+        lamps: Sequence[SphereLight] = (),
         lamp_strength: float = 1.0,
     ) -> None:
         self.keyframes = keyframes
-        self._lamp, self._lamp_strength = lamp, float(lamp_strength)
+        self._lamps, self._lamp_strength = _check_lamps(lamps), float(lamp_strength)
         self._mirror_env: Environment | None = None
         self._materials: dict[int, Material] = {}
         self._pose = float(pose)
@@ -262,6 +270,7 @@ class SHMeshController:
         self._light_world = check_coeffs(light).astype(np.float64)
         self._neighbour_light: np.ndarray | None = None
         self._neighbour_view: np.ndarray | None = None
+        self._visible = True
         self._rotation = np.eye(3)
         self._lights_world = _check_lights(lights)
         self.shadows = LightShadows(baked)
@@ -285,25 +294,28 @@ class SHMeshController:
         return self._lights_world
 
     @property
-    def lamp(self) -> SphereLight | None:
-        """The near lamp (world frame), or None."""
-        return self._lamp
+    def lamps(self) -> tuple[SphereLight, ...]:
+        """The near lamps (world frame)."""
+        return self._lamps
 
-    def local_lighting(self) -> LocalLighting | None:
-        """The lamp in the object frame: its SH at the mesh centre and per-vertex weights."""
-        if self._lamp is None:
-            return None
-        local, origin = self._lamp_in_object_frame()
+    def local_lightings(self) -> tuple[LocalLighting, ...]:
+        """Each lamp in the object frame: its SH at the mesh centre and per-vertex weights."""
         points = np.asarray(self.baked.points, dtype=np.float64)
-        return local_lighting(local, points, origin, self.lmax, self._lamp_strength)
+        return tuple(
+            local_lighting(local, points, origin, self.lmax, self._lamp_strength)
+            for local, origin in self._lamps_in_object_frame()
+        )
 
-    def _lamp_in_object_frame(self) -> tuple[SphereLight, np.ndarray]:
-        """The lamp moved into the object frame, and the mesh centre it is seen from."""
+    def _lamps_in_object_frame(self) -> list[tuple[SphereLight, np.ndarray]]:
+        """Each lamp moved into the object frame, and the mesh centre it is seen from."""
         matrix = self.actor.GetUserMatrix() if getattr(self, "actor", None) else None
         shift = pv.array_from_vtkmatrix(matrix)[:3, 3] if matrix is not None else np.zeros(3)
-        local = replace(self._lamp, position=self._rotation.T @ (self._lamp.position - shift))
-        low, high = self.baked.bounds[::2], self.baked.bounds[1::2]
-        return local, 0.5 * (np.asarray(low) + np.asarray(high))
+        low, high = self.baked.bounds[0::2], self.baked.bounds[1::2]
+        centre = 0.5 * (np.asarray(low) + np.asarray(high))
+        return [
+            (replace(lamp, position=self._rotation.T @ (lamp.position - shift)), centre)
+            for lamp in self._lamps
+        ]
 
     @property
     def pose(self) -> float:
@@ -409,7 +421,7 @@ class SHMeshController:
             self.local_light(),
             self.local_lights(),
             self.visibility(),
-            self.local_lighting(),
+            self.local_lightings(),
             self._mirror(),
         )
 
@@ -456,7 +468,7 @@ class SHMeshController:
                 self.path_request,
                 len(new_lights),
                 self._extra_slots(shown.lmax),
-                lamp=self._lamp is not None,
+                lamps=len(self._lamps),
             )
         if shown.parsed.kind == "error":
             if new_reference is None:
@@ -544,24 +556,26 @@ class SHMeshController:
     def _vertex_materials(self) -> np.ndarray:
         return part_materials(part_ids_of(self.baked), self._materials)
 
-    def set_lamp(
-        self, lamp: SphereLight | None, strength: float | None = None, render: bool = True
+    def set_lamps(
+        self, lamps: Sequence[SphereLight], strength: float | None = None, render: bool = True
     ) -> None:
-        """A near lamp (world frame; None: none) and its weighting strength (None keeps)."""
-        if lamp is not None and not isinstance(lamp, SphereLight):
-            raise ValueError(f"lamp must be a SphereLight or None, got {lamp!r}")
+        """The near lamps (world frame; ``()``: none) and their weighting strength.
+
+        ``strength`` None keeps it. A new lamp count builds the program for it.
+        """
+        lamps = _check_lamps(lamps)
         if strength is not None and not np.isfinite(strength):
             raise ValueError(f"strength must be finite, got {strength}")
-        toggled = (lamp is None) != (self._lamp is None)
-        if toggled and lamp is not None:
+        recount = len(lamps) != len(self._lamps)
+        if recount:
             check_gpu_fit(
                 self.lmax, self.baked.n_points, self.limits, self.path_request,
-                len(self._lights_world), self._blended(self.lmax), lamp=True,
+                len(self._lights_world), self._extra_slots(self.lmax), lamps=len(lamps),
             )  # fmt: skip
-        self._lamp = lamp
+        self._lamps = lamps
         if strength is not None:
             self._lamp_strength = float(strength)
-        if toggled:
+        if recount:
             self._install(self.lmax)
         else:
             self._apply_uniforms()
@@ -598,6 +612,18 @@ class SHMeshController:
         """
         self._neighbour_light = None if change is None else check_coeffs(change).astype(float)
         self._apply_uniforms()
+        if render:
+            self.plotter.render()
+
+    @property
+    def visible(self) -> bool:
+        """Whether the mesh is drawn (GPU or CPU picture, whichever the mode shows)."""
+        return self._visible
+
+    def set_visible(self, on: bool, render: bool = True) -> None:
+        """Show or hide the mesh; it stays hidden through every later change."""
+        self._visible = bool(on)
+        self._show_cpu(self.shown.parsed.kind in CPU_KINDS)
         if render:
             self.plotter.render()
 
@@ -694,17 +720,16 @@ class SHMeshController:
             self.path_request,
             n_lights,
             self._extra_slots(lmax),
-            lamp=self._lamp is not None,
+            lamps=len(self._lamps),
         )
         old = self.actor
         actor = self._build(lmax, path, n_lights)
         self._built_lmax, self._built_lights, self.path = lmax, n_lights, path
-        self._built_lamp = self._lamp is not None
+        self._built_lamps = len(self._lamps)
         self.actor = actor
         if old is not None:
             actor.SetPosition(old.GetPosition())
             actor.SetOrientation(old.GetOrientation())
-            actor.SetVisibility(old.GetVisibility())
             if old.GetUserMatrix() is not None:  # where it was moved to
                 actor.SetUserMatrix(old.GetUserMatrix())
             self.plotter.remove_actor(old, render=False)
@@ -731,7 +756,7 @@ class SHMeshController:
         if self._materials:
             normals = np.asarray(self.baked.point_data["Normals"], dtype=np.float32)
             slots[:, mirror_slot : mirror_slot + 3] = normals
-            slots[:, mirror_slot + 3 : mirror_slot + 5] = self._vertex_materials()
+            slots[:, mirror_slot + 3 : mirror_slot + 6] = self._vertex_materials()
         if self.keyframes is None:
             self._write_set(0, transfer_of(self.baked), self.baked["ao"], self.baked["bent_normal"])
         else:
@@ -768,6 +793,9 @@ class SHMeshController:
                 self._neighbour_view_rows(), interpolate=True, repeat=True
             )
             actor.GetProperty().SetTexture("shvisNeighbourTex", self._neighbour_texture)
+        if self.has_glass:  # alpha per vertex: the translucent pass, sorted by peeling
+            actor.ForceTranslucentOn()
+            self.plotter.enable_depth_peeling()
         sp = actor.GetShaderProperty()
         sp.AddVertexShaderReplacement(
             "//VTK::Color::Dec",
@@ -799,8 +827,10 @@ class SHMeshController:
                 )
                 if blended
                 else "",
-                local=render_shader("sh_local_impl.glsl", n_coeffs=str(n))
-                if self._lamp is not None
+                local=render_shader(
+                    "sh_local_impl.glsl", n_coeffs=str(n), n_lamps=str(len(self._lamps))
+                )
+                if self._lamps
                 else "",
                 reflect=render_shader("sh_reflect_impl.glsl", slot=str(mirror_slot))
                 if self._materials
@@ -832,14 +862,18 @@ class SHMeshController:
         u.SetUniform3f("shvisAlbedo", list(state.albedo))
         tonemap_uniforms(u, state)
         self._set_env_uniforms()
-        if self._built_lamp:  # the shader weighs the vertices itself: no per-vertex work here
-            lamp, origin = self._lamp_in_object_frame()
-            sh = lamp.sh_at(origin[None], lmax)[0]
-            masked = sh * coefficient_mask(parsed, lmax)[:, None]
-            u.SetUniform1fv("shvisLocal", 3 * self.n, masked.astype(np.float32).ravel().tolist())
-            u.SetUniform3f("shvisLocalPos", lamp.position.tolist())
-            offset = lamp.position - origin
-            u.SetUniformf("shvisLocalOriginDist2", float(offset @ offset))
+        if self._built_lamps:  # the shader weighs the vertices itself: no per-vertex work here
+            seen = self._lamps_in_object_frame()
+            mask = coefficient_mask(parsed, lmax)[:, None]
+            sh = np.concatenate([lamp.sh_at(o[None], lmax)[0] * mask for lamp, o in seen])
+            positions = np.concatenate([lamp.position for lamp, _ in seen])
+            dist2 = [float((lamp.position - o) @ (lamp.position - o)) for lamp, o in seen]
+            count = len(seen)
+            u.SetUniform1fv(
+                "shvisLocal", 3 * self.n * count, sh.astype(np.float32).ravel().tolist()
+            )
+            u.SetUniform1fv("shvisLocalPos", 3 * count, positions.astype(np.float32).tolist())
+            u.SetUniform1fv("shvisLocalOriginDist2", count, dist2)
             u.SetUniformf("shvisLocalStrength", self._lamp_strength)
         if self.keyframes is not None:
             i, j, t = self.keyframes.bracket(self._pose)
@@ -875,15 +909,20 @@ class SHMeshController:
         return i, j
 
     def _set_env_uniforms(self) -> None:
-        """The rows of ``O^T R_obj`` (object directions into the mirrored map) and of
-        ``R_obj`` (into the world, for the neighbours' map)."""
+        """The rows of ``O^T R_obj`` and of ``R_obj``.
+
+        They take object directions into the mirrored map, and into the world (for the
+        neighbours' map).
+        """
         if not self._materials:
             return
         u = self.vertex_uniforms
         to_image = self._mirror_env.orientation.T @ self._rotation
         for name, row in zip(("shvisEnvX", "shvisEnvY", "shvisEnvZ"), to_image, strict=True):
             u.SetUniform3f(name, row.tolist())
-        for name, row in zip(("shvisWorldX", "shvisWorldY", "shvisWorldZ"), self._rotation):
+        for name, row in zip(
+            ("shvisWorldX", "shvisWorldY", "shvisWorldZ"), self._rotation, strict=True
+        ):
             u.SetUniform3f(name, row.tolist())
 
     def _neighbour_view_rows(self) -> np.ndarray:
@@ -918,12 +957,30 @@ class SHMeshController:
             self._texture.Modified()
 
     def _cpu_picture(self) -> np.ndarray:
-        """The CPU actor's colours (N, 3) uint8: the CPU reference or the error view."""
+        """The CPU actor's colours (N, 3 or 4) uint8: the CPU reference or the error view.
+
+        With glass parts, a fourth column: the opacity the shader gives them.
+        """
         if self.shown.parsed.kind == "error":
             errors = self.errors()
             self.error_top = error_scale_top(errors)
             return np.round(255 * error_colors(errors, self.error_top)).astype(np.uint8)
-        return self.cpu_colors()
+        colors = self.cpu_colors()
+        if not self.has_glass:
+            return colors
+        alpha = display_opacity(self.object_light(), self.baked, self.shown.replace(mode="sh_ao"))
+        return np.column_stack([colors, np.round(255 * alpha).astype(np.uint8)])
+
+    def clear_faces(self) -> np.ndarray:
+        """Faces (F,) of glass parts (transmission > 0): what the neighbours see through."""
+        clear = [p for p, m in self._materials.items() if m.transmission > 0]
+        first = np.asarray(self.baked.regular_faces)[:, 0]  # parts never share points
+        return np.isin(part_ids_of(self.baked)[first], clear)
+
+    @property
+    def has_glass(self) -> bool:
+        """Whether some part lets light through (drawn translucent, with depth peeling)."""
+        return any(m.transmission > 0 for m in self._materials.values())
 
     def _show_cpu(self, on: bool) -> None:
         if on and self._cpu_actor is None:
@@ -944,8 +1001,8 @@ class SHMeshController:
             self._cpu_actor.SetUserMatrix(self.actor.GetUserMatrix())
             self._cpu_actor.SetPosition(self.actor.GetPosition())
             self._cpu_actor.SetOrientation(self.actor.GetOrientation())
-            self._cpu_actor.SetVisibility(on)
-        self.actor.SetVisibility(not on)
+            self._cpu_actor.SetVisibility(self._visible and on)
+        self.actor.SetVisibility(self._visible and not on)
 
 
 def add_lamp_actor(plotter: pv.Plotter, lamp: SphereLight, exposure: float):
@@ -959,6 +1016,14 @@ def add_lamp_actor(plotter: pv.Plotter, lamp: SphereLight, exposure: float):
         pickable=True,  # the workbench's object mode drags it
         render=False,
     )
+
+
+def _check_lamps(lamps) -> tuple[SphereLight, ...]:
+    lamps = tuple(lamps)
+    for lamp in lamps:
+        if not isinstance(lamp, SphereLight):
+            raise ValueError(f"a lamp must be a SphereLight, got {lamp!r}")
+    return lamps
 
 
 def _check_lights(lights) -> tuple[DirectionalLight, ...]:
@@ -987,7 +1052,7 @@ def add_sh_mesh(
     lights: tuple[DirectionalLight, ...] = (),
     reference: ReferenceIrradiance | None = None,
     keyframes: KeyframeBake | None = None,
-    lamp: SphereLight | None = None,
+    lamps: Sequence[SphereLight] = (),
     lamp_strength: float = 1.0,
     **display,
 ) -> SHMeshController:
@@ -997,7 +1062,7 @@ def add_sh_mesh(
     light is then the residual's: :func:`shvis.lighting.lights.extract_lights`);
     ``reference``: every vertex's ray-traced irradiance, for the ``error`` mode;
     ``keyframes``: a keyframed bake (``baked`` is then its pose 0 bake, e.g. ``at(0)``);
-    ``lamp``: a near sphere light (world frame), distance-weighted at ``lamp_strength``.
+    ``lamps``: near sphere lights (world frame), distance-weighted at ``lamp_strength``.
 
     ``lmax`` defaults to the smaller of the bake's and the light's band limits (with an
     :class:`SHWarning` when they differ; a larger request is clamped with one). Other
@@ -1026,5 +1091,5 @@ def add_sh_mesh(
     state = DisplayState(lmax=lmax, **display)
     return SHMeshController(
         plotter, baked, light, state, path=path, lights=lights, reference=reference,
-        keyframes=keyframes, lamp=lamp, lamp_strength=lamp_strength,
+        keyframes=keyframes, lamps=lamps, lamp_strength=lamp_strength,
     )  # fmt: skip

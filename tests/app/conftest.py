@@ -51,12 +51,11 @@ def window(workbench, qtbot, tmp_path, monkeypatch, small_baked):
     model.highlighted = False
     model.env_angles = (0.0, 0.0, 0.0)
     model.max_lights = 0
-    model.lamp = None
+    model.lamps = ()
     model.neighbours = False
     win.neighbours_action.setChecked(False)
-    win.lamp_panel.on.blockSignals(True)
-    win.lamp_panel.on.setChecked(False)
-    win.lamp_panel.on.blockSignals(False)
+    win.lamp_panel.entries = []
+    win.lamp_panel.show_model()  # the dock empty and off
     model.display = DisplayState(exposure=-3.0)
     model.auto_exposure = False  # the tests' pictures are made at a fixed -3 EV
     model.set_environment(S.sun_sky().to_environment(256))

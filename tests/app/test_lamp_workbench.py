@@ -1,6 +1,7 @@
 """The lamp dock lights the meshes and is drawn where it is (real Qt, VTK)."""
 
 import numpy as np
+import pytest
 
 from tests.app.test_workbench import view_pixels
 
@@ -10,20 +11,44 @@ def test_the_lamp_dock_places_a_lamp_that_lights_the_blob_and_moves(window):
     before = view_pixels(window)
     panel.boxes["radiance"].setValue(400.0)
     panel.on.setChecked(True)
-    lamp = window.model.lamp
-    assert lamp is not None and window.view.meshes[0].lamp is lamp
-    assert window.view._lamp_actor is not None
+    (lamp,) = window.model.lamps
+    assert window.view.meshes[0].lamps == (lamp,)
+    assert len(window.view.lamp_actors) == 1
     lit = view_pixels(window)
     assert lit.mean() > before.mean() + 1  # brighter, and a glowing sphere
     panel.boxes["x"].setValue(-1.6)  # to the other side: the lit side follows
-    moved = window.model.lamp
-    np.testing.assert_allclose(moved.position[0], -1.6)
+    np.testing.assert_allclose(window.model.lamps[0].position[0], -1.6)
     assert np.abs(view_pixels(window) - lit).mean() > 0.5
     panel.boxes["strength"].setValue(0.0)
-    assert window.view.meshes[0].local_lighting().strength == 0.0
+    assert window.view.meshes[0].local_lightings()[0].strength == 0.0
     panel.on.setChecked(False)
-    assert window.model.lamp is None and window.view._lamp_actor is None
+    assert window.model.lamps == () and window.view.lamp_actors == []
     assert np.abs(view_pixels(window) - before).max() <= 2
+
+
+def test_the_dock_adds_and_removes_lamps_each_drawn_and_lighting(window):
+    panel = window.lamp_panel
+    panel.boxes["radiance"].setValue(300.0)
+    panel.add_button.click()  # the first lamp, at the start place, switched on
+    one = view_pixels(window)
+    panel.add_button.click()  # a second, a step from the first
+    first, second = window.model.lamps
+    assert panel.list.count() == 2 and panel.list.currentRow() == 1
+    assert np.linalg.norm(second.position - first.position) > 0.5
+    assert len(window.view.lamp_actors) == 2 and window.view.meshes[0].lamps == (first, second)
+    two = view_pixels(window)
+    assert two.mean() > one.mean() + 0.5  # more light
+    panel.boxes["y"].setValue(-1.0)  # the boxes edit the chosen (second) lamp only
+    assert window.model.lamps[0] is first and window.model.lamps[1].position[1] == -1.0
+    panel.list.setCurrentRow(0)
+    assert panel.boxes["x"].value() == pytest.approx(first.position[0])
+    panel.remove_button.click()  # the first goes; the moved second stays
+    (left,) = window.model.lamps
+    assert left.position[1] == -1.0 and len(window.view.lamp_actors) == 1
+    panel.on.setChecked(False)
+    assert window.model.lamps == () and panel.list.count() == 1  # kept while off
+    panel.on.setChecked(True)
+    assert len(window.model.lamps) == 1
 
 
 def test_the_mirror_box_gives_the_mesh_a_fresnel_layer_that_follows_the_map(window):

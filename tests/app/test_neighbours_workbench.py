@@ -88,7 +88,7 @@ def test_dragging_the_lamps_sphere_moves_the_lamp(window):
     panel = win.lamp_panel
     panel.boxes["radiance"].setValue(400.0)
     panel.on.setChecked(True)
-    start = win.model.lamp.position.copy()
+    start = win.model.lamps[0].position.copy()
     win.plotter.reset_camera()
     win.plotter.render()
     at = display_point(win, start)
@@ -102,10 +102,45 @@ def test_dragging_the_lamps_sphere_moves_the_lamp(window):
         iren.InvokeEvent("MiddleButtonReleaseEvent")
     finally:
         win.interaction.set_mode("camera")
-    moved = win.model.lamp.position
+    moved = win.model.lamps[0].position
     assert np.linalg.norm(moved - start) > 0.1
-    assert win.view.meshes[0].lamp.position[0] == pytest.approx(moved[0])  # lit from there
+    assert win.view.meshes[0].lamps[0].position[0] == pytest.approx(moved[0])  # lit there
     assert panel.boxes["x"].value() == pytest.approx(moved[0], abs=0.01)  # the dock follows
     np.testing.assert_allclose(
-        np.asarray(win.view.lamp_actor.GetCenter()), moved, atol=0.02
+        np.asarray(win.view.lamp_actors[0].GetCenter()), moved, atol=0.02
     )  # redrawn where it was let go
+
+
+def test_the_materials_row_makes_one_part_glass(window):
+    from shvis.bake import generate as G
+    from shvis.lighting.reflection import Material
+
+    win = window
+    scene = bake(G.demo_scene(3000), 2, "unshadowed")
+    win.model.add_mesh(MeshEntry("scene", scene))  # selected: blob part 0, ground part 1
+    win.model.set_visible(0, False)
+    win.plotter.reset_camera()
+    lst = win.mesh_list
+    assert [lst.part.itemText(i) for i in range(lst.part.count())] == [
+        "all parts", "part 0", "part 1",
+    ]  # fmt: skip
+    before = view_pixels(win)
+    lst.part.setCurrentIndex(2)
+    lst.part.activated.emit(2)
+    lst.mirror.setValue(0.04)
+    lst.glass.setValue(0.8)
+    assert win.model.meshes[1].materials == {1: Material(0.04, transmission=0.8)}
+    ctrl = win.view.meshes[1]
+    assert ctrl.has_glass and ctrl.actor.GetForceTranslucent()
+    # the ground lets the dark background through: darker where it was
+    assert view_pixels(win).mean() < before.mean() - 2
+    lst.part.setCurrentIndex(1)
+    lst.part.activated.emit(1)
+    assert lst.mirror.value() < 0 and lst.glass.value() == 0  # part 0 is still diffuse
+    lst.part.setCurrentIndex(0)
+    lst.part.activated.emit(0)
+    lst.mirror.setValue(-0.01)  # all parts diffuse again
+    assert win.model.meshes[1].materials == {}
+    after = view_pixels(win)
+    assert not win.view.meshes[0].actor.GetVisibility()  # hidden through every change
+    assert np.abs(after - before).max() <= 2

@@ -20,25 +20,47 @@ def test_the_lamp_on_the_gpu_equals_the_cpu_reference(plotter, baked_blobs, path
     ctrl = add_sh_mesh(plotter, baked, sky, path=path, exposure=-3.0)
     set_view(plotter, baked, "iso")
     dark = shot(plotter)
-    ctrl.set_lamp(lamp, strength=strength)
+    ctrl.set_lamps([lamp], strength=strength)
     for turn in (np.eye(3), axis_rotation("y", 1.2)):  # the lamp stays put, the blob turns
         ctrl.set_rotation(turn)
         gpu_matches_cpu(plotter, ctrl)
     ctrl.set_rotation(np.eye(3))
     assert shot(plotter).mean() > dark.mean() + 3  # the lamp lights the blob
-    ctrl.set_lamp(None)
+    ctrl.set_lamps(())
     assert image_diff(shot(plotter), dark)[1] <= 1  # and without it, the picture before
 
 
 def test_the_cpu_lamp_term_is_the_weighted_dot_product(plotter, baked_blobs):
     baked = baked_blobs[2]
     lamp = SphereLight([0.0, 2.0, 0.0], 0.25, [1.0, 1.0, 1.0])
-    ctrl = add_sh_mesh(plotter, baked, np.zeros((9, 3)), lamp=lamp)
-    local = ctrl.local_lighting()
+    ctrl = add_sh_mesh(plotter, baked, np.zeros((9, 3)), lamps=[lamp])
+    (local,) = ctrl.local_lightings()
     points = np.asarray(baked.points)
     np.testing.assert_allclose(local.weights, distance_weights(lamp, points, local.origin))
     transfer = np.asarray(baked["sh_transfer"], np.float64)
     expected = np.pi * (transfer @ local.sh) * local.weights[:, None]
     np.testing.assert_allclose(ctrl.model_irradiance(), expected, rtol=1e-6, atol=1e-9)
     with pytest.raises(ValueError, match="SphereLight"):
-        ctrl.set_lamp("lamp")
+        ctrl.set_lamps(["lamp"])
+
+
+@pytest.mark.parametrize("path", ["attributes", "texture"])
+def test_two_lamps_add_up_and_the_gpu_follows(plotter, baked_blobs, path):
+    """Light is linear: two lamps light the blob as the sum of each alone (CPU), and the
+    shader's loop over lamps draws what the CPU computes."""
+    baked = baked_blobs[4]
+    sky = S.gradient().to_environment(64).project(4) * 0.2
+    warm = SphereLight([1.6, 1.2, 0.4], 0.3, [60.0, 50.0, 40.0])
+    cold = SphereLight([-1.4, 0.4, 1.2], 0.2, [10.0, 30.0, 80.0])
+    ctrl = add_sh_mesh(plotter, baked, sky, path=path, exposure=-3.0)
+    set_view(plotter, baked, "iso")
+    base = ctrl.model_irradiance()
+    alone = []
+    for lamp in (warm, cold):
+        ctrl.set_lamps([lamp], strength=1.0, render=False)
+        alone.append(ctrl.model_irradiance() - base)
+    ctrl.set_lamps([warm, cold], render=False)
+    np.testing.assert_allclose(ctrl.model_irradiance() - base, alone[0] + alone[1], rtol=1e-9)
+    gpu_matches_cpu(plotter, ctrl)
+    ctrl.set_rotation(axis_rotation("y", 0.7))
+    gpu_matches_cpu(plotter, ctrl)

@@ -61,7 +61,7 @@ def test_moving_a_neighbour_closer_darkens_and_far_away_changes_nothing(plotter,
     target = add_sh_mesh(plotter, target_mesh, uniform_sky())
     occluder = add_sh_mesh(plotter, occluder_mesh, uniform_sky(), albedo=(0.0, 0.0, 0.0))
     set_view(plotter, target_mesh, "+z")
-    occluder.actor.VisibilityOff()  # the picture holds the target alone; its rays still hit
+    occluder.set_visible(False, render=False)  # the picture holds the target alone; rays hit
     hood = Neighbourhood([target, occluder])
     occluder.set_translation([50 * R, 0, 0], render=False)
     hood.update(render=False)
@@ -91,7 +91,7 @@ def test_a_mirror_shows_its_neighbour_where_its_reflection_looks(plotter, sphere
     target.set_reflections(sky, {0: Material(f0=1.0)}, render=False)  # a perfect mirror
     grey = add_sh_mesh(plotter, occluder_mesh, uniform_sky(), albedo=(0.3, 0.3, 0.3))
     grey.set_translation([1.5, 0, 0], render=False)
-    grey.actor.VisibilityOff()  # the picture holds the mirror alone
+    grey.set_visible(False, render=False)  # the picture holds the mirror alone
     set_view(plotter, target_mesh, "+z")
     eye = np.asarray(plotter.camera.position) / np.linalg.norm(plotter.camera.position)
     normals = np.asarray(target_mesh.point_data["Normals"])
@@ -115,3 +115,25 @@ def test_a_mirror_shows_its_neighbour_where_its_reflection_looks(plotter, sphere
     target.set_rotation(np.eye(3), render=False)
     hood.clear(render=False)
     assert mirrored([1, 0, 0]) == pytest.approx(1.0, abs=0.02)
+
+
+def test_a_glass_neighbour_is_seen_through(plotter, spheres):
+    from shvis.lighting.environment import Environment
+    from shvis.lighting.reflection import Material
+
+    target_mesh, occluder_mesh = spheres
+    target = add_sh_mesh(plotter, target_mesh, uniform_sky())
+    pane = add_sh_mesh(plotter, occluder_mesh, uniform_sky(), albedo=(0.0, 0.0, 0.0))
+    pane.set_translation([2 * R, 0, 0], render=False)
+    hood = Neighbourhood([target, pane])
+    hood.update(render=False)
+    shaded = facing_irradiance(target, np.array([1.0, 0, 0]))
+    sky = Environment.from_array(np.ones((32, 64, 3)), "latlong")
+    pane.set_reflections(sky, {0: Material(f0=0.04, transmission=0.9)}, render=False)
+    hood.update(render=False)  # its glass changed: the others see through it now
+    target.set_neighbour_light(None, render=False)
+    alone = facing_irradiance(target, np.array([1.0, 0, 0]))
+    hood.update(render=False)
+    assert shaded < 0.9 * alone
+    assert facing_irradiance(target, np.array([1.0, 0, 0])) == pytest.approx(alone, rel=1e-6)
+    hood.close()

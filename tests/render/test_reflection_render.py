@@ -30,12 +30,17 @@ def mirror_sphere():
     return bake(sphere, 2, "unshadowed")
 
 
+def mirrored_by(mesh, env, eye, f0, transmission=0.0):
+    """No SH light, every vertex one material (specular weight 1), the eye at ``eye``."""
+    materials = np.tile([f0, 1.0, transmission], (mesh.n_points, 1))
+    return ObjectLight(np.zeros((9, 3)), mirror=Mirror(env, eye, materials))
+
+
 def test_a_perfect_mirror_shows_the_environment_along_the_reflected_ray(mirror_sphere):
     """F0 = 1: every vertex shows L_env(2 (n . v) n - v), the oracle computed here."""
     env = S.checker().to_environment(256)
     eye = np.array([0.5, 0.8, 4.0])
-    materials = np.tile([1.0, 1.0], (mirror_sphere.n_points, 1))
-    lit = ObjectLight(np.zeros((9, 3)), mirror=Mirror(env, eye, materials))
+    lit = mirrored_by(mirror_sphere, env, eye, f0=1.0)
     shown = shade_display(mirror_sphere, lit, DisplayState(lmax=2, mode="sh"))
     p = np.asarray(mirror_sphere.points)
     n = p / np.linalg.norm(p, axis=1, keepdims=True)
@@ -62,3 +67,40 @@ def test_gpu_reflection_equals_the_cpu_reference_after_turns(plotter, mirror_sph
     assert np.abs(shot(plotter).astype(int) - diffuse).max() <= 1
     with pytest.raises(ValueError, match="Material"):
         ctrl.set_reflections(env, {0: 0.9})
+
+
+def test_glass_lets_through_what_it_does_not_reflect(mirror_sphere):
+    """Opacity ``1 - (1 - F) t``: ``1 - (1 - F0) t`` facing the eye, 1 at grazing."""
+    from shvis.bake.shade import display_opacity
+
+    env = S.gradient().to_environment(64)
+    eye = np.array([0.0, 0.0, 50.0])
+    lit = mirrored_by(mirror_sphere, env, eye, f0=0.04, transmission=0.9)
+    alpha = display_opacity(lit, mirror_sphere, DisplayState(lmax=2, mode="sh"))
+    n = np.asarray(mirror_sphere.point_data["Normals"])
+    facing, grazing = np.argmax(n[:, 2]), np.argmin(np.abs(n[:, 2]))
+    assert alpha[facing] == pytest.approx(1 - 0.96 * 0.9, abs=1e-3)
+    assert alpha[grazing] > 0.95
+    signed = display_opacity(lit, mirror_sphere, DisplayState(lmax=2, mode="band:1"))
+    assert np.all(signed == 1.0)  # the views of numbers show no glass
+
+
+def test_a_clear_pane_shows_what_is_behind_it_and_gpu_equals_cpu(plotter, mirror_sphere):
+    env = (S.gradient() + S.glow((0.4, 0.8, 0.45), 8.0, 20.0)).to_environment(256)
+    behind = bake(prepare_mesh(pv.Plane(center=(0, 0, -3), i_size=8, j_size=8)), 2, "unshadowed")
+    back = add_sh_mesh(plotter, behind, env.project(2), exposure=-2.0, albedo=(0.9, 0.2, 0.1))
+    plotter.camera_position = [(0, 0, 6), (0, 0, 0), (0, 1, 0)]
+    plotter.camera.view_angle = 30.0
+    backdrop = shot(plotter).astype(int)
+    glass = add_sh_mesh(plotter, mirror_sphere, env.project(2), exposure=-2.0)
+    plotter.camera_position = [(0, 0, 6), (0, 0, 0), (0, 1, 0)]
+    opaque = shot(plotter).astype(int)
+    centre = tuple(s // 2 for s in opaque.shape[:2])
+    assert np.abs(opaque[centre] - backdrop[centre]).max() > 30  # the sphere hides it
+    glass.set_reflections(env, {0: Material(f0=0.0, transmission=1.0)})
+    clear = shot(plotter).astype(int)
+    # F0 = 0, t = 1: facing the eye nothing is reflected and everything passes
+    assert np.abs(clear[centre] - backdrop[centre]).max() <= 3
+    glass.set_reflections(env, {0: Material(f0=0.04, transmission=0.6)})
+    gpu_matches_cpu(plotter, glass, mean_max=1.5, worst_max=8)  # both blend the same
+    back.remove()
