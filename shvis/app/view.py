@@ -28,6 +28,8 @@ class SceneView:
         #: The visible meshes lighting each other, while the model asks for it.
         self.neighbourhood: Neighbourhood | None = None
         self.legend = Legend(plotter)
+        #: The window's multisampling, which glass (depth peeling) turns off while shown.
+        self._multisamples = plotter.render_window.GetMultiSamples()
         self._slots = {
             "environment": self.on_environment,
             "light": self.on_light,
@@ -136,6 +138,7 @@ class SceneView:
         renderer = self.plotter.renderer
         if renderer.GetUseDepthPeeling() and not any(c.has_glass for c in self.meshes):
             renderer.SetUseDepthPeeling(False)
+            self.plotter.render_window.SetMultiSamples(self._multisamples)
 
     def _update_neighbours(self) -> None:
         """Each visible mesh's light with what the others change of it (or without)."""

@@ -796,6 +796,8 @@ class SHMeshController:
         if self.has_glass:  # alpha per vertex: the translucent pass, sorted by peeling
             actor.ForceTranslucentOn()
             self.plotter.enable_depth_peeling()
+            # peeling draws nothing into a multisampled window (Qt's): it must be off
+            self.plotter.render_window.SetMultiSamples(0)
         sp = actor.GetShaderProperty()
         sp.AddVertexShaderReplacement(
             "//VTK::Color::Dec",

@@ -132,8 +132,14 @@ def test_the_materials_row_makes_one_part_glass(window):
     assert win.model.meshes[1].materials == {1: Material(0.04, transmission=0.8)}
     ctrl = win.view.meshes[1]
     assert ctrl.has_glass and ctrl.actor.GetForceTranslucent()
-    # the ground lets the dark background through: darker where it was
-    assert view_pixels(win).mean() < before.mean() - 2
+    # the ground lets the dark background through: darker where it was -- and the blob,
+    # opaque, is still drawn (Qt's multisampled window drew nothing with depth peeling)
+    glass = view_pixels(win)
+    assert glass.mean() < before.mean() - 2
+    blob_points = np.asarray(scene.points)[np.asarray(scene.point_data["part_id"]) == 0]
+    blob = display_point(win, blob_points.mean(axis=0))
+    row, col = glass.shape[0] - 1 - blob[1], blob[0]
+    assert np.abs(glass[row, col] - before[row, col]).max() <= 6
     lst.part.setCurrentIndex(1)
     lst.part.activated.emit(1)
     assert lst.mirror.value() < 0 and lst.glass.value() == 0  # part 0 is still diffuse
