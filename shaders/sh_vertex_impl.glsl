@@ -22,7 +22,7 @@ ${blend}
   }
   else
   {
-    for (int i = 0; i < ${n_coeffs}; ++i) { shvisRadiance += shvisT[i] * shvisLightAt(i); }
+${dot}
 ${local}
   }
   float shvisAoFactor = shvisAoExponent > 0.0 ? pow(shvisAo, shvisAoExponent) : 1.0;

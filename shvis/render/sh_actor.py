@@ -86,6 +86,7 @@ from shvis.render.gl import GLLimits, gl_limits
 from shvis.render.shaders import (
     attribute_gather,
     attribute_inputs,
+    dot_product,
     render_shader,
     texture_gather,
     texture_inputs,
@@ -819,6 +820,7 @@ class SHMeshController:
                 n_slots=str(4 * chunks),
                 n_coeffs=str(n),
                 gather=gather,
+                dot=dot_product(n),
                 lights=render_shader(
                     "sh_lights_impl.glsl", n_lights=str(n_lights), first_slot=str(n + EXTRA_SLOTS)
                 )

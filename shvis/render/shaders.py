@@ -70,6 +70,19 @@ def attribute_gather(n_slots: int) -> str:
     return "\n".join(f"  shvisT[{i}] = shvisC{i // 4}.{'xyzw'[i % 4]};" for i in range(n_slots))
 
 
+def dot_product(n_coeffs: int) -> str:
+    """Generated -- do not edit: ``shvisRadiance = sum_i T_i L'_i``, one line per coefficient.
+
+    Constant indices, not a loop: llvmpipe keeps ``shvisT`` and the light in registers
+    instead of indexing arrays in memory (``shvis bench render`` measures the difference).
+    """
+    return "\n".join(
+        f"    shvisRadiance += shvisT[{i}] * vec3(shvisLight[{3 * i}], shvisLight[{3 * i + 1}], "
+        f"shvisLight[{3 * i + 2}]);"
+        for i in range(n_coeffs)
+    )
+
+
 def texture_inputs() -> str:
     """Generated -- do not edit: the vertex-id attribute and the coefficient texture."""
     return "in float shvisVertexId;\nuniform sampler2D shvisCoeffTex;"
