@@ -23,10 +23,13 @@ from shvis.bench.common import (
     write_json,
 )
 from shvis.lighting import synthetic as S
+from shvis.lighting.frames import latlong_directions, latlong_row_solid_angles
 from shvis.lighting.irradiance import irradiance_from_sh, irradiance_reference
 from shvis.lighting.lights import extract_lights
 from shvis.lighting.median_cut import median_cut_lights
 from shvis.lighting.projection import project_latlong, project_latlong_dense
+from shvis.sh import n_coeffs
+from shvis.sh.basis import eval_basis
 from shvis.sh.sampling import sample_sphere
 
 
@@ -77,11 +80,33 @@ def bench_time(quick: bool) -> dict:
         "speedup": out["dense"]["8"][i] / out["separable"]["8"][i],
     }
     img = _map(goal_width).data  # the goal case again: min / median / max of 5 runs each
+    cached = _weighted_basis(*img.shape[:2], 8)  # the stronger baseline: no basis per call
+    flat = img.reshape(-1, img.shape[2])
     for key, call in (
         ("separable", lambda: project_latlong(img, 8)),
         ("separable_float64", lambda: project_latlong(img, 8, precision="float64")),
+        ("dense_cached", lambda: cached.T @ flat),
     ):
         out["goal"][f"{key}_stats_ms"] = {k: v * 1e3 for k, v in time_stats(call, repeat=5).items()}
+    goal = out["goal"]
+    goal["speedup_vs_cached"] = (
+        goal["dense_cached_stats_ms"]["median"] / goal["separable_stats_ms"]["median"]
+    )
+    return out
+
+
+def _weighted_basis(height: int, width: int, lmax: int) -> np.ndarray:
+    """``Y(d_t) Omega_t`` of every lat-long texel (T, n), float32: the dense product's matrix.
+
+    What a dense projection can precompute once; float32 like the default projection's
+    image (1024 x 2048 at lmax 8: 0.7 GB).
+    """
+    dirs = latlong_directions(height, width).reshape(-1, 3)
+    omega = np.repeat(latlong_row_solid_angles(height, width), width)
+    out = np.empty((len(dirs), n_coeffs(lmax)), np.float32)
+    step = 1 << 16
+    for s in range(0, len(dirs), step):
+        out[s : s + step] = eval_basis(dirs[s : s + step], lmax) * omega[s : s + step, None]
     return out
 
 

@@ -167,7 +167,14 @@ def _env(d: dict, rel: str) -> list[str]:
         f"Goal case {goal['width']}×{goal['width'] // 2}, lmax {goal['lmax']}, 5 runs "
         f"(min / median / max): default {stats(s32, lambda x: f'{sig(x)} ms')}; float64 row "
         f"product {stats(s64, lambda x: f'{sig(x)} ms')}; dense product "
-        f"{sig(goal['dense_ms'])} ms, {sig(goal['speedup'])}× the default's best.",
+        f"{sig(goal['dense_ms'])} ms, {sig(goal['speedup'])}× the default's best."
+        + (
+            " The dense product with its basis cached (one (texels × n) float32 matrix, "
+            f"made once): {stats(goal['dense_cached_stats_ms'], lambda x: f'{sig(x)} ms')}, "
+            f"{sig(goal['speedup_vs_cached'])}× the default (medians)."
+            if "dense_cached_stats_ms" in goal
+            else ""
+        ),
         "",
     ]
     if "scaling" in d:

@@ -53,14 +53,35 @@ PRECISIONS = ("float32", "float64")
 
 
 @functools.lru_cache(maxsize=8)
-def _row_orders(width: int, lmax: int, precision: str) -> np.ndarray:
-    """The row transform's table: (W, 2 (lmax+1)), read-only, cached.
+def _row_orders(width: int, lmax: int, precision: str, channels: int) -> np.ndarray:
+    """The row transform's table for interleaved channels: (W C, 2 (lmax+1) C), cached.
 
     Columns ``cos(m p_j)`` then ``-sin(m p_j)`` for m = 0 .. lmax at the texel centres
-    ``p_j = 2 pi (j + 1/2) / W``.
+    ``p_j = 2 pi (j + 1/2) / W``, each as a C x C identity block (``kron``), so a row of
+    the image as it lies in memory, ``(W C,)``, is transformed in one product with no
+    transposed copy of the image; the zero blocks cost less than that copy. Read-only.
     """
     angle = 2.0 * np.pi * np.outer(np.arange(width) + 0.5, np.arange(lmax + 1)) / width
-    table = np.concatenate([np.cos(angle), -np.sin(angle)], axis=1).astype(precision)
+    table = np.concatenate([np.cos(angle), -np.sin(angle)], axis=1)
+    table = np.kron(table, np.eye(channels)).astype(precision)
+    table.setflags(write=False)
+    return table
+
+
+@functools.lru_cache(maxsize=8)
+def _row_legendre(height: int, width: int, lmax: int, rule: str) -> np.ndarray:
+    """Each row's weighted Legendre factors at the positive orders: (H, n), cached.
+
+    ``sqrt(2) Pbar_lm`` (m > 0) or ``Pbar_l0`` at the row's colatitude, times the row's
+    per-texel weight (:func:`latlong_row_weights`). Read-only.
+    """
+    theta = (np.arange(height) + 0.5) * np.pi / height
+    rows = np.stack([np.sin(theta), np.zeros(height), np.cos(theta)], axis=1)  # native, p = 0
+    legendre = eval_basis(rows, lmax)
+    legendre *= latlong_row_weights(height, width, rule)[:, None]
+    band, order = band_and_order(n_coeffs(lmax))
+    positive = np.array([index(l, abs(mm)) for l, mm in zip(band, order, strict=True)])
+    table = np.ascontiguousarray(legendre[:, positive])
     table.setflags(write=False)
     return table
 
@@ -87,26 +108,21 @@ def project_latlong(
     lmax = check_lmax(lmax)
     if precision not in PRECISIONS:
         raise ValueError(f"precision must be one of {', '.join(PRECISIONS)}, got {precision!r}")
-    h, w, _ = image.shape
+    h, w, c = image.shape
     if lmax >= w // 2:
         raise ValueError(f"lmax {lmax} needs a map wider than {2 * lmax} texels, got {w}")
-    table = _row_orders(w, lmax, precision)
+    table = _row_orders(w, lmax, precision, c)
     data = image if image.dtype == table.dtype else image.astype(table.dtype)
-    rows = np.tensordot(data, table, axes=([1], [0])).astype(np.float64)  # (H, C, 2M)
-    cos_part, sin_part = rows[..., : lmax + 1], rows[..., lmax + 1 :]
-    spectrum = (cos_part + 1j * sin_part).transpose(0, 2, 1)  # (H, M, C), as a shifted rfft
-    theta = (np.arange(h) + 0.5) * np.pi / h
-    rows = np.stack([np.sin(theta), np.zeros(h), np.cos(theta)], axis=1)  # native, p = 0
-    legendre = eval_basis(rows, lmax)  # (H, n): sqrt(2) Pbar_lm for m > 0, Pbar_l0 for m = 0
-    legendre *= latlong_row_weights(h, w, rule)[:, None]
-    band, order = band_and_order(n_coeffs(lmax))
-    positive = np.array([index(l, abs(mm)) for l, mm in zip(band, order, strict=True)])
+    rows = (np.ascontiguousarray(data).reshape(h, w * c) @ table).astype(np.float64)
+    rows = rows.reshape(h, 2 * (lmax + 1), c)  # (H, 2M, C): cos orders, then sin orders
+    spectrum = rows[:, : lmax + 1] + 1j * rows[:, lmax + 1 :]  # (H, M, C), a shifted rfft
+    _, order = band_and_order(n_coeffs(lmax))
     trig = np.where(
         (order >= 0)[None, :, None],
         spectrum.real[:, np.abs(order)],
         spectrum.imag[:, np.abs(order)],
     )  # (H, n, C)
-    native = np.einsum("hn,hnc->nc", legendre[:, positive], trig)
+    native = np.einsum("hn,hnc->nc", _row_legendre(h, w, lmax, rule), trig)
     return rotate(native, NATIVE_TO_IMAGE)
 
 
