@@ -36,7 +36,7 @@ VIEW_CHOICES = ("+x", "-x", "+y", "-y", "+z", "-z", "iso")
 
 #: Options whose values may start with "-" (``--view -x``, ``--rotate-env -30,0,0``);
 #: argparse would take those values for options of their own.
-DASH_VALUE_OPTIONS = ("--view", "--rotate-env", "--exposure", "--gamma", "--lamp")
+DASH_VALUE_OPTIONS = ("--view", "--rotate-env", "--exposure", "--gamma", "--lamp", "--rect-lamp")
 
 
 class UserError(Exception):
@@ -357,7 +357,7 @@ def _render(args: argparse.Namespace) -> None:
             max_lights=args.lights,
             reference_rays=args.reference_rays,
             report=print,
-            lamps=tuple(args.lamp or ()),
+            lamps=(*(args.lamp or ()), *(args.rect_lamp or ())),
             lamp_strength=args.lamp_strength,
             mirror=args.mirror,
         )
@@ -384,6 +384,22 @@ def _lamp(text: str):
     except ValueError as exc:
         raise argparse.ArgumentTypeError(
             f"--lamp wants X,Y,Z,RADIUS,RADIANCE (radius > 0), got {text!r}"
+        ) from exc
+
+
+def _rect_lamp(text: str):
+    """``cx,cy,cz,ux,uy,uz,vx,vy,vz,radiance`` -> a RectLight (grey radiance)."""
+    from shvis.lighting.local import RectLight
+
+    try:
+        values = [float(p) for p in text.split(",")]
+        if len(values) != 10:
+            raise ValueError(f"{len(values)} numbers")
+        return RectLight(values[0:3], values[3:6], values[6:9], [values[9]] * 3)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(
+            "--rect-lamp wants CX,CY,CZ,UX,UY,UZ,VX,VY,VZ,RADIANCE (centre, orthogonal "
+            f"half-edges; it shines towards u x v), got {text!r}: {exc}"
         ) from exc
 
 
@@ -657,6 +673,15 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="X,Y,Z,RADIUS,RADIANCE",
         help="a near sphere light (world units; distance-weighted SH, drawn as a sphere); "
         "repeat it for more lamps",
+    )
+    render.add_argument(
+        "--rect-lamp",
+        type=_rect_lamp,
+        action="append",
+        default=None,
+        metavar="CX,CY,CZ,UX,UY,UZ,VX,VY,VZ,RADIANCE",
+        help="a rectangular emitter (a window, a soft box): centre and half-edge vectors, "
+        "shining towards u x v; repeat it for more",
     )
     render.add_argument(
         "--lamp-strength",

@@ -14,8 +14,6 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 import pyvista as pv
 from vtkmodules.vtkInteractionStyle import (
@@ -84,9 +82,8 @@ class Interaction:
         lamps = list(self.model.lamps)
         for k, (actor, lamp) in enumerate(zip(self.view.lamp_actors, lamps, strict=False)):
             m = pv.array_from_vtkmatrix(actor.GetMatrix())
-            centre = m[:3, :3] @ lamp.position + m[:3, 3]
-            if not np.allclose(centre, lamp.position):
-                lamps[k] = replace(lamp, position=centre)
+            if not np.allclose(m, np.eye(4)):  # turned and moved as the style moved it
+                lamps[k] = lamp.transformed(m[:3, :3], m[:3, 3])
         if lamps != list(self.model.lamps):
             self.model.set_lamps(lamps)  # redrawn there, lit anew
 

@@ -1,18 +1,18 @@
-"""The lamp dock: near sphere lights -- a list of them, on or off, where, how big, how bright.
+"""The lamp dock: near lights -- a list of spheres and windows, on or off, where, how big.
 
 Each lamp lights every mesh by the thesis' distance weighting (its SH seen from each
 mesh's centre, weighted per vertex by ``(|c - o| / |c - p|)^(2 s)``, ``s`` the strength
 shared by all lamps: 0 is the single-point environment) and is drawn as a glowing sphere,
-which *Move object* mode drags. *Add* puts a new lamp beside the last one, *Remove* takes
-the chosen one out; the boxes edit the lamp chosen in the list. *lamps on* switches them
+which *Move object* mode drags. *Add* puts a new sphere lamp beside the last lamp, *Add
+window* a square :class:`~shvis.lighting.local.RectLight` there facing down (a ceiling
+soft box; *radius* is then its half-size), *Remove* takes the chosen one out; the boxes
+edit the lamp chosen in the list (a window keeps its orientation). *lamps on* switches them
 all (the list is kept while off). Positions are in world units. Changes go through
 :meth:`shvis.app.model.SceneModel.set_lamps`; the dock follows the model's ``lamp`` event
 (a lamp dragged in the view, or set from the API).
 """
 
 from __future__ import annotations
-
-from dataclasses import replace
 
 import numpy as np
 from PyQt5.QtWidgets import (
@@ -26,7 +26,7 @@ from PyQt5.QtWidgets import (
 )
 
 from shvis.app.model import SceneModel
-from shvis.lighting.local import SphereLight
+from shvis.lighting.local import NearLight, RectLight, SphereLight
 
 #: Where a new lamp goes: beside the scene's meshes, up and to the right.
 START = (1.6, 1.4, 0.6)
@@ -43,7 +43,7 @@ class LampPanel(QWidget):
         super().__init__(parent)
         self.model = model
         #: The lamps listed (kept while they are switched off).
-        self.entries: list[SphereLight] = []
+        self.entries: list[NearLight] = []
         form = QFormLayout(self)
         self.on = QCheckBox("lamps on")
         form.addRow(self.on)
@@ -52,8 +52,10 @@ class LampPanel(QWidget):
         form.addRow(self.list)
         row = QHBoxLayout()
         self.add_button = QPushButton("Add")
+        self.add_window_button = QPushButton("Add window")
         self.remove_button = QPushButton("Remove")
         row.addWidget(self.add_button)
+        row.addWidget(self.add_window_button)
         row.addWidget(self.remove_button)
         form.addRow(row)
         self.boxes: dict[str, QDoubleSpinBox] = {}
@@ -76,23 +78,32 @@ class LampPanel(QWidget):
         self.boxes["strength"].setToolTip("0: the lamps as seen from each mesh's centre only")
         self.on.toggled.connect(lambda _=False: self.apply())
         self.add_button.clicked.connect(lambda _=False: self.add_lamp())
+        self.add_window_button.clicked.connect(lambda _=False: self.add_lamp(window=True))
         self.remove_button.clicked.connect(lambda _=False: self.remove_lamp())
         self.list.currentRowChanged.connect(lambda _=0: self._show_chosen())
         model.events.lamp.connect(self.show_model)
         self.show_model()
 
-    def lamp(self) -> SphereLight:
-        """The lamp the boxes describe."""
+    def lamp(self, like: NearLight | None = None) -> NearLight:
+        """The lamp the boxes describe: a sphere, or a window oriented as ``like``."""
         b = self.boxes
         position = np.array([b["x"].value(), b["y"].value(), b["z"].value()])
-        return SphereLight(position, b["radius"].value(), [b["radiance"].value()] * 3)
+        size, radiance = b["radius"].value(), [b["radiance"].value()] * 3
+        if isinstance(like, RectLight):
+            u, v = like.u / np.linalg.norm(like.u), like.v / np.linalg.norm(like.v)
+            return RectLight(position, size * u, size * v, radiance)
+        return SphereLight(position, size, radiance)
 
-    def add_lamp(self) -> None:
-        """A new lamp, a step from the last one (at :data:`START` for the first), chosen."""
+    def add_lamp(self, window: bool = False) -> None:
+        """A new lamp (or window), a step from the last one (first at :data:`START`), chosen."""
         last = self.entries[-1] if self.entries else None
         position = np.asarray(START) if last is None else last.position + np.asarray(STEP)
-        template = self.lamp() if last is None else last
-        self.entries.append(replace(template, position=position))
+        size, radiance = self.boxes["radius"].value(), [self.boxes["radiance"].value()] * 3
+        if window:  # u x v points down: a ceiling light
+            lamp = RectLight(position, [size, 0.0, 0.0], [0.0, 0.0, size], radiance)
+        else:
+            lamp = SphereLight(position, size, radiance)
+        self.entries.append(lamp)
         self._block(True)
         self.on.setChecked(True)
         self._block(False)
@@ -114,7 +125,7 @@ class LampPanel(QWidget):
             self._refill(0)
         row = self.list.currentRow()
         if 0 <= row < len(self.entries):
-            self.entries[row] = self.lamp()
+            self.entries[row] = self.lamp(like=self.entries[row])
             self.list.item(row).setText(_label(row, self.entries[row]))
         lamps = tuple(self.entries) if self.on.isChecked() else ()
         self.model.set_lamps(lamps, self.boxes["strength"].value())
@@ -155,7 +166,8 @@ class LampPanel(QWidget):
         try:
             for name, value in zip("xyz", lamp.position, strict=True):
                 self.boxes[name].setValue(float(value))
-            self.boxes["radius"].setValue(lamp.radius)
+            size = np.linalg.norm(lamp.u) if isinstance(lamp, RectLight) else lamp.radius
+            self.boxes["radius"].setValue(float(size))
             self.boxes["radiance"].setValue(float(lamp.radiance.mean()))
         finally:
             self._block(False)
@@ -165,6 +177,10 @@ class LampPanel(QWidget):
             widget.blockSignals(on)
 
 
-def _label(index: int, lamp: SphereLight) -> str:
+def _label(index: int, lamp: NearLight) -> str:
     x, y, z = lamp.position
-    return f"lamp {index + 1}: ({x:.2f}, {y:.2f}, {z:.2f}) r {lamp.radius:g}"
+    if isinstance(lamp, RectLight):
+        what = f"window {2 * np.linalg.norm(lamp.u):.2g} x {2 * np.linalg.norm(lamp.v):.2g}"
+    else:
+        what = f"r {lamp.radius:g}"
+    return f"lamp {index + 1}: ({x:.2f}, {y:.2f}, {z:.2f}) {what}"

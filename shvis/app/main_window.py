@@ -642,10 +642,8 @@ class MainWindow(QMainWindow):
         def work(progress, cancel):
             done, out = 0, []
             for entry in entries:
-                seen = [  # each lamp in the mesh's frame
-                    replace(lamp, position=entry.rotation.T @ (lamp.position - entry.translation))
-                    for lamp in lamps
-                ]
+                to_mesh = entry.rotation.T
+                seen = [lamp.transformed(to_mesh, -to_mesh @ entry.translation) for lamp in lamps]
                 ref = reference_irradiance(
                     entry.baked,
                     env.rotated(entry.rotation.T),

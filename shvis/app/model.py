@@ -22,7 +22,7 @@ from shvis.lighting import Environment
 from shvis.lighting.bands import LmaxChoice, choose_lmax
 from shvis.lighting.irradiance import auto_exposure
 from shvis.lighting.lights import DirectionalLight, LightSplit, extract_lights
-from shvis.lighting.local import SphereLight
+from shvis.lighting.local import NearLight
 from shvis.lighting.reflection import Material
 from shvis.sh import rotate
 from shvis.sh.euler import euler_yaw_pitch_roll
@@ -94,7 +94,7 @@ class SceneModel:
     #: Suns and lamps taken out of the map as shadowed lights (0: pure SH).
     max_lights: int = 0
     #: Near sphere lights (world units), distance-weighted at :attr:`lamp_strength`.
-    lamps: tuple[SphereLight, ...] = ()
+    lamps: tuple[NearLight, ...] = ()
     lamp_strength: float = 1.0
     #: The visible meshes light each other (:mod:`shvis.render.neighbourhood`).
     neighbours: bool = False
@@ -225,8 +225,8 @@ class SceneModel:
         """Place the near lamps (``()``: none); ``strength``: the weighting exponent."""
         lamps = tuple(lamps)
         for lamp in lamps:
-            if not isinstance(lamp, SphereLight):
-                raise ValueError(f"a lamp must be a SphereLight, got {lamp!r}")
+            if not isinstance(lamp, NearLight):
+                raise ValueError(f"a lamp must be a SphereLight or RectLight, got {lamp!r}")
         if strength is not None and not (np.isfinite(strength) and strength >= 0):
             raise ValueError(f"lamp strength must be >= 0, got {strength}")
         old = (self.lamps, self.lamp_strength)

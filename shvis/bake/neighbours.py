@@ -12,7 +12,7 @@ and hiding the viewing object is simply not asking its scene. A hit's radiance i
 body's own SH shading at the hit point -- ``albedo * sum_i L'_i T_i`` with ``T`` its baked
 transfer mixed barycentrically from the hit triangle's vertices and ``L'`` the far light in
 its frame, the very colours the view draws (one bounce: the neighbours are lit by the far
-environment). Spherical emitters (:class:`~shvis.lighting.local.SphereLight`) are hit
+environment). Emitters (:class:`~shvis.lighting.local.SphereLight`, ``RectLight``) are hit
 analytically. Why not VTK: six offscreen renders per object per frame into float targets,
 read back, cost more on llvmpipe than the 1.5k rays of a 16^2 map, and the shaders would
 have to be re-run without tone mapping; the rays reuse what the bake already holds.
@@ -42,7 +42,7 @@ import pyvista as pv
 from shvis.bake.embree import RayScene
 from shvis.bake.settings import transfer_of
 from shvis.lighting.frames import cube_directions, latlong_directions
-from shvis.lighting.local import SphereLight
+from shvis.lighting.local import NearLight, RectLight, SphereLight
 from shvis.lighting.projection import cube_weighted_basis
 from shvis.sh import n_coeffs, rotate, rotation_blocks
 from shvis.sh.basis import eval_basis
@@ -143,7 +143,28 @@ class Body:
             self.scene.close()
 
 
-def _emitter_distance(light: SphereLight, origin: np.ndarray, dirs: np.ndarray) -> np.ndarray:
+def _emitter_hit(
+    light: NearLight, origin: np.ndarray, dirs: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Distance (T,) along unit ``dirs`` to the emitter (inf: missed), and its radiance.
+
+    A window is one-sided: seen from behind it is a dark panel (radiance 0).
+    """
+    if isinstance(light, RectLight):
+        facing = dirs @ light.normal
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = ((light.position - origin) @ light.normal) / facing
+        at = origin + np.where(np.isfinite(t), t, 0.0)[:, None] * dirs - light.position
+        inside = (np.abs(at @ light.u) <= light.u @ light.u) & (
+            np.abs(at @ light.v) <= light.v @ light.v
+        )
+        distance = np.where(np.isfinite(t) & (t > 0) & inside, t, np.inf)
+        lit = (facing < 0)[:, None] * light.radiance[None, :]  # its front faces the ray
+        return distance, lit
+    return _sphere_distance(light, origin, dirs), np.broadcast_to(light.radiance, dirs.shape)
+
+
+def _sphere_distance(light: SphereLight, origin: np.ndarray, dirs: np.ndarray) -> np.ndarray:
     """Distance (T,) along unit ``dirs`` from ``origin`` to the sphere's near side (inf)."""
     oc = light.position - origin
     along = dirs @ oc
@@ -158,7 +179,7 @@ def seen_radiance(
     bodies: Sequence[Body],
     skip: int | None,
     far_light: np.ndarray,
-    emitters: Sequence[SphereLight] = (),
+    emitters: Sequence[NearLight] = (),
 ) -> tuple[np.ndarray, np.ndarray]:
     """What rays from ``origin`` along ``dirs`` (T, 3) see first: radiance (T, 3), hit (T,).
 
@@ -175,10 +196,10 @@ def seen_radiance(
             nearest[closer] = distance[closer]
             radiance[closer] = body.radiance(hits[closer], far_light)
     for light in emitters:
-        distance = _emitter_distance(light, origin, dirs)
+        distance, shines = _emitter_hit(light, origin, dirs)
         closer = distance < nearest
         nearest[closer] = distance[closer]
-        radiance[closer] = light.radiance
+        radiance[closer] = shines[closer]
     return radiance, np.isfinite(nearest)
 
 
@@ -188,7 +209,7 @@ def local_environment(
     far_light: np.ndarray,
     lmax: int,
     face_size: int = FACE_SIZE,
-    emitters: Sequence[SphereLight] = (),
+    emitters: Sequence[NearLight] = (),
 ) -> np.ndarray:
     """The change (n, 3) that the others and the emitters make to what body ``index`` sees.
 
@@ -211,7 +232,7 @@ def neighbour_view(
     bodies: Sequence[Body],
     far_light: np.ndarray,
     height: int = VIEW_HEIGHT,
-    emitters: Sequence[SphereLight] = (),
+    emitters: Sequence[NearLight] = (),
 ) -> np.ndarray:
     """What body ``index`` sees of the others and the emitters, for its reflections.
 
@@ -233,7 +254,7 @@ def local_environments(
     far_light: np.ndarray,
     lmax: int,
     face_size: int = FACE_SIZE,
-    emitters: Sequence[SphereLight] = (),
+    emitters: Sequence[NearLight] = (),
 ) -> list[np.ndarray]:
     """:func:`local_environment` of every body (the work of one frame)."""
     return [

@@ -24,7 +24,7 @@ treated as distant -- the chart shows the error each method leaves at each ``d /
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -47,6 +47,10 @@ class SphereLight:
         )
         if not self.radius > 0:
             raise ValueError(f"radius must be > 0, got {self.radius}")
+
+    def transformed(self, rotation: np.ndarray, shift: np.ndarray) -> SphereLight:
+        """The lamp moved by ``x -> rotation x + shift`` (into another frame, or dragged)."""
+        return replace(self, position=np.asarray(rotation) @ self.position + shift)
 
     def seen_from(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Unit directions (P, 3) towards the centre, distances (P,), half-angles (P,)."""
@@ -124,6 +128,11 @@ class RectLight:
             raise ValueError("u and v must be orthogonal")
         if not np.linalg.norm(np.cross(self.u, self.v)) > 0:
             raise ValueError("u and v must span a rectangle")
+
+    def transformed(self, rotation: np.ndarray, shift: np.ndarray) -> RectLight:
+        """The window moved by ``x -> rotation x + shift``: centre and edges turned."""
+        r = np.asarray(rotation, dtype=np.float64)
+        return replace(self, position=r @ self.position + shift, u=r @ self.u, v=r @ self.v)
 
     @property
     def normal(self) -> np.ndarray:

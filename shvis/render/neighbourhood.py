@@ -26,7 +26,7 @@ from shvis.bake.neighbours import (
     local_environments,
     neighbour_view,
 )
-from shvis.lighting.local import SphereLight
+from shvis.lighting.local import NearLight
 from shvis.render.sh_actor import SHMeshController
 
 
@@ -37,8 +37,8 @@ class Neighbourhood:
         self,
         controllers: Sequence[SHMeshController],
         face_size: int = FACE_SIZE,
-        emitters: Sequence[SphereLight] = (),
-        reflected: Sequence[SphereLight] = (),
+        emitters: Sequence[NearLight] = (),
+        reflected: Sequence[NearLight] = (),
         view_height: int = VIEW_HEIGHT,
     ) -> None:
         self.controllers = list(controllers)

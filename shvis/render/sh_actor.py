@@ -25,7 +25,7 @@ moves the part's points, sets the blend and re-uploads the sets only when the po
 a keyframe. The CPU reference interpolates the same keyframes in numpy
 (:meth:`~shvis.bake.keyframes.KeyframeBake.at`).
 
-Near lamps (:class:`~shvis.lighting.local.SphereLight` s, world frame, up to
+Near lamps (:class:`~shvis.lighting.local.SphereLight` or ``RectLight``, world frame, up to
 :data:`MAX_LAMPS`) add the thesis' distance-weighted SH term each
 (``shaders/sh_local_impl.glsl``): a lamp's SH seen from the mesh's centre, weighted per
 vertex in the shader by ``(|c - o|^2 / |c - p|^2)^s``. The lamp count is part of the
@@ -46,7 +46,6 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Sequence
-from dataclasses import replace
 
 import numpy as np
 import pyvista as pv
@@ -73,7 +72,7 @@ from shvis.bake.shade import (
 )
 from shvis.lighting.environment import Environment
 from shvis.lighting.lights import DirectionalLight
-from shvis.lighting.local import LocalLighting, SphereLight, local_lighting
+from shvis.lighting.local import LocalLighting, NearLight, RectLight, local_lighting
 from shvis.lighting.reflection import Material, part_materials
 from shvis.lighting.tonemap import (
     OPERATOR_IDS,
@@ -252,7 +251,7 @@ class SHMeshController:
         reference: ReferenceIrradiance | None = None,
         keyframes: KeyframeBake | None = None,
         pose: float = 0.0,
-        lamps: Sequence[SphereLight] = (),
+        lamps: Sequence[NearLight] = (),
         lamp_strength: float = 1.0,
     ) -> None:
         self.keyframes = keyframes
@@ -295,7 +294,7 @@ class SHMeshController:
         return self._lights_world
 
     @property
-    def lamps(self) -> tuple[SphereLight, ...]:
+    def lamps(self) -> tuple[NearLight, ...]:
         """The near lamps (world frame)."""
         return self._lamps
 
@@ -307,16 +306,14 @@ class SHMeshController:
             for local, origin in self._lamps_in_object_frame()
         )
 
-    def _lamps_in_object_frame(self) -> list[tuple[SphereLight, np.ndarray]]:
+    def _lamps_in_object_frame(self) -> list[tuple[NearLight, np.ndarray]]:
         """Each lamp moved into the object frame, and the mesh centre it is seen from."""
         matrix = self.actor.GetUserMatrix() if getattr(self, "actor", None) else None
         shift = pv.array_from_vtkmatrix(matrix)[:3, 3] if matrix is not None else np.zeros(3)
         low, high = self.baked.bounds[0::2], self.baked.bounds[1::2]
         centre = 0.5 * (np.asarray(low) + np.asarray(high))
-        return [
-            (replace(lamp, position=self._rotation.T @ (lamp.position - shift)), centre)
-            for lamp in self._lamps
-        ]
+        to_object = self._rotation.T
+        return [(lamp.transformed(to_object, -to_object @ shift), centre) for lamp in self._lamps]
 
     @property
     def pose(self) -> float:
@@ -558,7 +555,7 @@ class SHMeshController:
         return part_materials(part_ids_of(self.baked), self._materials)
 
     def set_lamps(
-        self, lamps: Sequence[SphereLight], strength: float | None = None, render: bool = True
+        self, lamps: Sequence[NearLight], strength: float | None = None, render: bool = True
     ) -> None:
         """The near lamps (world frame; ``()``: none) and their weighting strength.
 
@@ -1009,11 +1006,15 @@ class SHMeshController:
         self.actor.SetVisibility(self._visible and not on)
 
 
-def add_lamp_actor(plotter: pv.Plotter, lamp: SphereLight, exposure: float):
-    """The lamp drawn as a sphere of its tonemapped colour (unlit); returns the actor."""
+def add_lamp_actor(plotter: pv.Plotter, lamp: NearLight, exposure: float):
+    """The lamp drawn in its tonemapped colour (unlit): a sphere, or its rectangle."""
     shown = tonemap(lamp.radiance[None], exposure)[0]
+    if isinstance(lamp, RectLight):
+        shape = pv.PolyData(lamp.corners(), faces=[4, 0, 1, 2, 3])
+    else:
+        shape = pv.Sphere(radius=lamp.radius, center=lamp.position)
     return plotter.add_mesh(
-        pv.Sphere(radius=lamp.radius, center=lamp.position),
+        shape,
         color=tuple(float(c) for c in shown),
         lighting=False,
         reset_camera=False,
@@ -1022,11 +1023,11 @@ def add_lamp_actor(plotter: pv.Plotter, lamp: SphereLight, exposure: float):
     )
 
 
-def _check_lamps(lamps) -> tuple[SphereLight, ...]:
+def _check_lamps(lamps) -> tuple[NearLight, ...]:
     lamps = tuple(lamps)
     for lamp in lamps:
-        if not isinstance(lamp, SphereLight):
-            raise ValueError(f"a lamp must be a SphereLight, got {lamp!r}")
+        if not isinstance(lamp, NearLight):
+            raise ValueError(f"a lamp must be a SphereLight or RectLight, got {lamp!r}")
     return lamps
 
 
@@ -1056,7 +1057,7 @@ def add_sh_mesh(
     lights: tuple[DirectionalLight, ...] = (),
     reference: ReferenceIrradiance | None = None,
     keyframes: KeyframeBake | None = None,
-    lamps: Sequence[SphereLight] = (),
+    lamps: Sequence[NearLight] = (),
     lamp_strength: float = 1.0,
     **display,
 ) -> SHMeshController:

@@ -84,3 +84,22 @@ def test_the_error_views_reference_holds_the_lamp_and_a_lamp_change_makes_it_sta
     assert window.view.meshes[0].mode == "error"
     window.lamp_panel.on.setChecked(False)
     assert window.view.meshes[0].mode == "sh_ao"
+
+
+def test_the_dock_adds_a_window_drawn_as_its_rectangle(window):
+    from shvis.lighting.local import RectLight
+
+    panel = window.lamp_panel
+    before = view_pixels(window)
+    panel.boxes["radiance"].setValue(300.0)
+    panel.add_window_button.click()
+    (lamp,) = window.model.lamps
+    assert isinstance(lamp, RectLight) and lamp.normal @ [0, -1, 0] == pytest.approx(1.0)
+    x0, x1, y0, y1, z0, z1 = window.view.lamp_actors[0].GetBounds()
+    assert y1 - y0 < 1e-6 and x1 - x0 == pytest.approx(2 * panel.boxes["radius"].value())
+    assert view_pixels(window).mean() > before.mean() + 0.5  # it lights the blob from above
+    panel.boxes["radius"].setValue(0.5)  # the half-size; the orientation stays
+    (bigger,) = window.model.lamps
+    assert isinstance(bigger, RectLight) and np.linalg.norm(bigger.u) == pytest.approx(0.5)
+    np.testing.assert_allclose(bigger.normal, lamp.normal)
+    assert "window 1 x 1" in panel.list.item(0).text()

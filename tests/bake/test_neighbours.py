@@ -93,3 +93,17 @@ def test_an_emitter_in_view_adds_its_cap(target):
     e_up = irradiance(constant_sky() + change, [[0, 1, 0]])[0]
     # pi (L - 1) (r/d)^2 on top of the sky; 32^2 texels resolve a 14-degree cap to ~4 %
     assert e_up - np.pi == pytest.approx(9.0 * np.pi * 0.25**2, rel=0.05)
+
+
+def test_a_window_in_view_adds_what_lamberts_formula_says(target):
+    from shvis.lighting.local import RectLight
+
+    window = RectLight([0, 1.0, 0], [0.3, 0, 0], [0, 0, 0.3], [10.0, 10.0, 10.0])  # faces down
+    # its edges run along the texel grid, so coarse maps alias (7 % at 32^2): judged at 128^2
+    change = local_environments([target], constant_sky(), LMAX, face_size=128, emitters=[window])
+    e_up = irradiance(constant_sky() + change[0], [[0, 1, 0]])[0]
+    exact = window.irradiance_at(np.zeros((1, 3)), [[0.0, 1.0, 0.0]])[0, 0]  # pi L * form factor
+    assert e_up - np.pi == pytest.approx(exact * 0.9, rel=0.03)  # radiance 10 over a sky of 1
+    back = RectLight([0, 1.0, 0], [0, 0, 0.3], [0.3, 0, 0], [10.0, 10.0, 10.0])  # faces up
+    dark = local_environments([target], constant_sky(), LMAX, face_size=32, emitters=[back])
+    assert irradiance(constant_sky() + dark[0], [[0, 1, 0]])[0] < np.pi  # its back: no light

@@ -64,3 +64,21 @@ def test_two_lamps_add_up_and_the_gpu_follows(plotter, baked_blobs, path):
     gpu_matches_cpu(plotter, ctrl)
     ctrl.set_rotation(axis_rotation("y", 0.7))
     gpu_matches_cpu(plotter, ctrl)
+
+
+def test_a_window_lamp_on_the_gpu_equals_the_cpu_and_turns_with_its_mesh(plotter, baked_blobs):
+    from shvis.lighting.local import RectLight
+
+    baked = baked_blobs[4]
+    sky = S.gradient().to_environment(64).project(4) * 0.2
+    window = RectLight([0.3, 2.0, 0.2], [0.6, 0.0, 0.0], [0.0, 0.0, 0.4], [40.0, 40.0, 30.0])
+    ctrl = add_sh_mesh(plotter, baked, sky, exposure=-3.0, lamps=[window])
+    set_view(plotter, baked, "iso")
+    gpu_matches_cpu(plotter, ctrl)
+    (seen,) = ctrl.local_lightings()  # the window seen from the blob's centre, object frame
+    np.testing.assert_allclose(seen.sh, window.sh_at(seen.origin[None], 4)[0])
+    turn = axis_rotation("x", np.pi)  # upside down: the window now lies below the blob
+    ctrl.set_rotation(turn)
+    (turned,) = ctrl.local_lightings()
+    np.testing.assert_allclose(turned.position, turn.T @ window.position, atol=1e-12)
+    gpu_matches_cpu(plotter, ctrl)
