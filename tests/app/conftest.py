@@ -46,13 +46,13 @@ def window(workbench, qtbot, tmp_path, monkeypatch, small_baked):
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     win = workbench
     model = win.model
+    model.set_lamps(())  # through the model: the view takes the lamps' actors away
+    model.set_neighbours(False)
     model.meshes.clear()
     model.selected = None
     model.highlighted = False
     model.env_angles = (0.0, 0.0, 0.0)
     model.max_lights = 0
-    model.lamps = ()
-    model.neighbours = False
     win.neighbours_action.setChecked(False)
     win.lamp_panel.entries = []
     win.lamp_panel.show_model()  # the dock empty and off
