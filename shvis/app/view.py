@@ -186,9 +186,6 @@ class SceneView:
                     ctrl.remove()
                 raise
         grew = len(built) > len(self.meshes)
-        if self.neighbourhood is not None:
-            self.neighbourhood.close()
-            self.neighbourhood = None
         for ctrl in self.meshes:
             ctrl.remove()
         self.meshes = built
@@ -226,10 +223,7 @@ class SceneView:
         for ctrl, entry in zip(self.meshes, self.model.meshes, strict=False):
             if entry.keyframes is not None and ctrl.pose != entry.pose:
                 ctrl.set_pose(entry.pose, render=False)
-        if self.neighbourhood is not None:  # a part moved: the others see a new shape
-            self.neighbourhood.close()
-            self.neighbourhood = None
-        self._update_neighbours()
+        self._update_neighbours()  # a part moved: the others see its new shape
         self.plotter.render()
 
     def on_visibility(self, render: bool = True) -> None:

@@ -62,9 +62,3 @@ class BakeArrays:
             self.transfer[rows] = transfer
         self.ao[rows] = ao
         self.bent[rows] = bent
-
-    @property
-    def nbytes(self) -> int:
-        """Bytes of results (on disk when memory-mapped)."""
-        parts = [self.ao, self.bent] + ([] if self.transfer is None else [self.transfer])
-        return int(sum(p.nbytes for p in parts))

@@ -14,7 +14,6 @@ parts also get what they see of the others and of the lamp as a small lat-long m
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 
 import numpy as np
@@ -49,18 +48,16 @@ class Neighbourhood:
         self.reflected = tuple(reflected)
         self.view_height = int(view_height)
         self.bodies = [self._body(c) for c in self.controllers]
-        #: Seconds the last :meth:`update` took (cube maps, projection, uniforms).
-        self.last_seconds = 0.0
 
     def update(self, render: bool = True) -> list[np.ndarray]:
         """Recompute and apply every mesh's local environment; returns the changes."""
-        start = time.perf_counter()
         if not self.controllers:
             return []
         for k, ctrl in enumerate(self.controllers):
-            clear = ctrl.clear_faces()
-            if not np.array_equal(clear, self.bodies[k].clear):  # its glass changed
-                self.bodies[k].close()
+            body = self.bodies[k]
+            posed = ctrl.baked is not body.baked  # a keyframed part moved: a new shape
+            if posed or not np.array_equal(ctrl.clear_faces(), body.clear):  # or new glass
+                body.close()
                 self.bodies[k] = self._body(ctrl)
         for body, ctrl in zip(self.bodies, self.controllers, strict=True):
             body.move(ctrl.rotation, ctrl.translation)
@@ -74,8 +71,7 @@ class Neighbourhood:
                 seen = (*self.emitters, *self.reflected)
                 view = neighbour_view(index, self.bodies, far, self.view_height, seen)
                 ctrl.set_neighbour_view(view, render=False)
-        self.last_seconds = time.perf_counter() - start
-        if render and self.controllers:
+        if render:
             self.controllers[0].plotter.render()
         return changes
 

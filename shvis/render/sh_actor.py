@@ -308,8 +308,7 @@ class SHMeshController:
 
     def _lamps_in_object_frame(self) -> list[tuple[NearLight, np.ndarray]]:
         """Each lamp moved into the object frame, and the mesh centre it is seen from."""
-        matrix = self.actor.GetUserMatrix() if getattr(self, "actor", None) else None
-        shift = pv.array_from_vtkmatrix(matrix)[:3, 3] if matrix is not None else np.zeros(3)
+        shift = self.translation
         low, high = self.baked.bounds[0::2], self.baked.bounds[1::2]
         centre = 0.5 * (np.asarray(low) + np.asarray(high))
         to_object = self._rotation.T
@@ -541,9 +540,7 @@ class SHMeshController:
         """The CPU reference's mirror layer, object frame (the camera as it is now)."""
         if not self._materials:
             return None
-        matrix = self.actor.GetUserMatrix()
-        shift = pv.array_from_vtkmatrix(matrix)[:3, 3] if matrix is not None else np.zeros(3)
-        eye = self._rotation.T @ (np.asarray(self.plotter.camera.position) - shift)
+        eye = self._rotation.T @ (np.asarray(self.plotter.camera.position) - self.translation)
         near = None
         if self._neighbour_view is not None:
             near = neighbour_layers(self._neighbour_view, self._rotation.T)
@@ -612,11 +609,6 @@ class SHMeshController:
         self._apply_uniforms()
         if render:
             self.plotter.render()
-
-    @property
-    def visible(self) -> bool:
-        """Whether the mesh is drawn (GPU or CPU picture, whichever the mode shows)."""
-        return self._visible
 
     def set_visible(self, on: bool, render: bool = True) -> None:
         """Show or hide the mesh; it stays hidden through every later change."""
@@ -966,10 +958,11 @@ class SHMeshController:
             errors = self.errors()
             self.error_top = error_scale_top(errors)
             return np.round(255 * error_colors(errors, self.error_top)).astype(np.uint8)
-        colors = self.cpu_colors()
+        lit, state = self.object_light(), self.shown.replace(mode="sh_ao")
+        colors = display_colors(self.baked, lit, state)  # what cpu_colors() shows
         if not self.has_glass:
             return colors
-        alpha = display_opacity(self.object_light(), self.baked, self.shown.replace(mode="sh_ao"))
+        alpha = display_opacity(lit, self.baked, state)
         return np.column_stack([colors, np.round(255 * alpha).astype(np.uint8)])
 
     def clear_faces(self) -> np.ndarray:

@@ -7,7 +7,7 @@ import pyvista as pv
 from shvis.app.model import MeshEntry
 from shvis.bake import bake, prepare_mesh
 from shvis.lighting.environment import Environment
-from tests.app.test_workbench import display_point, view_pixels
+from tests.app.test_workbench import display_point, middle_drag, view_pixels
 
 
 def facing(ctrl, direction):
@@ -66,17 +66,8 @@ def test_a_middle_drag_of_the_ball_towards_the_blob_changes_it_more(two_meshes):
     win.plotter.render()
     at = display_point(win, (1.8, 0.0, 0.0))
     towards = display_point(win, origin)
-    win.interaction.set_mode("object")
-    try:
-        iren = win.interaction.iren
-        iren.SetEventPosition(*at)
-        iren.InvokeEvent("MiddleButtonPressEvent")
-        step = ((towards[0] - at[0]) // 3, (towards[1] - at[1]) // 3)
-        iren.SetEventPosition(at[0] + step[0], at[1] + step[1])  # a third of the way in
-        iren.InvokeEvent("MouseMoveEvent")
-        iren.InvokeEvent("MiddleButtonReleaseEvent")
-    finally:
-        win.interaction.set_mode("camera")
+    third = (at[0] + (towards[0] - at[0]) // 3, at[1] + (towards[1] - at[1]) // 3)
+    middle_drag(win, at, third)  # a third of the way in
     moved = win.model.meshes[1].translation
     assert np.linalg.norm(moved - origin) < 1.6  # the model knows where it went
     np.testing.assert_allclose(ball.translation, moved)
@@ -92,16 +83,7 @@ def test_dragging_the_lamps_sphere_moves_the_lamp(window):
     win.plotter.reset_camera()
     win.plotter.render()
     at = display_point(win, start)
-    win.interaction.set_mode("object")
-    try:
-        iren = win.interaction.iren
-        iren.SetEventPosition(*at)
-        iren.InvokeEvent("MiddleButtonPressEvent")
-        iren.SetEventPosition(at[0] - 60, at[1])
-        iren.InvokeEvent("MouseMoveEvent")
-        iren.InvokeEvent("MiddleButtonReleaseEvent")
-    finally:
-        win.interaction.set_mode("camera")
+    middle_drag(win, at, (at[0] - 60, at[1]))
     moved = win.model.lamps[0].position
     assert np.linalg.norm(moved - start) > 0.1
     assert win.view.meshes[0].lamps[0].position[0] == pytest.approx(moved[0])  # lit there

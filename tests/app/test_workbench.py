@@ -259,6 +259,20 @@ def drag(win, start, dx=40):
     iren.InvokeEvent("LeftButtonReleaseEvent")
 
 
+def middle_drag(win, start, end):
+    """Press the middle button at ``start`` in *Move object* mode, move to ``end``, release."""
+    win.interaction.set_mode("object")
+    try:
+        iren = win.interaction.iren
+        iren.SetEventPosition(*start)
+        iren.InvokeEvent("MiddleButtonPressEvent")
+        iren.SetEventPosition(*end)
+        iren.InvokeEvent("MouseMoveEvent")
+        iren.InvokeEvent("MiddleButtonReleaseEvent")
+    finally:
+        win.interaction.set_mode("camera")
+
+
 def test_move_object_turns_the_selected_mesh_only(window, small_baked):
     import pyvista as pv
 
@@ -292,16 +306,7 @@ def test_a_middle_drag_moves_the_object_and_later_light_changes_keep_it_there(wi
     win = window
     win.plotter.render()
     at = display_point(win, win.model.meshes[0].baked.center)
-    win.interaction.set_mode("object")
-    try:
-        iren = win.interaction.iren
-        iren.SetEventPosition(*at)
-        iren.InvokeEvent("MiddleButtonPressEvent")
-        iren.SetEventPosition(at[0] + 40, at[1])
-        iren.InvokeEvent("MouseMoveEvent")
-        iren.InvokeEvent("MiddleButtonReleaseEvent")
-    finally:
-        win.interaction.set_mode("camera")
+    middle_drag(win, at, (at[0] + 40, at[1]))
     actor = win.view.meshes[0].actor
     moved = pv.array_from_vtkmatrix(actor.GetMatrix())[:3, 3]
     assert np.linalg.norm(moved) > 0.05

@@ -137,3 +137,23 @@ def test_a_glass_neighbour_is_seen_through(plotter, spheres):
     assert shaded < 0.9 * alone
     assert facing_irradiance(target, np.array([1.0, 0, 0])) == pytest.approx(alone, rel=1e-6)
     hood.close()
+
+
+def test_a_posed_part_is_seen_in_its_new_shape(plotter, spheres):
+    """A box whose lid opens: a small sphere above it sees a different box below."""
+    from shvis.bake.keyframes import bake_keyframes, hinged_box
+
+    box, hinge = hinged_box(resolution=8)
+    lid = bake_keyframes(box, 1, hinge, [0, 90], lmax=LMAX, mode="unshadowed")
+    boxed = add_sh_mesh(plotter, lid.at(0), uniform_sky(), keyframes=lid, albedo=(0, 0, 0))
+    top = np.asarray(box.points)[:, 1].max()
+    probe = add_sh_mesh(plotter, sphere(0.05), uniform_sky())
+    probe.set_translation([*np.asarray(box.center)[[0]], top + 0.3, box.center[2]])
+    hood = Neighbourhood([probe, boxed])
+    hood.update(render=False)
+    closed = facing_irradiance(probe, np.array([0.0, -1.0, 0.0]))
+    boxed.set_pose(90.0, render=False)
+    hood.update(render=False)
+    opened = facing_irradiance(probe, np.array([0.0, -1.0, 0.0]))
+    assert opened != pytest.approx(closed, rel=0.01)  # the lid's new place is in its view
+    hood.close()
