@@ -7,6 +7,7 @@ from shvis.lighting import synthetic as S
 from shvis.lighting.local import SphereLight, distance_weights
 from shvis.render.scene import set_view
 from shvis.render.sh_actor import add_sh_mesh
+from shvis.sh import rotate
 from shvis.sh.euler import axis_rotation
 from tests.render.conftest import gpu_matches_cpu, image_diff, shot
 
@@ -81,4 +82,7 @@ def test_a_window_lamp_on_the_gpu_equals_the_cpu_and_turns_with_its_mesh(plotter
     ctrl.set_rotation(turn)
     (turned,) = ctrl.local_lightings()
     np.testing.assert_allclose(turned.position, turn.T @ window.position, atol=1e-12)
+    # what the turned blob sees is the world's view of the window turned by R^T (SH rotation)
+    world = window.sh_at((turn @ turned.origin)[None], 4)[0]
+    np.testing.assert_allclose(turned.sh, rotate(world, turn.T), atol=1e-9)
     gpu_matches_cpu(plotter, ctrl)
