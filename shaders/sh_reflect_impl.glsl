@@ -5,7 +5,7 @@
 // transmission t; v the unit direction to the eye (object frame, from the inverse of
 // MCVCMatrix), F = s (F0 + (1 - F0) (1 - n . v)^5), opacity a = 1 - (1 - F) t and
 // exitant = (F L_env(reflect(-v, n)) + (1 - F)(1 - t) diffuse) / a. Picture modes only.
-  if (shvisKind != 1 && shvisSigned == 0)
+  if (shvisKind != 1 && !shvisSigned)
   {
     vec3 shvisN = normalize(vec3(shvisT[${slot}], shvisT[${slot} + 1], shvisT[${slot} + 2]));
     vec3 shvisEye = (inverse(MCVCMatrix) * vec4(0.0, 0.0, 0.0, 1.0)).xyz;

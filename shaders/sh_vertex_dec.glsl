@@ -9,15 +9,20 @@
 //                              per coefficient, RGB interleaved, linear radiance
 //   float shvisZonal[lmax+1]   (1/pi) sqrt(4 pi/(2l+1)) z_l: clamped-cosine band weights
 //                              of the unshadowed transfer along the bent normal
-//   int   shvisKind            0: T . L' (sh, sh_ao, band, coeff), 1: AO grey, 2: bent
-//   int   shvisSigned          1: band / coefficient view, shown with the diverging map
-//   float shvisAoExponent      k of AO^k (0: AO not applied)
+//   float shvisAoExponent      k of AO^k (applied where shvisAoPower is 2)
 //   float shvisScale           SH scale s
 //   vec3  shvisAlbedo          linear RGB albedo rho
-//   float shvisExposure, int shvisOperator, float shvisGamma, int shvisResponse: see
-//   tonemap.glsl; sampler2D shvisResponseTex (declared here): the response LUT;
+//   float shvisExposure, float shvisGamma: see tonemap.glsl; sampler2D shvisResponseTex
+//   (declared here): the response LUT;
 //   ${reflect_dec}: the environment texture of mirror parts (sh_reflect_dec.glsl) or empty
+// Compile-time constants (${variant}, shvis.render.variant.ShadingVariant: a display
+// state's branches, folded by the compiler instead of run masked on uniforms):
+//   int  shvisKind             0: T . L' (sh, sh_ao, band, coeff), 1: AO grey, 2: bent
+//   bool shvisSigned           band / coefficient view, shown with the diverging map
+//   int  shvisAoPower          what multiplies the radiance: 0 nothing, 1 AO, 2 AO^k
+//   int shvisOperator, bool shvisPowerGamma, bool shvisResponse: see tonemap.glsl
 //VTK::Color::Dec
+${variant}
 ${inputs}
 uniform sampler2D shvisResponseTex;
 ${reflect_dec}

@@ -25,7 +25,9 @@ ${blend}
 ${dot}
 ${local}
   }
-  float shvisAoFactor = shvisAoExponent > 0.0 ? pow(shvisAo, shvisAoExponent) : 1.0;
+  float shvisAoFactor = shvisAoPower == 0 ? 1.0
+    : shvisAoPower == 1 ? shvisAo
+    : pow(shvisAo, shvisAoExponent);
   vec3 shvisDirect = vec3(0.0);
 ${lights}
   vec3 shvisExitant = shvisScale * shvisAlbedo * (shvisRadiance * shvisAoFactor + shvisDirect);
@@ -33,8 +35,8 @@ ${lights}
 ${reflect}
   vec3 shvisDisplay = shvisKind == 1
     ? vec3(min(shvisAo, 1.0))
-    : shvisSigned == 1
+    : shvisSigned
     ? shvisDiverging(shvisExitant, shvisExposure)
-    : shvisTonemap(shvisExitant, shvisExposure, shvisOperator, shvisGamma, shvisResponse,
-                   shvisResponseTex);
+    : shvisTonemap(shvisExitant, shvisExposure, shvisOperator, shvisPowerGamma, shvisGamma,
+                   shvisResponse, shvisResponseTex);
   shvisColorVSOutput = vec4(shvisDisplay, shvisAlpha);

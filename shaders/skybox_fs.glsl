@@ -7,8 +7,9 @@
 // Uniforms (custom fragment uniforms, declared here):
 //   sampler2D actortexture       the lat-long map (VTK's name for an actor's texture)
 //   vec3 shvisSkyX, shvisSkyY, shvisSkyZ   the image axes in the world (columns of R)
-//   float shvisExposure, int shvisOperator, float shvisGamma, int shvisResponse,
-//   sampler2D shvisResponseTex   see tonemap.glsl
+//   float shvisExposure, float shvisGamma, sampler2D shvisResponseTex   see tonemap.glsl
+// Constants: ${tone_variant} declares shvisOperator, shvisPowerGamma and shvisResponse
+// (shvis.render.variant.ToneVariant).
 //VTK::System::Dec
 //VTK::Output::Dec
 in vec3 shvisDirWC;
@@ -17,10 +18,9 @@ uniform vec3 shvisSkyX;
 uniform vec3 shvisSkyY;
 uniform vec3 shvisSkyZ;
 uniform float shvisExposure;
-uniform int shvisOperator;
 uniform float shvisGamma;
-uniform int shvisResponse;
 uniform sampler2D shvisResponseTex;
+${tone_variant}
 ${tonemap}
 void main()
 {
@@ -30,6 +30,6 @@ void main()
   float u = atan(img.x, -img.z) / 6.283185307179586;
   u = u < 0.0 ? u + 1.0 : u;
   vec3 radiance = textureLod(actortexture, vec2(u, 1.0 - theta / 3.141592653589793), 0.0).rgb;
-  gl_FragData[0] = vec4(shvisTonemap(radiance, shvisExposure, shvisOperator, shvisGamma,
-                                          shvisResponse, shvisResponseTex), 1.0);
+  gl_FragData[0] = vec4(shvisTonemap(radiance, shvisExposure, shvisOperator, shvisPowerGamma,
+                                     shvisGamma, shvisResponse, shvisResponseTex), 1.0);
 }

@@ -2,11 +2,13 @@
 // and the skybox. Same formulas as shvis/lighting/tonemap.py (tested against it).
 //
 // Inserted as a library (no VTK:: tag of its own) by shvis.render.shaders, which fills
-// the LUT constants from shvis.lighting.tonemap. Arguments (uniforms of the includer):
+// the LUT constants from shvis.lighting.tonemap. Arguments: exposureStops and gammaValue
+// are uniforms of the includer; op, powerGamma and response are its compile-time
+// constants (shvis.render.variant), so the branches on them fold away:
 //   exposureStops  exposure in stops (x * 2^stops)
 //   op             0 linear (clamp), 1 Reinhard x/(1+x), 2 filmic (Narkowicz ACES fit)
-//   gammaValue     <= 0: sRGB encoding; > 0: power law x^(1/gamma)
-//   response       1: the camera response LUT replaces operator and encoding
+//   powerGamma     false: sRGB encoding; true: power law x^(1/gammaValue)
+//   response       true: the camera response LUT replaces operator and encoding
 //   lut            ${lut_size} x 1 float RGB texture: entry i holds the curve's display
 //                  value at log2 x = ${lut_lo} + i (${lut_hi} - ${lut_lo}) / (${lut_size} - 1)
 
@@ -20,10 +22,10 @@ vec3 shvisToneCurve(vec3 x, int op)
   return clamp(x, 0.0, 1.0);
 }
 
-vec3 shvisEncode(vec3 y, float gammaValue)
+vec3 shvisEncode(vec3 y, bool powerGamma, float gammaValue)
 {
   y = clamp(y, 0.0, 1.0);
-  if (gammaValue > 0.0) { return pow(y, vec3(1.0 / gammaValue)); }
+  if (powerGamma) { return pow(y, vec3(1.0 / gammaValue)); }
   vec3 lo = 12.92 * y;
   vec3 hi = 1.055 * pow(y, vec3(1.0 / 2.4)) - 0.055;
   return mix(hi, lo, vec3(lessThanEqual(y, vec3(0.0031308))));
@@ -46,12 +48,12 @@ vec3 shvisResponseCurve(vec3 x, sampler2D lut)
               shvisLutChannel(lut, t.b, 2));
 }
 
-vec3 shvisTonemap(vec3 radiance, float exposureStops, int op, float gammaValue, int response,
-                  sampler2D lut)
+vec3 shvisTonemap(vec3 radiance, float exposureStops, int op, bool powerGamma,
+                  float gammaValue, bool response, sampler2D lut)
 {
   vec3 x = radiance * exp2(exposureStops);
-  if (response == 1) { return shvisResponseCurve(x, lut); }
-  return shvisEncode(shvisToneCurve(x, op), gammaValue);
+  if (response) { return shvisResponseCurve(x, lut); }
+  return shvisEncode(shvisToneCurve(x, op), powerGamma, gammaValue);
 }
 
 // Signed values (band and coefficient views): luminance x 2^stops in [-1, 1] to a

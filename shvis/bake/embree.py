@@ -60,18 +60,17 @@ class RayScene:
         count (a light at that distance); default: unbounded.
         """
         extra = {} if tfar is None else {"dists": np.ascontiguousarray(tfar, dtype=np.float32)}
-        hit = self._scene.run(
-            np.ascontiguousarray(origins, dtype=np.float32),
-            np.ascontiguousarray(dirs, dtype=np.float32),
-            query="OCCLUDED",
-            **extra,
-        )
+        hit = self._scene.run(_rows(origins), _rows(dirs), query="OCCLUDED", **extra)
         return np.asarray(hit) != -1
 
     def intersect(self, origins: np.ndarray, dirs: np.ndarray) -> dict[str, np.ndarray]:
         """First hits: ``primID`` (-1: miss), barycentrics ``u, v``, ``tfar``, geometric ``Ng``."""
-        return self._scene.run(
-            np.ascontiguousarray(origins, dtype=np.float32),
-            np.ascontiguousarray(dirs, dtype=np.float32),
-            output=1,
-        )
+        return self._scene.run(_rows(origins), _rows(dirs), output=1)
+
+
+def _rows(vectors: np.ndarray) -> np.ndarray:
+    """(N, 3) float32 as embreex reads it: any strides (its loop indexes the buffer)."""
+    vectors = np.asarray(vectors, dtype=np.float32)
+    if vectors.ndim != 2 or vectors.shape[1] != 3:
+        raise ValueError(f"expected (N, 3) vectors, got shape {vectors.shape}")
+    return vectors

@@ -284,14 +284,24 @@ class RayPlan:
         return idx, origins, dirs
 
     def turned(self, idx: np.ndarray, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Origins (C, 3) and the pattern turned by ``frames`` (C, 3, 3) of ``idx``, float32."""
-        frames = frames.astype(np.float32)
-        dirs = np.empty((len(idx), self.n_rays, 3), np.float32)  # w_k = R_v d_k
-        for i in range(3):  # three (C x 3) . (3 x R) products beat one batched 3 x 3 one
-            dirs[:, :, i] = frames[:, i, :] @ self.pattern.T
+        """Origins (C, 3) and the pattern turned by ``frames`` (C, 3, 3) of ``idx``, float32.
+
+        The directions ``w_k = R_v d_k`` come as a (C, R, 3) view of a component-major
+        (3, C, R) block: one (3C x 3) . (3 x R) product fills it, and ``reshape(-1, 3)``
+        stays a view (Embree's loop reads the strides as they are).
+        """
+        c = len(idx)
+        rows = frames.astype(np.float32).transpose(1, 0, 2).reshape(3 * c, 3)
+        dirs = (rows @ self.pattern.T).reshape(3, c, self.n_rays).transpose(1, 2, 0)
         n = self.normals[idx]
         origins = (self.points[idx] + self.settings.offset * self.diag * n).astype(np.float32)
         return origins, dirs
+
+    def ray_origins(self, origins: np.ndarray) -> np.ndarray:
+        """Each of the chunk's origins (C, 3) once per ray: (C R, 3), laid out as the dirs."""
+        block = np.empty((3, len(origins), self.n_rays), np.float32)
+        block[:] = origins.T[:, :, None]
+        return block.transpose(1, 2, 0).reshape(-1, 3)
 
 
 def vertex_rays(mesh: pv.PolyData, vertex: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -383,11 +393,14 @@ def trace_transfer(
     want_hits = settings.mode == "interreflected"
     want_basis = settings.mode != "unshadowed+ao"
 
-    # the basis once, on the local pattern, beside the pattern itself (for bent normals)
-    columns = [plan.pattern.astype(np.float64)]
+    # the basis once, on the local pattern, then a column of ones (the count of free rays:
+    # AO) and the pattern itself (for bent normals)
+    columns = [np.ones((n_rays, 1)), plan.pattern.astype(np.float64)]
     if want_basis:
         columns.insert(0, eval_basis(plan.pattern.astype(np.float64), settings.lmax))
-    local_table = np.ascontiguousarray(np.concatenate(columns, axis=1))  # (R, n + 3)
+    # float64 although the transfer is stored in float32: a float32 product rounds
+    # differently with the chunk size (BLAS blocking), and a bake must not depend on it
+    local_table = np.ascontiguousarray(np.concatenate(columns, axis=1))  # (R, n + 4)
 
     def work(start: int) -> tuple[int, _Chunk]:
         idx = plan.indices(start)
@@ -396,12 +409,7 @@ def trace_transfer(
         start_at, dirs = plan.turned(idx, frames)
         n = normals[idx]
         flat = dirs.reshape(-1, 3)
-        # each origin once per ray, one coordinate at a time: a broadcast copy of 3-vectors
-        # is 6x slower, np.repeat holds the GIL
-        origins = np.empty_like(dirs)
-        for i in range(3):
-            origins[:, :, i] = start_at[:, i, None]
-        origins = origins.reshape(-1, 3)
+        origins = plan.ray_origins(start_at)
         hits = None
         if want_hits:
             res = scene.intersect(origins, flat)
@@ -421,12 +429,12 @@ def trace_transfer(
         else:
             blocked = scene.occluded(origins, flat)
         visible = (~blocked).reshape(len(idx), n_rays)
-        ao = np.count_nonzero(visible, axis=1) / n_rays
-        local = visible.astype(np.float64) @ local_table  # (C, n + 3): sums in the local frame
+        local = visible.astype(np.float64) @ local_table  # (C, n + 4): sums in the local frame
+        ao = local[:, -4] / n_rays  # the column of ones: the count of free rays
         bent = np.einsum("cij,cj->ci", frames, local[:, -3:])
         transfer = None
         if want_basis:  # float32 as stored: half the memory of a 2M-vertex bake's parts
-            transfer = (rotate_zyz(local[:, :-3], alpha, beta, gamma) / n_rays).astype(np.float32)
+            transfer = (rotate_zyz(local[:, :-4], alpha, beta, gamma) / n_rays).astype(np.float32)
         norm = np.linalg.norm(bent, axis=1)
         bent = np.where(norm[:, None] > 1e-12, bent / np.maximum(norm, 1e-300)[:, None], n)
         dead = np.linalg.norm(n, axis=1) < 0.5

@@ -27,30 +27,35 @@ from shvis.bench.common import loglog_slope, new_figure, save_figure, time_stats
 class BareEmbree:
     """embreex alone on the bake's very rays, made once before any clock starts.
 
-    Every chunk's rays come from the bake's :class:`RayPlan` (same pattern, frames, origins
-    and chunks as ``bake(mesh, 4, "shadowed", rays)``); :meth:`trace` traces the chunks on
-    ``threads`` threads as the bake's workers do.
+    Every chunk's rays come from the bake's :class:`RayPlan` (same pattern, frames, origins,
+    chunks and memory layout as ``bake(mesh, 4, "shadowed", rays)``). :meth:`trace` does
+    what a bare embreex user must do for them -- build the scene from the mesh's arrays,
+    then trace the chunks on ``threads`` threads as the bake's workers do -- and times the
+    tracing alone as well (the scene-building share of the bake is then visible).
     """
 
     def __init__(self, mesh, rays: int) -> None:
-        self.scene = RayScene(np.asarray(mesh.points), np.asarray(mesh.regular_faces))
+        self.points = np.asarray(mesh.points)
+        self.faces = np.asarray(mesh.regular_faces)
         plan = RayPlan.of_mesh(mesh, BakeSettings(lmax=4, mode="shadowed", rays=rays))
         self.parts = []
         for start in plan.starts():
             _, origins, dirs = plan.rays(start)
-            self.parts.append((np.repeat(origins, plan.n_rays, axis=0), dirs.reshape(-1, 3)))
-        self.scene.occluded(self.parts[0][0][:10], self.parts[0][1][:10])  # builds the BVH
+            self.parts.append((plan.ray_origins(origins), dirs.reshape(-1, 3)))
 
-    def trace(self, threads: int) -> float:
-        """Seconds to trace every chunk on ``threads`` threads."""
+    def trace(self, threads: int) -> tuple[float, float]:
+        """Seconds of (scene build + tracing, tracing alone) of every chunk on ``threads``."""
         start = time.perf_counter()
-        with ThreadPoolExecutor(threads) as pool:
-            list(pool.map(lambda p: self.scene.occluded(*p), self.parts))
-        return time.perf_counter() - start
-
-    def close(self) -> None:
-        """Release the Embree scene."""
-        self.scene.close()
+        scene = RayScene(self.points, self.faces)
+        scene.occluded(self.parts[0][0][:1], self.parts[0][1][:1])  # builds the BVH
+        built = time.perf_counter()
+        try:
+            with ThreadPoolExecutor(threads) as pool:
+                list(pool.map(lambda p: scene.occluded(*p), self.parts))
+        finally:
+            scene.close()
+        end = time.perf_counter()
+        return end - start, end - built
 
 
 def _stats(times: list[float]) -> dict[str, float]:
@@ -72,30 +77,32 @@ def bench_rates(quick: bool) -> dict:
     cores = os.cpu_count() or 1
     bare = BareEmbree(mesh, rays)
     rows = []
-    try:
-        # one worker, one per core (the default), and two per core
-        for threads in sorted({1, cores, default_threads(), 2 * cores}):
-            bake_times, bare_times = [], []
-            for _ in range(repeat):
-                start = time.perf_counter()
-                bake(mesh, lmax=4, mode="shadowed", rays=rays, threads=threads)
-                bake_times.append(time.perf_counter() - start)
-                bare_times.append(bare.trace(threads))
-            total = mesh.n_points * rays
-            rows.append(
-                {
-                    "threads": threads,
-                    "bake_seconds": _stats(bake_times),
-                    "bare_seconds": _stats(bare_times),
-                    "bake_rays_per_s": total / min(bake_times),
-                    "bare_rays_per_s": total / min(bare_times),
-                    # same rays, same threads, best of each
-                    "fraction_of_bare": min(bare_times) / min(bake_times),
-                    "pair_fractions": [b / k for b, k in zip(bare_times, bake_times, strict=True)],
-                }
-            )
-    finally:
-        bare.close()
+    # one worker, one per core (the default), and two per core
+    for threads in sorted({1, cores, default_threads(), 2 * cores}):
+        bake_times, bare_times, trace_times = [], [], []
+        for _ in range(repeat):
+            start = time.perf_counter()
+            bake(mesh, lmax=4, mode="shadowed", rays=rays, threads=threads)
+            bake_times.append(time.perf_counter() - start)
+            whole, tracing = bare.trace(threads)
+            bare_times.append(whole)
+            trace_times.append(tracing)
+        total = mesh.n_points * rays
+        rows.append(
+            {
+                "threads": threads,
+                "bake_seconds": _stats(bake_times),
+                "bare_seconds": _stats(bare_times),
+                "trace_seconds": _stats(trace_times),
+                "bake_rays_per_s": total / min(bake_times),
+                "bare_rays_per_s": total / min(bare_times),
+                # same rays, same threads, the same work (scene + tracing), best of each
+                "fraction_of_bare": min(bare_times) / min(bake_times),
+                "pair_fractions": [b / k for b, k in zip(bare_times, bake_times, strict=True)],
+                # against the tracing alone: what the scene build and the SH work cost
+                "fraction_of_tracing": min(trace_times) / min(bake_times),
+            }
+        )
     unshadowed = _bake_stats(mesh, repeat, lmax=8, mode="unshadowed")
     default = next(r for r in rows if r["threads"] == default_threads())
     return {
@@ -198,7 +205,7 @@ def _charts(results: dict, out_dir: Path) -> list[Path]:
     x = np.arange(len(r["rows"]))
     for shift, key, label in (
         (-0.2, "bake_seconds", "shvis bake (everything)"),
-        (0.2, "bare_seconds", "bare embreex, the same rays"),
+        (0.2, "bare_seconds", "bare embreex: scene + the same rays"),
     ):
         total = r["vertices"] * r["rays"] / 1e6
         best = np.array([total / row[key]["min"] for row in r["rows"]])

@@ -31,10 +31,8 @@ from shvis.sh.sampling import random_rotation
 SIZE = (1024, 768)
 
 
-def frame_stats(plotter, frames: int) -> dict[str, float]:
-    """Seconds per frame over ``frames`` renders with a slowly turning camera (min/median/max)."""
-    plotter.render()
-    plotter.screenshot()  # first render: shader compile, uploads
+def frame_times_of(plotter, frames: int) -> list[float]:
+    """Seconds of each of ``frames`` renders with a slowly turning camera."""
     times = []
     for _ in range(frames):
         plotter.camera.Azimuth(2.0)
@@ -42,22 +40,50 @@ def frame_stats(plotter, frames: int) -> dict[str, float]:
         plotter.ren_win.Render()
         plotter.ren_win.WaitForCompletion()
         times.append(time.perf_counter() - start)
+    return times
+
+
+def frame_stats(plotter, frames: int) -> dict[str, float]:
+    """Seconds per frame over ``frames`` renders after a first one (min/median/max)."""
+    plotter.render()
+    plotter.screenshot()  # first render: shader compile, uploads
+    return _summary(frame_times_of(plotter, frames))
+
+
+def _summary(times: list[float]) -> dict[str, float]:
     return {"min": min(times), "median": float(np.median(times)), "max": max(times)}
 
 
-def frame_times(mesh, baked_by_lmax: dict, light, frames: int, multisamples: int) -> dict:
-    """Plain PyVista shading vs SH shading of the same mesh, per lmax (frame stats)."""
+def frame_times(
+    mesh, baked_by_lmax: dict, light, frames: int, multisamples: int, rounds: int = 3
+) -> dict:
+    """Plain PyVista shading vs SH shading of the same mesh, per lmax (frame stats).
+
+    Every case's plotter is made first (shaders compiled, data uploaded by a first
+    render); then ``rounds`` rounds each render ``frames`` frames of every case in turn,
+    so a slow spell of a shared machine hits all cases alike. Stats over all frames.
+    """
+    plotters = {}
     plain = offscreen_plotter(SIZE, multisamples)
     plain.add_mesh(mesh, color="white", smooth_shading=True)
     set_view(plain, mesh, "iso")
-    out = {"plain": frame_stats(plain, frames)}
-    plain.close()
+    plotters["plain"] = plain
+    out = {}
     for lmax, baked in baked_by_lmax.items():
         p = offscreen_plotter(SIZE, multisamples)
         ctrl = add_sh_mesh(p, baked, light[: (lmax + 1) ** 2], exposure=-3.0)
         set_view(p, baked, "iso")
-        out[f"sh_l{lmax}"] = frame_stats(p, frames)
+        plotters[f"sh_l{lmax}"] = p
         out[f"path_l{lmax}"] = ctrl.path
+    times: dict[str, list[float]] = {key: [] for key in plotters}
+    for p in plotters.values():
+        p.render()
+        p.screenshot()  # first render: shader compile, uploads
+    for _ in range(rounds):
+        for key, p in plotters.items():
+            times[key] += frame_times_of(p, frames)
+    for key, p in plotters.items():
+        out[key] = _summary(times[key])
         p.close()
     return out
 
@@ -85,7 +111,7 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     out_dir = Path(out_dir)
     sizes = [20_000, 200_000] if quick else [20_000, 200_000, 1_000_000]
     lmaxes = [2, 4] if quick else [2, 4, 6, 10]
-    frames = 3 if quick else 7
+    frames = 3 if quick else 5  # per round (frame_times: 3 rounds)
     light = S.sun_sky().to_environment(512).project(max(lmaxes))
     results: dict = {"size": list(SIZE), "frames": frames, "meshes": {}, "quick": quick}
     upload = None

@@ -243,8 +243,9 @@ def _bake(d: dict, rel: str) -> list[str]:
         f"{r['vertices']:,} vertices, {r['rays']} {r.get('scheme', 'stratified')} rays, lmax 4, "
         "shadowed transfer + AO + bent "
         f"normals in one pass, {r['repeat']} runs each, bake and bare alternating (min / median / "
-        "max); bare embreex traces the bake's very rays (same origins, directions, chunks and "
-        "threads):",
+        "max); bare embreex builds the scene from the mesh's arrays and traces the bake's very "
+        "rays (same origins, directions, chunks, layout and threads) — the same work; the "
+        "last column sets the bake against the tracing alone (scene built before the clock):",
         "",
     ]
     rows = []
@@ -258,6 +259,9 @@ def _bake(d: dict, rel: str) -> list[str]:
                 f"{sig(row['bake_rays_per_s'] / 1e6)} / {sig(row['bare_rays_per_s'] / 1e6)}",
                 pct(row["fraction_of_bare"]),
                 " / ".join(pct(f) for f in row.get("pair_fractions", [])) or "—",
+                f"{stats(row['trace_seconds'], secs)}: {pct(row['fraction_of_tracing'])}"
+                if "trace_seconds" in row
+                else "—",
             ]
         )
     out += table(
@@ -268,6 +272,7 @@ def _bake(d: dict, rel: str) -> list[str]:
             "M rays/s bake / bare (best)",
             "bare best / bake best",
             "each run's pair (bake, then bare)",
+            "tracing alone: best / bake best",
         ],
         rows,
     )

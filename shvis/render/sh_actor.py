@@ -7,9 +7,11 @@ read as a ``mat4`` renders garbage silently) or a float texture above lmax 6, ad
 shader replacements of ``shaders/`` and returns an :class:`SHMeshController`.
 
 The controller shows one :class:`~shvis.bake.display.DisplayState`, applied whole by
-:meth:`SHMeshController.update`; every field except ``lmax`` is a uniform (no recompile).
-An lmax change builds the program for the new coefficient count and then applies the
-same state, so nothing else changes with it.
+:meth:`SHMeshController.update`. Every number in it is a uniform (no recompile); the
+branches it takes -- mode kind, signed view, AO on, tone operator, encoding, response --
+are compiled in as constants (:mod:`shvis.render.variant`), one program per variant,
+kept by VTK's shader cache. An lmax change builds the program for the new coefficient
+count and then applies the same state, so nothing else changes with it.
 
 Lights taken out of the map (:class:`~shvis.lighting.DirectionalLight`, world frame) add
 their shadowed direct term (``shaders/sh_lights_impl.glsl``): one cosine-visibility slot
@@ -54,7 +56,7 @@ from vtkmodules.vtkCommonDataModel import vtkDataObject
 from vtkmodules.vtkRenderingCore import vtkActor, vtkTexture
 from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLPolyDataMapper
 
-from shvis.bake.display import CPU_KINDS, KIND_IDS, DisplayState, coefficient_mask
+from shvis.bake.display import CPU_KINDS, DisplayState, coefficient_mask
 from shvis.bake.keyframes import KeyframeBake
 from shvis.bake.light_visibility import LightShadows
 from shvis.bake.reference import ReferenceIrradiance
@@ -75,7 +77,6 @@ from shvis.lighting.lights import DirectionalLight
 from shvis.lighting.local import LocalLighting, NearLight, RectLight, local_lighting
 from shvis.lighting.reflection import Material, part_materials
 from shvis.lighting.tonemap import (
-    OPERATOR_IDS,
     RESPONSE_LUT_SIZE,
     SRGB,
     CameraResponse,
@@ -92,6 +93,7 @@ from shvis.render.shaders import (
     tonemap_library,
 )
 from shvis.render.textures import float_texture, latlong_texture
+from shvis.render.variant import ShadingVariant, shading_variant
 from shvis.sh import rotate, rotation_blocks
 from shvis.sh.conventions import check_coeffs, check_rotation, lmax_of
 from shvis.sh.zonal import clamped_cosine_zh
@@ -213,11 +215,13 @@ def response_lut_rows(response: CameraResponse | None) -> np.ndarray:
 
 
 def tonemap_uniforms(uniforms, state: DisplayState) -> None:
-    """Set the tonemap uniforms of ``shaders/tonemap.glsl`` for ``state``."""
+    """Set the tonemap uniforms of ``shaders/tonemap.glsl`` for ``state``.
+
+    The numbers only: the operator, the encoding and the response are constants of the
+    program (:func:`shvis.render.variant.tone_variant`).
+    """
     uniforms.SetUniformf("shvisExposure", state.exposure)
-    uniforms.SetUniformi("shvisOperator", OPERATOR_IDS[state.operator])
-    uniforms.SetUniformf("shvisGamma", -1.0 if state.gamma == SRGB else float(state.gamma))
-    uniforms.SetUniformi("shvisResponse", 0 if state.response is None else 1)
+    uniforms.SetUniformf("shvisGamma", 1.0 if state.gamma == SRGB else float(state.gamma))
 
 
 class ResponseTexture:
@@ -789,18 +793,13 @@ class SHMeshController:
             # peeling draws nothing into a multisampled window (Qt's): it must be off
             self.plotter.render_window.SetMultiSamples(0)
         sp = actor.GetShaderProperty()
-        sp.AddVertexShaderReplacement(
-            "//VTK::Color::Dec",
-            True,
-            render_shader(
-                "sh_vertex_dec.glsl",
-                inputs=inputs,
-                tonemap=tonemap_library(),
-                lmax=str(lmax),
-                reflect_dec=render_shader("sh_reflect_dec.glsl") if self._materials else "",
-            ),
-            False,
-        )
+        self._vertex_dec = {
+            "inputs": inputs,
+            "tonemap": tonemap_library(),
+            "lmax": str(lmax),
+            "reflect_dec": render_shader("sh_reflect_dec.glsl") if self._materials else "",
+        }
+        self._variant = None  # compiled in by _apply_uniforms (_show_variant)
         sp.AddVertexShaderReplacement(
             "//VTK::Color::Impl",
             True,
@@ -848,8 +847,7 @@ class SHMeshController:
         local = self.local_light() * coefficient_mask(parsed, lmax)[:, None]
         u.SetUniform1fv("shvisLight", 3 * self.n, local.astype(np.float32).ravel().tolist())
         u.SetUniform1fv("shvisZonal", lmax + 1, _bent_band_weights(lmax).tolist())
-        u.SetUniformi("shvisKind", KIND_IDS[parsed.shader_kind])
-        u.SetUniformi("shvisSigned", int(parsed.signed))
+        self._show_variant(shading_variant(state))
         u.SetUniformf("shvisAoExponent", state.ao_factor_exponent())
         u.SetUniformf("shvisScale", state.sh_scale)
         u.SetUniform3f("shvisAlbedo", list(state.albedo))
@@ -882,6 +880,25 @@ class SHMeshController:
             u.SetUniformi("shvisDirectOn", int(parsed.with_lights))
         self.response.show(state.response)
         self._show_cpu(parsed.kind in CPU_KINDS)
+
+    def _show_variant(self, variant: ShadingVariant) -> None:
+        """Compile ``variant``'s constants into the program (only when it is another one)."""
+        if variant == self._variant:
+            return
+        sp = self.actor.GetShaderProperty()
+        sp.ClearVertexShaderReplacement("//VTK::Color::Dec", True)
+        sp.AddVertexShaderReplacement(
+            "//VTK::Color::Dec",
+            True,
+            render_shader("sh_vertex_dec.glsl", variant=variant.glsl(), **self._vertex_dec),
+            False,
+        )
+        self._variant = variant
+
+    @property
+    def variant(self) -> ShadingVariant:
+        """The branches compiled into the shown program (:mod:`shvis.render.variant`)."""
+        return self._variant
 
     def _write_set(self, first: int, transfer, ao, bent) -> None:
         """Write one set of T, AO and bent normal into the slots from slot ``first``."""

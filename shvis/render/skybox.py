@@ -18,6 +18,7 @@ from shvis.lighting import Environment
 from shvis.render.sh_actor import ResponseTexture, tonemap_uniforms
 from shvis.render.shaders import render_shader, tonemap_library
 from shvis.render.textures import latlong_texture
+from shvis.render.variant import ToneVariant, tone_variant
 from shvis.sh.conventions import check_rotation
 
 #: Half-depth of the sky quad's bounds (see :class:`Skybox`).
@@ -69,8 +70,8 @@ class Skybox:
         sp.AddVertexShaderReplacement(
             "//VTK::PositionVC::Impl", True, render_shader("skybox_vs_impl.glsl"), False
         )
-        sp.SetFragmentShaderCode(render_shader("skybox_fs.glsl", tonemap=tonemap_library()))
         self._quad = quad
+        self._tone: ToneVariant | None = None
         self.set_orientation(env.orientation)  # uniforms first: see SHMeshController
         self.set_display(state or DisplayState())
         plotter.add_actor(self.actor, reset_camera=False, render=False)
@@ -84,5 +85,11 @@ class Skybox:
 
     def set_display(self, state: DisplayState) -> None:
         """Exposure, operator, encoding and response curve of ``state``, as the meshes'."""
+        tone = tone_variant(state)
+        if tone != self._tone:  # the branches are constants of the program
+            self.actor.GetShaderProperty().SetFragmentShaderCode(
+                render_shader("skybox_fs.glsl", tonemap=tonemap_library(), tone_variant=tone.glsl())
+            )
+            self._tone = tone
         tonemap_uniforms(self.actor.GetShaderProperty().GetFragmentCustomUniforms(), state)
         self.response.show(state.response)

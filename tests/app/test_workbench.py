@@ -7,6 +7,7 @@ from vtkmodules.vtkCommonCore import reference
 from shvis.app.model import MeshEntry
 from shvis.bake import bake
 from shvis.bake import generate as G
+from shvis.bake.display import KIND_IDS
 from shvis.bake.settings import BakeSettings
 from tests.app.conftest import grab_array
 
@@ -25,12 +26,6 @@ def uniform(ctrl, name):
     value = reference(0.0)
     assert ctrl.vertex_uniforms.GetUniformf(name, value)
     return float(value)
-
-
-def uniform_int(ctrl, name):
-    value = reference(0)
-    assert ctrl.vertex_uniforms.GetUniformi(name, value)
-    return int(value)
 
 
 def view_pixels(window):
@@ -61,7 +56,7 @@ def test_controls_update_uniforms_and_pixels(window, qtbot):
     window.mode_box.activated.emit(0)
     window.flush_panels()
     assert window.model.display.mode == "ao"
-    assert uniform_int(window.view.meshes[0], "shvisKind") == 1  # the AO grey
+    assert window.view.meshes[0].variant.kind == KIND_IDS["ao"]  # the AO grey
     assert window.panels["AO field"].ao_only.isChecked()
     window.model.set_selected(None)  # no yellow bounding box over the mesh
     ao = view_pixels(window)

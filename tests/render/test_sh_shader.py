@@ -230,9 +230,9 @@ def test_half_turn_of_the_environment_swaps_the_lit_sides(plotter):
     assert img[:, : w // 2].sum() > 2 * img[:, w // 2 :].sum()
 
 
-def test_uniform_changes_do_not_recompile(plotter, baked_blobs):
+def test_numbers_are_uniforms_and_branches_are_cached_program_variants(plotter, baked_blobs):
     baked = baked_blobs[4]
-    ctrl = add_sh_mesh(plotter, baked, SKY.to_environment(128).project(4))
+    ctrl = add_sh_mesh(plotter, baked, SKY.to_environment(128).project(4), ao_exponent=1.5)
     set_view(plotter, baked, "iso")
     seen = []
 
@@ -241,42 +241,52 @@ def test_uniform_changes_do_not_recompile(plotter, baked_blobs):
         seen.append((program.GetHandle(), program.GetVertexShader().GetSource()))
 
     ctrl.actor.GetMapper().AddObserver("UpdateShaderEvent", on_update)
-    shot(plotter)
 
     def program():
-        assert seen, "the mapper did not report its shader program"
+        before = len(seen)
+        shot(plotter)
+        assert len(seen) > before, "the mapper did not report its shader program"
         return seen[-1]
 
     first = program()
-    for kwargs in (
+    for kwargs in (  # numbers: the same program
         {"exposure": 2.0},
-        {"mode": "band:2"},
-        {"mode": "coeff:5"},
-        {"mode": "ao"},
-        {"mode": "bent"},
-        {"mode": "sh"},
-        {"operator": "filmic"},
-        {"gamma": 2.2},
-        {"gamma": "srgb"},
-        {"response": gamma_camera(2.2)},
-        {"response": None},
         {"sh_scale": 0.5},
-        {"ao_exponent": 1.0},
-        {"ao_exponent": "auto"},
+        {"ao_exponent": 2.5},
         {"albedo": (0.2, 0.5, 0.9)},
     ):
-        n_before = len(seen)
         ctrl.set_display(**kwargs)
-        assert len(seen) > n_before  # it did render
         assert program() == first, kwargs
     ctrl.set_rotation(axis_rotation("z", 0.4))
     assert program() == first
+    # branches: a program each, with the branch's constant compiled in
+    for kwargs, constant in (
+        ({"mode": "ao"}, "const int shvisKind = 1;"),
+        ({"mode": "bent"}, "const int shvisKind = 2;"),
+        ({"mode": "band:1"}, "const bool shvisSigned = true;"),
+        ({"mode": "sh_ao", "operator": "filmic"}, "const int shvisOperator = 2;"),
+        ({"gamma": 2.2}, "const bool shvisPowerGamma = true;"),
+        ({"response": gamma_camera(2.2)}, "const bool shvisResponse = true;"),
+        ({"response": None, "ao_exponent": 1.0}, "const int shvisAoPower = 1;"),
+    ):
+        ctrl.set_display(**kwargs)
+        shown = program()
+        assert shown[0] != first[0] and constant in shown[1], kwargs
+    band = ctrl.set_display(mode="band:1") or program()
+    ctrl.set_display(mode="band:2")  # another band: the coefficient mask, a uniform
+    assert program() == band
+    ctrl.set_display(gamma=1.8)  # another power: a number
+    assert program()[0] == band[0]
+    # back to the first state: VTK's cache hands back the program compiled first
+    ctrl.set_display(mode="sh_ao", operator="reinhard", gamma="srgb", ao_exponent=1.5)
+    assert program() == first
+    for name in ("shvisKind", "shvisSigned", "shvisOperator", "shvisResponse"):
+        assert f"uniform int {name};" not in first[1]  # no branch left on a uniform
     # the check can fail: a new replacement does rebuild the program
     ctrl.actor.GetShaderProperty().AddFragmentShaderReplacement(
         "//VTK::Light::Dec", True, "//VTK::Light::Dec\n// changed\n", False
     )
-    plotter.render()
-    assert program() != first
+    assert program()[0] != first[0]
 
 
 def test_display_modes_change_the_picture(plotter, baked_blobs):
