@@ -137,7 +137,13 @@ def test_rotated_local_sums_equal_the_basis_at_every_ray():
         scene = RayScene(plan.points, np.asarray(mesh.regular_faces))
         idx, origins, dirs = plan.rays(0)
         flat = dirs.reshape(-1, 3).astype(np.float64)
-        visible = ~scene.occluded(np.repeat(origins, plan.n_rays, axis=0), dirs.reshape(-1, 3))
+        repeated = np.repeat(origins, plan.n_rays, axis=0)
+        np.testing.assert_array_equal(plan.ray_origins(origins), repeated)
+        assert not dirs.reshape(-1, 3).flags.c_contiguous  # the bake's component-major view
+        visible = ~scene.occluded(repeated, np.ascontiguousarray(flat))
+        np.testing.assert_array_equal(  # Embree reads the strided view as the copy
+            visible, ~scene.occluded(plan.ray_origins(origins), dirs.reshape(-1, 3))
+        )
         scene.close()
         per_ray = eval_basis(flat, 6) * visible[:, None]
         expected = per_ray.reshape(len(idx), plan.n_rays, -1).mean(axis=1)
