@@ -29,6 +29,8 @@ from shvis.render.sh_actor import add_sh_mesh
 from shvis.sh.sampling import random_rotation
 
 SIZE = (1024, 768)
+#: Rounds of :func:`frame_times`: every case renders its frames once per round, in turn.
+ROUNDS = 5
 
 
 def frame_times_of(plotter, frames: int) -> list[float]:
@@ -55,7 +57,7 @@ def _summary(times: list[float]) -> dict[str, float]:
 
 
 def frame_times(
-    mesh, baked_by_lmax: dict, light, frames: int, multisamples: int, rounds: int = 3
+    mesh, baked_by_lmax: dict, light, frames: int, multisamples: int, rounds: int = ROUNDS
 ) -> dict:
     """Plain PyVista shading vs SH shading of the same mesh, per lmax (frame stats).
 
@@ -76,14 +78,18 @@ def frame_times(
         plotters[f"sh_l{lmax}"] = p
         out[f"path_l{lmax}"] = ctrl.path
     times: dict[str, list[float]] = {key: [] for key in plotters}
+    medians: dict[str, list[float]] = {key: [] for key in plotters}
     for p in plotters.values():
         p.render()
         p.screenshot()  # first render: shader compile, uploads
     for _ in range(rounds):
         for key, p in plotters.items():
-            times[key] += frame_times_of(p, frames)
+            frames_now = frame_times_of(p, frames)
+            times[key] += frames_now
+            medians[key].append(float(np.median(frames_now)))
     for key, p in plotters.items():
         out[key] = _summary(times[key])
+        out[key]["round_medians"] = medians[key]
         p.close()
     return out
 
@@ -111,9 +117,15 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     out_dir = Path(out_dir)
     sizes = [20_000, 200_000] if quick else [20_000, 200_000, 1_000_000]
     lmaxes = [2, 4] if quick else [2, 4, 6, 10]
-    frames = 3 if quick else 5  # per round (frame_times: 3 rounds)
+    frames = 3 if quick else 5  # per round
     light = S.sun_sky().to_environment(512).project(max(lmaxes))
-    results: dict = {"size": list(SIZE), "frames": frames, "meshes": {}, "quick": quick}
+    results: dict = {
+        "size": list(SIZE),
+        "frames": frames,
+        "rounds": ROUNDS,
+        "meshes": {},
+        "quick": quick,
+    }
     upload = None
     for n in sizes:
         mesh = G.blob(n, seed=0)
@@ -137,6 +149,13 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     )
     results["summary"] = {
         "ratio_sh_l4_to_plain_200k": r200["sh_l4"]["median"] / r200["plain"]["median"],
+        # the same ratio in each round (the cases' medians side by side in time)
+        "ratio_sh_l4_to_plain_200k_rounds": [
+            sh / plain
+            for sh, plain in zip(
+                r200["sh_l4"]["round_medians"], r200["plain"]["round_medians"], strict=True
+            )
+        ],
         "vertices_slope": results["vertices_slope"],
         "lmax_slope_200k": results["lmax_slope_200k"],
         "rotation_upload_ms": {k: v * 1e3 for k, v in (upload or {}).items()},

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import statistics
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
@@ -276,9 +277,16 @@ def _bake(d: dict, rel: str) -> list[str]:
         ],
         rows,
     )
+    default = next(row for row in r["rows"] if row["threads"] == r["default_threads"])
+    build = (
+        f" Building the Embree scene (bare embreex less its tracing, medians, default threads): "
+        f"{secs(default['bare_seconds']['median'] - default['trace_seconds']['median'])}."
+        if "trace_seconds" in default
+        else ""
+    )
     out += [
         f"Best bake rate against the best bare rate of any thread count: "
-        f"{pct(r['fraction_of_best_bare'])}. Unshadowed (closed form, no rays), lmax 8: "
+        f"{pct(r['fraction_of_best_bare'])}.{build} Unshadowed (closed form, no rays), lmax 8: "
         f"{stats(r['unshadowed_lmax8_seconds'], secs)}.",
         "",
     ]
@@ -370,8 +378,8 @@ def _render(d: dict, rel: str) -> list[str]:
             ]
         )
     out += [
-        f"Frame time at {w}×{h}, each frame waited for, no MSAA, median of {d['frames']} "
-        "frames (the mesh's path in brackets):",
+        f"Frame time at {w}×{h}, each frame waited for, no MSAA, median of {_frames_of(d)} "
+        "(the mesh's path in brackets):",
         "",
     ]
     out += table(header, rows)
@@ -381,6 +389,7 @@ def _render(d: dict, rel: str) -> list[str]:
     upload = s.get("rotation_upload_ms") or {}
     out += [
         f"200k vertices: SH l=4 / plain = {sig(s['ratio_sh_l4_to_plain_200k'])}×"
+        + _round_ratios(s.get("ratio_sh_l4_to_plain_200k_rounds"))
         + (
             f"; with 8× MSAA plain {ms(msaa['plain']['median'])}, SH l=4 "
             f"{ms(msaa['sh_l4']['median'])}"
@@ -634,6 +643,25 @@ def _memory(d: dict, rel: str) -> list[str]:
         rows,
     )
     return out + _charts(rel, ["memory.png"])
+
+
+def _round_ratios(ratios: list[float] | None) -> str:
+    """`` (per round: min / median / max)`` of a ratio measured in each round, or nothing."""
+    if not ratios:
+        return ""
+    values = {"min": min(ratios), "median": statistics.median(ratios), "max": max(ratios)}
+    return " (each round's medians: " + stats(values, lambda x: f"{sig(x)}×") + ")"
+
+
+def _frames_of(d: dict) -> str:
+    """How many frames a render case's median is of (older runs had no rounds)."""
+    rounds = d.get("rounds", 1)
+    if rounds == 1:
+        return f"{d['frames']} frames"
+    return (
+        f"{rounds * d['frames']} frames ({rounds} rounds of {d['frames']}, every case in turn "
+        "each round)"
+    )
 
 
 def _keyframes(d: dict, rel: str) -> list[str]:
