@@ -75,7 +75,7 @@ def test_every_gpu_mode_equals_its_cpu_formula(plotter, blob_bakes, bake_mode, m
     baked = blob_bakes[bake_mode]
     light = SKY.to_environment(256).project(4)
     ctrl = add_sh_mesh(plotter, baked, light, mode=mode, exposure=-3.0, sh_scale=1.7)
-    ctrl.set_display(albedo=(0.9, 0.6, 0.3))
+    ctrl.set_display(albedo=(0.9, 0.6, 0.3), ao_exponent=1.6)
     ctrl.set_rotation(axis_rotation("y", 0.7) @ axis_rotation("x", -0.4))
     set_view(plotter, baked, "iso")
     gpu = shot(plotter)
@@ -83,6 +83,31 @@ def test_every_gpu_mode_equals_its_cpu_formula(plotter, blob_bakes, bake_mode, m
     mean, worst = image_diff(gpu, cpu)
     assert gpu.mean() > 5  # something is drawn
     assert mean <= 0.05 and worst <= 1  # float32 on the GPU: one grey level at most
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {"gamma": 2.2, "operator": "linear"},
+        {"gamma": 1.8, "operator": "filmic"},
+        {"operator": "linear"},
+        {"ao_exponent": 1.0},
+        {"ao_exponent": 2.5},
+        {"ao_exponent": 0.0},
+        {"mode": "bent", "ao_exponent": 3.0, "gamma": 2.2},
+    ],
+)
+def test_every_program_variant_equals_the_cpu_formula(plotter, blob_bakes, changes):
+    """Each compiled-in branch (tone operator, encoding, AO power) against numpy, reached
+    from another variant: the program follows the state, not the first one it had."""
+    baked = blob_bakes["unshadowed+ao"]
+    ctrl = add_sh_mesh(plotter, baked, SKY.to_environment(256).project(4), exposure=-2.0)
+    set_view(plotter, baked, "iso")
+    shot(plotter)  # the default variant first
+    ctrl.set_display(**changes)
+    gpu = shot(plotter)
+    mean, worst = image_diff(gpu, cpu_shot(plotter, ctrl, ctrl.state))
+    assert mean <= 0.05 and worst <= 1, (mean, worst)
 
 
 def test_sh_and_sh_ao_differ_by_exactly_ao_for_unshadowed_plus_ao(blob_bakes):
