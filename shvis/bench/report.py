@@ -378,8 +378,8 @@ def _render(d: dict, rel: str) -> list[str]:
             ]
         )
     out += [
-        f"Frame time at {w}×{h}, each frame waited for, no MSAA, median of {_frames_of(d)} "
-        "(the mesh's path in brackets):",
+        f"Frame time at {w}×{h}, each frame waited for, no MSAA, median of {_frames_of(d)}; "
+        "the mesh's path in brackets:",
         "",
     ]
     out += table(header, rows)
@@ -659,8 +659,8 @@ def _frames_of(d: dict) -> str:
     if rounds == 1:
         return f"{d['frames']} frames"
     return (
-        f"{rounds * d['frames']} frames ({rounds} rounds of {d['frames']}, every case in turn "
-        "each round)"
+        f"{rounds * d['frames']} frames — {rounds} rounds of {d['frames']}, every case in turn "
+        "each round"
     )
 
 

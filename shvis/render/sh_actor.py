@@ -8,7 +8,7 @@ shader replacements of ``shaders/`` and returns an :class:`SHMeshController`.
 
 The controller shows one :class:`~shvis.bake.display.DisplayState`, applied whole by
 :meth:`SHMeshController.update`. Every number in it is a uniform (no recompile); the
-branches it takes -- mode kind, signed view, AO on, tone operator, encoding, response --
+branches it takes -- mode kind, signed view, AO power, tone operator, encoding, response --
 are compiled in as constants (:mod:`shvis.render.variant`), one program per variant,
 kept by VTK's shader cache. An lmax change builds the program for the new coefficient
 count and then applies the same state, so nothing else changes with it.
