@@ -21,7 +21,14 @@ from shvis.bake import generate as G
 from shvis.bake.embree import RayScene
 from shvis.bake.settings import BakeSettings
 from shvis.bake.transfer import RayPlan, default_threads
-from shvis.bench.common import loglog_slope, new_figure, save_figure, time_stats, write_json
+from shvis.bench.common import (
+    loglog_slope,
+    min_median_max,
+    new_figure,
+    save_figure,
+    time_stats,
+    write_json,
+)
 
 
 class BareEmbree:
@@ -58,10 +65,6 @@ class BareEmbree:
         return end - start, end - built
 
 
-def _stats(times: list[float]) -> dict[str, float]:
-    return {"min": min(times), "median": float(np.median(times)), "max": max(times)}
-
-
 def _bake_stats(mesh, repeat: int, **kw) -> dict[str, float]:
     return time_stats(lambda: bake(mesh, **kw), repeat=repeat, warmup=False)
 
@@ -91,9 +94,9 @@ def bench_rates(quick: bool) -> dict:
         rows.append(
             {
                 "threads": threads,
-                "bake_seconds": _stats(bake_times),
-                "bare_seconds": _stats(bare_times),
-                "trace_seconds": _stats(trace_times),
+                "bake_seconds": min_median_max(bake_times),
+                "bare_seconds": min_median_max(bare_times),
+                "trace_seconds": min_median_max(trace_times),
                 "bake_rays_per_s": total / min(bake_times),
                 "bare_rays_per_s": total / min(bare_times),
                 # same rays, same threads, the same work (scene + tracing), best of each

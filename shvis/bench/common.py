@@ -40,6 +40,11 @@ LIBRARIES = (
 )  # fmt: skip
 
 
+def min_median_max(values: list[float]) -> dict[str, float]:
+    """``{"min", "median", "max"}`` of measured values (seconds, ratios)."""
+    return {"min": min(values), "median": statistics.median(values), "max": max(values)}
+
+
 def time_stats(fn: Callable[[], Any], repeat: int = 3, warmup: bool = True) -> dict[str, float]:
     """Seconds per call of ``fn`` over ``repeat`` runs: min, median, max.
 
@@ -52,7 +57,7 @@ def time_stats(fn: Callable[[], Any], repeat: int = 3, warmup: bool = True) -> d
         start = time.perf_counter()
         fn()
         times.append(time.perf_counter() - start)
-    return {"min": min(times), "median": statistics.median(times), "max": max(times)}
+    return min_median_max(times)
 
 
 def _cpu_model() -> str:

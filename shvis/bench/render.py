@@ -18,6 +18,7 @@ from shvis.bench.common import (
     best_time,
     loglog_panel,
     loglog_slope,
+    min_median_max,
     new_figure,
     save_figure,
     write_json,
@@ -49,11 +50,7 @@ def frame_stats(plotter, frames: int) -> dict[str, float]:
     """Seconds per frame over ``frames`` renders after a first one (min/median/max)."""
     plotter.render()
     plotter.screenshot()  # first render: shader compile, uploads
-    return _summary(frame_times_of(plotter, frames))
-
-
-def _summary(times: list[float]) -> dict[str, float]:
-    return {"min": min(times), "median": float(np.median(times)), "max": max(times)}
+    return min_median_max(frame_times_of(plotter, frames))
 
 
 def frame_times(
@@ -88,7 +85,7 @@ def frame_times(
             times[key] += frames_now
             medians[key].append(float(np.median(frames_now)))
     for key, p in plotters.items():
-        out[key] = _summary(times[key])
+        out[key] = min_median_max(times[key])
         out[key]["round_medians"] = medians[key]
         p.close()
     return out

@@ -13,12 +13,12 @@ from __future__ import annotations
 import json
 import math
 import os
-import statistics
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
 from shvis.bench.bake import THESIS_MESHES
+from shvis.bench.common import min_median_max
 from shvis.bench.render import SIZE as SIZE_OF_RENDER
 from shvis.io_utils import atomic_path
 
@@ -649,8 +649,7 @@ def _round_ratios(ratios: list[float] | None) -> str:
     """`` (per round: min / median / max)`` of a ratio measured in each round, or nothing."""
     if not ratios:
         return ""
-    values = {"min": min(ratios), "median": statistics.median(ratios), "max": max(ratios)}
-    return " (each round's medians: " + stats(values, lambda x: f"{sig(x)}×") + ")"
+    return " (each round's medians: " + stats(min_median_max(ratios), lambda x: f"{sig(x)}×") + ")"
 
 
 def _frames_of(d: dict) -> str:
