@@ -395,9 +395,10 @@ def trace_transfer(
 
     # the basis once, on the local pattern, then a column of ones (the count of free rays:
     # AO) and the pattern itself (for bent normals)
-    columns = [np.ones((n_rays, 1)), plan.pattern.astype(np.float64)]
+    pattern = plan.pattern.astype(np.float64)
+    columns = [np.ones((n_rays, 1)), pattern]
     if want_basis:
-        columns.insert(0, eval_basis(plan.pattern.astype(np.float64), settings.lmax))
+        columns.insert(0, eval_basis(pattern, settings.lmax))
     # float64 although the transfer is stored in float32: a float32 product rounds
     # differently with the chunk size (BLAS blocking), and a bake must not depend on it
     local_table = np.ascontiguousarray(np.concatenate(columns, axis=1))  # (R, n + 4)

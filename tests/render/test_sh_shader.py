@@ -297,7 +297,8 @@ def test_numbers_are_uniforms_and_branches_are_cached_program_variants(plotter, 
         ctrl.set_display(**kwargs)
         shown = program()
         assert shown[0] != first[0] and constant in shown[1], kwargs
-    band = ctrl.set_display(mode="band:1") or program()
+    ctrl.set_display(mode="band:1")
+    band = program()
     ctrl.set_display(mode="band:2")  # another band: the coefficient mask, a uniform
     assert program() == band
     ctrl.set_display(gamma=1.8)  # another power: a number
