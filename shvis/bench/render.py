@@ -30,20 +30,20 @@ from shvis.render.sh_actor import add_sh_mesh
 from shvis.sh.sampling import random_rotation
 
 SIZE = (1024, 768)
-#: Rounds of :func:`frame_times`: every case renders its frames once per round, in turn.
-ROUNDS = 5
+
+
+def frame_seconds(plotter) -> float:
+    """Seconds of one render, waited for, after turning the camera by 2 degrees."""
+    plotter.camera.Azimuth(2.0)
+    start = time.perf_counter()
+    plotter.ren_win.Render()
+    plotter.ren_win.WaitForCompletion()
+    return time.perf_counter() - start
 
 
 def frame_times_of(plotter, frames: int) -> list[float]:
     """Seconds of each of ``frames`` renders with a slowly turning camera."""
-    times = []
-    for _ in range(frames):
-        plotter.camera.Azimuth(2.0)
-        start = time.perf_counter()
-        plotter.ren_win.Render()
-        plotter.ren_win.WaitForCompletion()
-        times.append(time.perf_counter() - start)
-    return times
+    return [frame_seconds(plotter) for _ in range(frames)]
 
 
 def frame_stats(plotter, frames: int) -> dict[str, float]:
@@ -53,14 +53,14 @@ def frame_stats(plotter, frames: int) -> dict[str, float]:
     return min_median_max(frame_times_of(plotter, frames))
 
 
-def frame_times(
-    mesh, baked_by_lmax: dict, light, frames: int, multisamples: int, rounds: int = ROUNDS
-) -> dict:
+def frame_times(mesh, baked_by_lmax: dict, light, frames: int, multisamples: int) -> dict:
     """Plain PyVista shading vs SH shading of the same mesh, per lmax (frame stats).
 
     Every case's plotter is made first (shaders compiled, data uploaded by a first
-    render); then ``rounds`` rounds each render ``frames`` frames of every case in turn,
-    so a slow spell of a shared machine hits all cases alike. Stats over all frames.
+    render); then the cases take turns frame by frame -- ``frames`` steps, each rendering
+    one frame of every case, the order rotating by one each step -- so a slow spell of a
+    shared machine hits the frames of one step alike. ``out[key]["seconds"]`` keeps every
+    frame in step order: frame ``i`` of two cases were rendered side by side in time.
     """
     plotters = {}
     plain = offscreen_plotter(SIZE, multisamples)
@@ -74,21 +74,24 @@ def frame_times(
         set_view(p, baked, "iso")
         plotters[f"sh_l{lmax}"] = p
         out[f"path_l{lmax}"] = ctrl.path
-    times: dict[str, list[float]] = {key: [] for key in plotters}
-    medians: dict[str, list[float]] = {key: [] for key in plotters}
     for p in plotters.values():
         p.render()
         p.screenshot()  # first render: shader compile, uploads
-    for _ in range(rounds):
-        for key, p in plotters.items():
-            frames_now = frame_times_of(p, frames)
-            times[key] += frames_now
-            medians[key].append(float(np.median(frames_now)))
+    keys = list(plotters)
+    times: dict[str, list[float]] = {key: [] for key in keys}
+    for step in range(frames):
+        for key in keys[step % len(keys) :] + keys[: step % len(keys)]:
+            times[key].append(frame_seconds(plotters[key]))
     for key, p in plotters.items():
         out[key] = min_median_max(times[key])
-        out[key]["round_medians"] = medians[key]
+        out[key]["seconds"] = times[key]
         p.close()
     return out
+
+
+def step_ratios(case: dict, base: dict) -> list[float]:
+    """Frame ``i`` of ``case`` over frame ``i`` of ``base`` (:func:`frame_times` steps)."""
+    return [a / b for a, b in zip(case["seconds"], base["seconds"], strict=True)]
 
 
 def rotation_upload_times(baked_by_lmax: dict, light) -> dict:
@@ -114,12 +117,11 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     out_dir = Path(out_dir)
     sizes = [20_000, 200_000] if quick else [20_000, 200_000, 1_000_000]
     lmaxes = [2, 4] if quick else [2, 4, 6, 10]
-    frames = 3 if quick else 5  # per round
+    frames = 5 if quick else 30  # per case, interleaved
     light = S.sun_sky().to_environment(512).project(max(lmaxes))
     results: dict = {
         "size": list(SIZE),
         "frames": frames,
-        "rounds": ROUNDS,
         "meshes": {},
         "quick": quick,
     }
@@ -144,15 +146,16 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     results["lmax_slope_200k"] = loglog_slope(
         lmaxes, [r200[f"sh_l{lmax}"]["median"] for lmax in lmaxes]
     )
+    pairs = step_ratios(r200["sh_l4"], r200["plain"])
     results["summary"] = {
-        "ratio_sh_l4_to_plain_200k": r200["sh_l4"]["median"] / r200["plain"]["median"],
-        # the same ratio in each round (the cases' medians side by side in time)
-        "ratio_sh_l4_to_plain_200k_rounds": [
-            sh / plain
-            for sh, plain in zip(
-                r200["sh_l4"]["round_medians"], r200["plain"]["round_medians"], strict=True
-            )
-        ],
+        # the frames of one step were rendered side by side in time: their ratio is the
+        # least disturbed by the machine's drift; the median over steps is the figure
+        "ratio_sh_l4_to_plain_200k": float(np.median(pairs)),
+        "ratio_sh_l4_to_plain_200k_steps": {
+            "quartiles": [float(q) for q in np.percentile(pairs, [25, 75])],
+            **min_median_max(pairs),
+        },
+        "ratio_of_medians_sh_l4_to_plain_200k": r200["sh_l4"]["median"] / r200["plain"]["median"],
         "vertices_slope": results["vertices_slope"],
         "lmax_slope_200k": results["lmax_slope_200k"],
         "rotation_upload_ms": {k: v * 1e3 for k, v in (upload or {}).items()},

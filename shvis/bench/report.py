@@ -18,7 +18,6 @@ from pathlib import Path
 from typing import Any
 
 from shvis.bench.bake import THESIS_MESHES
-from shvis.bench.common import min_median_max
 from shvis.bench.render import SIZE as SIZE_OF_RENDER
 from shvis.io_utils import atomic_path
 
@@ -389,7 +388,7 @@ def _render(d: dict, rel: str) -> list[str]:
     upload = s.get("rotation_upload_ms") or {}
     out += [
         f"200k vertices: SH l=4 / plain = {sig(s['ratio_sh_l4_to_plain_200k'])}×"
-        + _round_ratios(s.get("ratio_sh_l4_to_plain_200k_rounds"))
+        + _step_ratios(s, d["frames"])
         + (
             f"; with 8× MSAA plain {ms(msaa['plain']['median'])}, SH l=4 "
             f"{ms(msaa['sh_l4']['median'])}"
@@ -645,22 +644,22 @@ def _memory(d: dict, rel: str) -> list[str]:
     return out + _charts(rel, ["memory.png"])
 
 
-def _round_ratios(ratios: list[float] | None) -> str:
-    """`` (per round: min / median / max)`` of a ratio measured in each round, or nothing."""
-    if not ratios:
+def _step_ratios(summary: dict, frames: int) -> str:
+    """How the 200k SH / plain ratio spreads over the frames rendered side by side."""
+    steps = summary.get("ratio_sh_l4_to_plain_200k_steps")
+    if not steps:
         return ""
-    return " (each round's medians: " + stats(min_median_max(ratios), lambda x: f"{sig(x)}×") + ")"
+    lo, hi = steps["quartiles"]
+    return (
+        f", the median of the {frames} frame pairs rendered side by side (quartiles "
+        f"{sig(lo)}× / {sig(hi)}×, min {sig(steps['min'])}×, max {sig(steps['max'])}×; "
+        f"ratio of the medians {sig(summary['ratio_of_medians_sh_l4_to_plain_200k'])}×)"
+    )
 
 
 def _frames_of(d: dict) -> str:
-    """How many frames a render case's median is of (older runs had no rounds)."""
-    rounds = d.get("rounds", 1)
-    if rounds == 1:
-        return f"{d['frames']} frames"
-    return (
-        f"{rounds * d['frames']} frames — {rounds} rounds of {d['frames']}, every case in turn "
-        "each round"
-    )
+    """How many frames a render case's median is of, and how the cases were interleaved."""
+    return f"{d['frames']} frames per case, the cases taking turns frame by frame"
 
 
 def _keyframes(d: dict, rel: str) -> list[str]:
