@@ -15,6 +15,7 @@ from typing import Any
 
 import matplotlib
 import numpy as np
+from scipy.stats import binom
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402 - the backend must be chosen first
@@ -43,6 +44,20 @@ LIBRARIES = (
 def min_median_max(values: list[float]) -> dict[str, float]:
     """``{"min", "median", "max"}`` of measured values (seconds, ratios)."""
     return {"min": min(values), "median": statistics.median(values), "max": max(values)}
+
+
+def median_interval(values: list[float], level: float = 0.95) -> tuple[float, float]:
+    """Distribution-free ``level`` confidence interval of the median of ``values``.
+
+    Order statistics ``x_(j)`` and ``x_(n+1-j)`` (1-based), ``j`` the largest rank with
+    ``P(Binomial(n, 1/2) < j) <= (1 - level) / 2``: no assumption on how the values spread
+    (frame times on a shared machine are far from normal). Needs at least 6 values at 95 %.
+    """
+    x = np.sort(np.asarray(values, dtype=np.float64))
+    j = int(binom.ppf((1.0 - level) / 2.0, len(x), 0.5))  # cdf(j - 1) < (1 - level) / 2
+    if j < 1:
+        raise ValueError(f"{len(x)} values are too few for a {level:.0%} interval of the median")
+    return float(x[j - 1]), float(x[len(x) - j])
 
 
 def time_stats(fn: Callable[[], Any], repeat: int = 3, warmup: bool = True) -> dict[str, float]:

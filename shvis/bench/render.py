@@ -18,6 +18,7 @@ from shvis.bench.common import (
     best_time,
     loglog_panel,
     loglog_slope,
+    median_interval,
     min_median_max,
     new_figure,
     save_figure,
@@ -153,6 +154,7 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
         "ratio_sh_l4_to_plain_200k": float(np.median(pairs)),
         "ratio_sh_l4_to_plain_200k_steps": {
             "quartiles": [float(q) for q in np.percentile(pairs, [25, 75])],
+            "median_95": list(median_interval(pairs)),  # how well the figure is known
             **min_median_max(pairs),
         },
         "ratio_of_medians_sh_l4_to_plain_200k": r200["sh_l4"]["median"] / r200["plain"]["median"],

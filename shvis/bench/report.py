@@ -646,14 +646,14 @@ def _memory(d: dict, rel: str) -> list[str]:
 
 def _step_ratios(summary: dict, frames: int) -> str:
     """How the 200k SH / plain ratio spreads over the frames rendered side by side."""
-    steps = summary.get("ratio_sh_l4_to_plain_200k_steps")
-    if not steps:
-        return ""
+    steps = summary["ratio_sh_l4_to_plain_200k_steps"]
     lo, hi = steps["quartiles"]
+    known_lo, known_hi = steps["median_95"]
     return (
-        f", the median of the {frames} frame pairs rendered side by side (quartiles "
+        f", the median of the {frames} frame pairs rendered side by side (95 % interval of "
+        f"that median {sig(known_lo)}× – {sig(known_hi)}×); quartiles of the pairs "
         f"{sig(lo)}× / {sig(hi)}×, min {sig(steps['min'])}×, max {sig(steps['max'])}×; "
-        f"ratio of the medians {sig(summary['ratio_of_medians_sh_l4_to_plain_200k'])}×)"
+        f"ratio of the medians {sig(summary['ratio_of_medians_sh_l4_to_plain_200k'])}×"
     )
 
 
