@@ -118,7 +118,7 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     out_dir = Path(out_dir)
     sizes = [20_000, 200_000] if quick else [20_000, 200_000, 1_000_000]
     lmaxes = [2, 4] if quick else [2, 4, 6, 10]
-    frames = 5 if quick else 30  # per case, interleaved
+    frames = 5 if quick else 60  # per case, interleaved
     light = S.sun_sky().to_environment(512).project(max(lmaxes))
     results: dict = {
         "size": list(SIZE),
