@@ -28,7 +28,14 @@ import numpy as np
 from shvis.bake.bake_arrays import BakeArrays
 from shvis.bake.embree import RayScene
 from shvis.bake.settings import BakeSettings
-from shvis.bake.transfer import BakeCancelled, CancelFn, ProgressFn, chunk_size, trace_transfer
+from shvis.bake.transfer import (
+    BakeCancelled,
+    CancelFn,
+    ProgressFn,
+    chunk_size,
+    hemisphere_scene,
+    trace_transfer,
+)
 from shvis.sh import n_coeffs
 
 #: Bake chunks per Dask task (a task of 256-ray vertices: 16 x 1024 vertices).
@@ -47,7 +54,7 @@ def _scene_for(key: str, points: np.ndarray, faces: np.ndarray) -> RayScene:
             for old in _worker_scene.values():
                 old.close()
             _worker_scene.clear()
-            _worker_scene[key] = RayScene(points, faces)
+            _worker_scene[key] = hemisphere_scene(points, faces)
         return _worker_scene[key]
 
 

@@ -6,6 +6,17 @@ one (``astype(bool)`` inverts that); :func:`RayScene.occluded` returns a plain b
 leaving an open mesh through its inside hits the back of a face and counts as occluded.
 embreex releases the GIL during queries, so several threads trace in parallel.
 
+``robust`` (the default) keeps Embree's robust mode: watertight triangle tests, so no ray
+slips through an edge two triangles share. ``robust=False`` traces about a fifth faster
+(``shvis bench bake`` measures both on a bake's rays), but rays aimed at an edge or a
+vertex may pass through: from the centre of an icosphere, 6 % of the rays aimed exactly at
+its edge midpoints (robust: none) and 20 % of those at its vertices (robust: 0.8 %) got
+out (embreex 4.4), and parallel rays lined up with two aligned grids leak through the
+upper one's vertices. Only
+rays in generic directions from generic points -- a bake's turned hemisphere patterns --
+use it (:func:`shvis.bake.transfer.hemisphere_scene`); a light sends parallel rays, so its
+shadows keep the robust mode.
+
 All scenes share one Embree device, created on first use, and building or releasing a
 scene holds a lock: a device per scene, created and destroyed from different threads
 (GUI bakes run in a QThread), crashed Embree in the workbench tests.
@@ -32,13 +43,16 @@ def _device():
 
 
 class RayScene:
-    """A committed Embree scene of one triangle mesh (float32 copies of the arrays)."""
+    """A committed Embree scene of one triangle mesh (float32 copies of the arrays).
 
-    def __init__(self, points: np.ndarray, faces: np.ndarray) -> None:
+    ``robust``: Embree's robust mode (watertight; see the module docstring).
+    """
+
+    def __init__(self, points: np.ndarray, faces: np.ndarray, robust: bool = True) -> None:
         self._vertices = np.ascontiguousarray(points, dtype=np.float32)
         self._indices = np.ascontiguousarray(faces, dtype=np.int32)
         with _SCENE_LOCK:
-            self._scene = rtcs.EmbreeScene(_device())
+            self._scene = rtcs.EmbreeScene(_device(), robust=robust)
             self._mesh = TriangleMesh(self._scene, self._vertices, self._indices)
 
     def close(self) -> None:

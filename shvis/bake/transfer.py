@@ -304,6 +304,18 @@ class RayPlan:
         return block.transpose(1, 2, 0).reshape(-1, 3)
 
 
+def hemisphere_scene(points: np.ndarray, faces: np.ndarray) -> RayScene:
+    """The Embree scene a traced bake casts its hemisphere rays into: robust mode off.
+
+    A bake's rays leave points ``offset`` off the surface in directions turned by a hashed
+    twist, so none is aimed at an edge or a vertex, and the fast mode answers them as the
+    robust one (``shvis bench bake`` counts the rays that differ: none on 51M) about a
+    fifth sooner. Whatever must reproduce a bake's rays (picking, :func:`bake_vertices`'s
+    callers, Dask workers, the benchmark's bare baseline) builds its scene here.
+    """
+    return RayScene(points, faces, robust=False)
+
+
 def vertex_rays(mesh: pv.PolyData, vertex: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The rays a bake cast from one vertex, re-traced: ``(dirs, blocked, bent_normal)``.
 
@@ -319,7 +331,7 @@ def vertex_rays(mesh: pv.PolyData, vertex: int) -> tuple[np.ndarray, np.ndarray,
     start = (vertex // plan.chunk) * plan.chunk
     idx, origins, dirs = plan.rays(start)
     k = vertex - start
-    scene = RayScene(plan.points, np.asarray(mesh.regular_faces))
+    scene = hemisphere_scene(plan.points, np.asarray(mesh.regular_faces))
     try:
         blocked = scene.occluded(np.repeat(origins[k : k + 1], plan.n_rays, axis=0), dirs[k])
     finally:
@@ -348,7 +360,8 @@ def bake_vertices(
     Each vertex traces exactly the rays of a bake of the whole mesh (the frames hash the
     vertex id), so the rows equal :func:`bake`'s at those vertices -- what
     :func:`shvis.bake.plan.plan` judges candidates on. ``scene`` reuses a built Embree
-    scene of ``mesh``. Interreflection needs every vertex and is refused.
+    scene of ``mesh`` (:func:`hemisphere_scene`, as the bake's). Interreflection needs
+    every vertex and is refused.
     """
     settings.validate()
     if settings.mode not in ("shadowed", "unshadowed+ao"):
@@ -386,7 +399,7 @@ def trace_transfer(
     memory-mapped files in ``scratch`` if given).
     """
     own_scene = scene is None
-    scene = RayScene(points, faces) if own_scene else scene
+    scene = hemisphere_scene(points, faces) if own_scene else scene
     plan = RayPlan(points, normals, settings, ids)
     n_rays = plan.n_rays
     starts = plan.starts()
@@ -402,6 +415,8 @@ def trace_transfer(
     # float64 although the transfer is stored in float32: a float32 product rounds
     # differently with the chunk size (BLAS blocking), and a bake must not depend on it
     local_table = np.ascontiguousarray(np.concatenate(columns, axis=1))  # (R, n + 4)
+    # the sums of a vertex that no ray of which is blocked (most of a mesh's vertices)
+    unblocked = np.ones(n_rays) @ local_table
 
     def work(start: int) -> tuple[int, _Chunk]:
         idx = plan.indices(start)
@@ -429,8 +444,11 @@ def trace_transfer(
             hits = (idx[which // n_rays], prim[which], u, v)
         else:
             blocked = scene.occluded(origins, flat)
-        visible = (~blocked).reshape(len(idx), n_rays)
-        local = visible.astype(np.float64) @ local_table  # (C, n + 4): sums in the local frame
+        blocked = blocked.reshape(len(idx), n_rays)
+        # (C, n + 4): sums in the local frame; only vertices with a blocked ray need the product
+        local = np.repeat(unblocked[None, :], len(idx), axis=0)
+        shadowed = np.flatnonzero(blocked.any(axis=1))
+        local[shadowed] = (~blocked[shadowed]).astype(np.float64) @ local_table
         ao = local[:, -4] / n_rays  # the column of ones: the count of free rays
         bent = np.einsum("cij,cj->ci", frames, local[:, -3:])
         transfer = None

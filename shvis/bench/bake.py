@@ -20,7 +20,7 @@ from shvis.bake import bake
 from shvis.bake import generate as G
 from shvis.bake.embree import RayScene
 from shvis.bake.settings import BakeSettings
-from shvis.bake.transfer import RayPlan, default_threads
+from shvis.bake.transfer import RayPlan, default_threads, hemisphere_scene
 from shvis.bench.common import (
     loglog_slope,
     min_median_max,
@@ -53,7 +53,7 @@ class BareEmbree:
     def trace(self, threads: int) -> tuple[float, float]:
         """Seconds of (scene build + tracing, tracing alone) of every chunk on ``threads``."""
         start = time.perf_counter()
-        scene = RayScene(self.points, self.faces)
+        scene = hemisphere_scene(self.points, self.faces)
         scene.occluded(self.parts[0][0][:1], self.parts[0][1][:1])  # builds the BVH
         built = time.perf_counter()
         try:
@@ -63,6 +63,41 @@ class BareEmbree:
             scene.close()
         end = time.perf_counter()
         return end - start, end - built
+
+    def answers(self, threads: int, robust: bool) -> tuple[np.ndarray, float]:
+        """Every ray's "blocked" with Embree's robust mode on or off, and the tracing seconds."""
+        scene = RayScene(self.points, self.faces, robust=robust)
+        scene.occluded(self.parts[0][0][:1], self.parts[0][1][:1])  # builds the BVH
+        try:
+            start = time.perf_counter()
+            with ThreadPoolExecutor(threads) as pool:
+                blocked = list(pool.map(lambda p: scene.occluded(*p), self.parts))
+            seconds = time.perf_counter() - start
+        finally:
+            scene.close()
+        return np.concatenate(blocked), seconds
+
+
+def robust_mode(bare: BareEmbree, threads: int, repeat: int) -> dict:
+    """What the bake's fast Embree mode buys and costs on its very rays.
+
+    Tracing seconds with robust mode on and off (alternating, min / median / max) and how
+    many of the rays' answers differ between the two.
+    """
+    seconds: dict[bool, list[float]] = {True: [], False: []}
+    blocked: dict[bool, np.ndarray] = {}
+    for _ in range(repeat):
+        for robust in (True, False):
+            blocked[robust], took = bare.answers(threads, robust)
+            seconds[robust].append(took)
+    return {
+        "threads": threads,
+        "robust_seconds": min_median_max(seconds[True]),
+        "fast_seconds": min_median_max(seconds[False]),
+        "fast_over_robust": min(seconds[False]) / min(seconds[True]),
+        "rays": int(blocked[True].size),
+        "rays_differing": int(np.count_nonzero(blocked[True] != blocked[False])),
+    }
 
 
 def _bake_stats(mesh, repeat: int, **kw) -> dict[str, float]:
@@ -108,6 +143,7 @@ def bench_rates(quick: bool) -> dict:
         )
     unshadowed = _bake_stats(mesh, repeat, lmax=8, mode="unshadowed")
     default = next(r for r in rows if r["threads"] == default_threads())
+    robust = robust_mode(bare, default_threads(), repeat)
     return {
         "vertices": mesh.n_points,
         "rays": rays,
@@ -120,6 +156,7 @@ def bench_rates(quick: bool) -> dict:
         "fraction_of_best_bare": max(r["bake_rays_per_s"] for r in rows)
         / max(r["bare_rays_per_s"] for r in rows),
         "unshadowed_lmax8_seconds": unshadowed,
+        "robust_mode": robust,
     }
 
 

@@ -288,6 +288,7 @@ def _bake(d: dict, rel: str) -> list[str]:
         f"{pct(r['fraction_of_best_bare'])}.{build} Unshadowed (closed form, no rays), lmax 8: "
         f"{stats(r['unshadowed_lmax8_seconds'], secs)}.",
         "",
+        *_robust_mode(r["robust_mode"]),
     ]
     sc = d["scaling"]
     by_case = {(row["target"], row["rays"]): row for row in sc["rows"]}
@@ -355,6 +356,17 @@ def _bake(d: dict, rel: str) -> list[str]:
     return out + _charts(
         rel, ["bake_rays_per_second.png", "bake_scaling.png", "bake_speed_accuracy.png"]
     )
+
+
+def _robust_mode(m: dict) -> list[str]:
+    """The bake's scene without Embree's robust mode: time saved, answers changed."""
+    return [
+        f"Embree's robust mode (watertight edges) on the bake's rays, {m['threads']} threads, "
+        f"tracing alone: on {stats(m['robust_seconds'], secs)}, off (as the bake traces) "
+        f"{stats(m['fast_seconds'], secs)} = {pct(m['fast_over_robust'])} of the time; rays "
+        f"whose answer differs: {m['rays_differing']:,} of {m['rays']:,}.",
+        "",
+    ]
 
 
 def _render(d: dict, rel: str) -> list[str]:

@@ -126,15 +126,14 @@ def test_threads_and_chunks_do_not_change_the_result(monkeypatch):
 
 def test_rotated_local_sums_equal_the_basis_at_every_ray():
     """T = D(R_v) t_local equals (1/N) sum_k V_k Y(w_k) over the bake's own turned rays."""
-    from shvis.bake.embree import RayScene
     from shvis.bake.settings import BakeSettings
-    from shvis.bake.transfer import RayPlan
+    from shvis.bake.transfer import RayPlan, hemisphere_scene
 
     mesh = G.blob(2000, seed=4)
     for scheme in ("stratified", "fibonacci"):
         baked = bake(mesh, 6, "shadowed", 128, seed=3, scheme=scheme)
         plan = RayPlan.of_mesh(mesh, BakeSettings(6, "shadowed", 128, 3, scheme))
-        scene = RayScene(plan.points, np.asarray(mesh.regular_faces))
+        scene = hemisphere_scene(plan.points, np.asarray(mesh.regular_faces))
         idx, origins, dirs = plan.rays(0)
         flat = dirs.reshape(-1, 3).astype(np.float64)
         repeated = np.repeat(origins, plan.n_rays, axis=0)
