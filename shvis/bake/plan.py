@@ -33,11 +33,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import pyvista as pv
 
+from shvis.bake.embree import RayScene
 from shvis.bake.light_visibility import light_irradiance, light_visibility
 from shvis.bake.reference import ReferenceIrradiance, reference_irradiance
 from shvis.bake.settings import BakeSettings
 from shvis.bake.shade import relative_error
-from shvis.bake.transfer import bake, bake_vertices, hemisphere_scene
+from shvis.bake.transfer import bake, bake_vertices
 from shvis.lighting.environment import Environment
 from shvis.lighting.lights import LightSplit, extract_lights
 from shvis.sh import n_coeffs
@@ -186,7 +187,11 @@ def plan(
     ref = reference.irradiance
 
     t0 = time.perf_counter()
-    scene = hemisphere_scene(np.asarray(mesh.points), np.asarray(mesh.regular_faces))
+    # one robust scene for the lights' rays and the candidate bakes' alike: on hemisphere
+    # rays the two modes answer the same (``shvis bench bake`` counts the differences), and
+    # the per-ray cost measured here is then the robust one's -- right for the lights,
+    # a little high (conservative) for a bake
+    scene = RayScene(np.asarray(mesh.points), np.asarray(mesh.regular_faces))
     scene.occluded(np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]))  # builds the BVH
     scene_seconds = time.perf_counter() - t0  # every real bake pays it once
     evaluations = []
@@ -198,8 +203,9 @@ def plan(
         env_sh = env.project(top)
         direct, light_seconds, light_frame = np.zeros_like(ref), 0.0, 0.0
         if split.lights:
-            # in a robust scene, as the lights' visibility is traced for rendering
-            visibility = light_visibility(mesh, split.lights, SHADOW_SAMPLES, vertices=ids)
+            visibility = light_visibility(
+                mesh, split.lights, SHADOW_SAMPLES, vertices=ids, scene=scene
+            )
             direct = light_irradiance(split.lights, visibility)
             light_frame = _light_frame_seconds(split.lights, mesh.n_points)
         baked = {}  # (scheme, rays) -> (transfer, seconds)

@@ -310,8 +310,8 @@ def hemisphere_scene(points: np.ndarray, faces: np.ndarray) -> RayScene:
     A bake's rays leave points ``offset`` off the surface in directions turned by a hashed
     twist, so none is aimed at an edge or a vertex, and the fast mode answers them as the
     robust one (``shvis bench bake`` counts the rays that differ: none on 51M) about a
-    fifth sooner. Whatever must reproduce a bake's rays (picking, :func:`bake_vertices`'s
-    callers, Dask workers, the benchmark's bare baseline) builds its scene here.
+    fifth sooner. Whatever must reproduce a bake's rays (picking, Dask workers, the
+    benchmark's bare baseline) builds its scene here.
     """
     return RayScene(points, faces, robust=False)
 
@@ -360,8 +360,9 @@ def bake_vertices(
     Each vertex traces exactly the rays of a bake of the whole mesh (the frames hash the
     vertex id), so the rows equal :func:`bake`'s at those vertices -- what
     :func:`shvis.bake.plan.plan` judges candidates on. ``scene`` reuses a built Embree
-    scene of ``mesh`` (:func:`hemisphere_scene`, as the bake's). Interreflection needs
-    every vertex and is refused.
+    scene of ``mesh``: :func:`hemisphere_scene`, as the bake's, for the very rows; a robust
+    one answers the hemisphere rays alike (the plan's lights need one). Interreflection
+    needs every vertex and is refused.
     """
     settings.validate()
     if settings.mode not in ("shadowed", "unshadowed+ao"):
