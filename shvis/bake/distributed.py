@@ -20,6 +20,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import threading
+import uuid
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -105,7 +106,11 @@ def traced_on_dask(
     if settings.mode == "interreflected":
         raise ValueError("interreflected bakes need every vertex at once: bake them locally")
     n = len(points)
-    shared = client.scatter([points, normals, faces], broadcast=True)
+    # keys of this call alone: content-hashed scatter keys and task keys named after the
+    # mesh were shared by the next bake of the same mesh, which the release and the
+    # cancelling of this one's then took away from it ("lost dependencies", or a hang)
+    call = uuid.uuid4().hex[:12]
+    shared = client.scatter([points, normals, faces], broadcast=True, hash=False)
     futures = [
         client.submit(
             bake_range,
@@ -114,7 +119,7 @@ def traced_on_dask(
             settings,
             start,
             stop,
-            key=f"shvis-bake-{key[:16]}-{settings.rays}-{settings.seed}-{start}",
+            key=f"shvis-bake-{key[:16]}-{call}-{start}",
             retries=RETRIES,
             pure=False,
         )

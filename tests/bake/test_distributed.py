@@ -58,6 +58,13 @@ def test_the_dask_bake_equals_the_local_bake_bit_for_bit(client, mesh, mode):
     assert_same_bake(bake(mesh, 4, mode, 64, seed=5, client=client), local)
 
 
+def test_the_same_bake_again_and_again_on_one_client(client, mesh):
+    """Each bake has keys of its own: the last one's release cannot take this one's data."""
+    local = bake(mesh, 4, "shadowed", 32, seed=7)
+    for _ in range(4):
+        assert_same_bake(bake(mesh, 4, "shadowed", 32, seed=7, client=client), local)
+
+
 def test_a_worker_killed_mid_bake_changes_nothing(client, mesh):
     local = bake(mesh, 4, "shadowed", 128, seed=1)
     pids = list(client.run(os.getpid).values())
