@@ -12,10 +12,9 @@ slips through an edge two triangles share. ``robust=False`` traces about a fifth
 vertex may pass through: from the centre of an icosphere, 6 % of the rays aimed exactly at
 its edge midpoints (robust: none) and 20 % of those at its vertices (robust: 0.8 %) got
 out (embreex 4.4), and parallel rays lined up with two aligned grids leak through the
-upper one's vertices. Only
-rays in generic directions from generic points -- a bake's turned hemisphere patterns --
-use it (:func:`shvis.bake.transfer.hemisphere_scene`); a light sends parallel rays, so its
-shadows keep the robust mode.
+upper one's vertices. Only rays in generic directions from generic points -- a bake's
+turned hemisphere patterns -- use it (:func:`shvis.bake.transfer.hemisphere_scene`); a
+light sends parallel rays, so its shadows keep the robust mode.
 
 All scenes share one Embree device, created on first use, and building or releasing a
 scene holds a lock: a device per scene, created and destroyed from different threads

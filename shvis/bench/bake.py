@@ -53,29 +53,35 @@ class BareEmbree:
     def trace(self, threads: int) -> tuple[float, float]:
         """Seconds of (scene build + tracing, tracing alone) of every chunk on ``threads``."""
         start = time.perf_counter()
-        scene = hemisphere_scene(self.points, self.faces)
-        scene.occluded(self.parts[0][0][:1], self.parts[0][1][:1])  # builds the BVH
+        scene = self._built(hemisphere_scene(self.points, self.faces))
         built = time.perf_counter()
-        try:
-            with ThreadPoolExecutor(threads) as pool:
-                list(pool.map(lambda p: scene.occluded(*p), self.parts))
-        finally:
-            scene.close()
+        self._traced(scene, threads)
         end = time.perf_counter()
         return end - start, end - built
 
     def answers(self, threads: int, robust: bool) -> tuple[np.ndarray, float]:
         """Every ray's "blocked" with Embree's robust mode on or off, and the tracing seconds."""
-        scene = RayScene(self.points, self.faces, robust=robust)
-        scene.occluded(self.parts[0][0][:1], self.parts[0][1][:1])  # builds the BVH
+        scene = self._built(RayScene(self.points, self.faces, robust=robust))
+        start = time.perf_counter()
+        blocked = self._traced(scene, threads)
+        seconds = time.perf_counter() - start
+        return np.concatenate(blocked), seconds
+
+    def _built(self, scene: RayScene) -> RayScene:
+        """``scene`` with its BVH built (by a first query)."""
+        scene.occluded(self.parts[0][0][:1], self.parts[0][1][:1])
+        return scene
+
+    def _traced(self, scene: RayScene, threads: int) -> list[np.ndarray]:
+        """Each chunk's "blocked", traced on ``threads`` threads as the bake's workers do.
+
+        Closes ``scene``.
+        """
         try:
-            start = time.perf_counter()
             with ThreadPoolExecutor(threads) as pool:
-                blocked = list(pool.map(lambda p: scene.occluded(*p), self.parts))
-            seconds = time.perf_counter() - start
+                return list(pool.map(lambda p: scene.occluded(*p), self.parts))
         finally:
             scene.close()
-        return np.concatenate(blocked), seconds
 
 
 def robust_mode(bare: BareEmbree, threads: int, repeat: int) -> dict:

@@ -259,9 +259,7 @@ def _bake(d: dict, rel: str) -> list[str]:
                 f"{sig(row['bake_rays_per_s'] / 1e6)} / {sig(row['bare_rays_per_s'] / 1e6)}",
                 pct(row["fraction_of_bare"]),
                 " / ".join(pct(f) for f in row.get("pair_fractions", [])) or "—",
-                f"{stats(row['trace_seconds'], secs)}: {pct(row['fraction_of_tracing'])}"
-                if "trace_seconds" in row
-                else "—",
+                f"{stats(row['trace_seconds'], secs)}: {pct(row['fraction_of_tracing'])}",
             ]
         )
     out += table(
@@ -280,8 +278,6 @@ def _bake(d: dict, rel: str) -> list[str]:
     build = (
         f" Building the Embree scene (bare embreex less its tracing, medians, default threads): "
         f"{secs(default['bare_seconds']['median'] - default['trace_seconds']['median'])}."
-        if "trace_seconds" in default
-        else ""
     )
     out += [
         f"Best bake rate against the best bare rate of any thread count: "
