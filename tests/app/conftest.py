@@ -1,5 +1,7 @@
 """Fixtures for the workbench tests: real Qt under Xvfb (pytest-xvfb), real VTK."""
 
+import os
+
 import numpy as np
 import pytest
 from PyQt5.QtCore import QSettings
@@ -10,6 +12,19 @@ from shvis.bake import bake
 from shvis.bake import generate as G
 from shvis.bake.display import DisplayState
 from shvis.lighting import synthetic as S
+
+
+@pytest.fixture(scope="session", autouse=True)
+def llvmpipe_rasterises_in_the_calling_thread():
+    """``LP_NUM_THREADS=0`` for Qt's GLX contexts: no llvmpipe rasterizer threads.
+
+    A suite run hung for good inside a QOpenGLWidget's compose: llvmpipe's rasterizer thread
+    stuck in glibc's ``pthread_cond_broadcast`` (``__condvar_quiesce_and_switch_g1``, seen
+    with gdb; glibc 2.36), the main thread waiting on its fence. Mesa reads the variable
+    when it makes a screen: the GLX one comes with the first window, after this runs; the
+    EGL screen of the offscreen tests before keeps its threads.
+    """
+    os.environ["LP_NUM_THREADS"] = "0"
 
 
 @pytest.fixture(scope="session")
