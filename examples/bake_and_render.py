@@ -1,7 +1,7 @@
 """Bake a generated mesh and render it offscreen under the built-in sky, GPU and CPU.
 
 Run: ``.venv/bin/python examples/bake_and_render.py [OUT_FOLDER]`` (default: out/example).
-Writes ``sh.png`` (the GLSL path) and ``cpu.png`` (``shvis.bake.shade`` as vertex colours)
+Writes ``sh.png`` (the GLSL path) and ``cpu.png`` (``shvis.shading.shade`` as vertex colours)
 and prints how far apart they are.
 """
 
@@ -10,8 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from shvis.bake import bake, generate
+from shvis.bake import bake
 from shvis.lighting import synthetic
+from shvis.mesh import generate
 from shvis.render.scene import build_scene, save_screenshot
 
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("out/example")

@@ -12,11 +12,11 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from shvis.bake.display import DISPLAY_MODES
-from shvis.bake.orient import ORIENT_MODES, UP_AXES
 from shvis.bake.settings import MODES as BAKE_MODES
 from shvis.bake.settings import SCHEMES
 from shvis.lighting.tonemap import OPERATORS, SRGB
+from shvis.mesh.orient import ORIENT_MODES, UP_AXES
+from shvis.shading.display import DISPLAY_MODES
 
 LAYOUT_CHOICES = ("latlong", "hcross", "vcross", "vstrip", "hstrip")
 BENCH_SUITES = (
@@ -159,11 +159,12 @@ def _progress_bar(desc: str, total: int | None = None):
 def _bake(args: argparse.Namespace) -> None:
     import time
 
-    from shvis.bake import bake_cached, load_mesh
-    from shvis.bake.mesh_io import report_of
+    from shvis.bake import bake_cached
+    from shvis.mesh import load_mesh
+    from shvis.mesh.io import report_of
 
     if args.mesh == "demo":
-        from shvis.bake.generate import demo_scene
+        from shvis.mesh.generate import demo_scene
 
         mesh = demo_scene()
     else:
@@ -266,10 +267,11 @@ def _fraction(text: str) -> float:
 def _plan(args: argparse.Namespace) -> int:
     import json
 
-    from shvis.bake import load_mesh, save_baked
-    from shvis.bake.generate import demo_scene
-    from shvis.bake.plan import plan
+    from shvis.accuracy.plan import plan
+    from shvis.bake import save_baked
     from shvis.lighting.report import load_environment
+    from shvis.mesh import load_mesh
+    from shvis.mesh.generate import demo_scene
     from shvis.sh.euler import euler_yaw_pitch_roll
 
     mesh = (

@@ -37,9 +37,13 @@ def test_headless_modules_import_no_gui_and_no_vtk(module):
 @pytest.mark.parametrize(
     "module",
     [
+        "shvis.mesh",
+        "shvis.mesh.generate",
         "shvis.bake",
-        "shvis.bake.generate",
-        "shvis.bake.display",
+        "shvis.shading",
+        "shvis.shading.shade",
+        "shvis.shading.display",
+        "shvis.accuracy",
         "shvis.bench.bake",
         "shvis.app.model",
     ],

@@ -6,7 +6,7 @@ A :class:`BakeJob` runs in a ``QThread``: it reads the mesh file when given a lo
 fewer than the machine has cores (at least one), so the view keeps a core and stays
 interactive (Embree releases the GIL). Cancelling raises ``BakeCancelled`` inside the
 bake: nothing is written and the model keeps its old result. What loading warned about
-(:func:`shvis.bake.mesh_io.warnings_of`; the loader is asked not to warn, since Python's
+(:func:`shvis.mesh.io.warnings_of`; the loader is asked not to warn, since Python's
 warning filters are process-wide) is collected in :attr:`BakeJob.warnings` and sent,
 line by line, through :attr:`BakeJob.warned`.
 """
@@ -22,10 +22,10 @@ from PyQt5.QtCore import pyqtSignal
 
 from shvis.app.task_job import TaskJob
 from shvis.bake import bake_cached
+from shvis.bake.baked import mesh_hash
 from shvis.bake.cache import cache_path
-from shvis.bake.mesh_io import warnings_of
 from shvis.bake.settings import BakeSettings
-from shvis.bake.transfer import mesh_hash
+from shvis.mesh.io import warnings_of
 
 
 def gui_bake_threads() -> int:

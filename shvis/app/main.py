@@ -63,7 +63,7 @@ def run_workbench(
     ``dynamic``: the demo scene with a chrome ball and a lamp, lighting each other;
     ``response``: an HDR Shop camera response curve (``.m``) to tonemap with;
     ``import_options``: ``orient`` and ``up`` for the meshes opened (see
-    :mod:`shvis.bake.orient`).
+    :mod:`shvis.mesh.orient`).
     """
     os.environ.setdefault("QT_API", "pyqt5")
     from PyQt5.QtCore import QTimer
@@ -72,12 +72,12 @@ def run_workbench(
     from shvis.app.bake_job import BakeJob
     from shvis.app.main_window import MainWindow
     from shvis.app.model import SceneModel
-    from shvis.bake.generate import demo_scene
     from shvis.lighting.report import load_environment
+    from shvis.mesh.generate import demo_scene
 
     app = QApplication.instance() or QApplication(sys.argv[:1])
-    from shvis.bake.display import DisplayState
     from shvis.bake.settings import BakeSettings
+    from shvis.shading.display import DisplayState
 
     model = SceneModel(display=DisplayState(lmax=DEMO_BAKE["lmax"] if demo else 4))
     try:
@@ -121,9 +121,9 @@ def run_workbench(
         pending["n"] += 1
         window.start_bake(demo_scene(), "demo", BakeSettings(**DEMO_BAKE))
     if dynamic:
-        from shvis.bake.generate import ball
         from shvis.lighting.local import SphereLight
         from shvis.lighting.reflection import Material
+        from shvis.mesh.generate import ball
 
         position, radius, radiance = DYNAMIC_LAMP
         model.set_lamps([SphereLight(position, radius, [radiance] * 3)])

@@ -29,6 +29,7 @@ from PyQt5.QtWidgets import (
 )
 from pyvistaqt import QtInteractor
 
+from shvis.accuracy.reference import reference_irradiance
 from shvis.app.bake_job import BakeJob
 from shvis.app.dialogs import BakeProgressDialog, BakeSettingsDialog
 from shvis.app.interaction import Interaction
@@ -45,15 +46,15 @@ from shvis.app.panels.sparsity import SparsityPanel
 from shvis.app.panels.spectrum import SpectrumPanel
 from shvis.app.task_job import TaskJob
 from shvis.app.view import SceneView
-from shvis.bake import BakeCancelled, load_mesh
-from shvis.bake.display import AUTO, PLAIN_MODES
-from shvis.bake.mesh_io import MESH_SUFFIXES
-from shvis.bake.orient import ORIENT_MODES, UP_AXES
-from shvis.bake.reference import reference_irradiance
+from shvis.bake import BakeCancelled
 from shvis.bake.settings import BakeSettings
 from shvis.lighting import Environment
 from shvis.lighting.hdr_io import HDR_SUFFIXES
 from shvis.lighting.tonemap import OPERATORS, SRGB, CameraResponse
+from shvis.mesh import load_mesh
+from shvis.mesh.io import MESH_SUFFIXES
+from shvis.mesh.orient import ORIENT_MODES, UP_AXES
+from shvis.shading.display import AUTO, PLAIN_MODES
 
 MAX_RECENT = 8
 #: What the workbench bakes a mesh with unless told otherwise: 256 spherical-Fibonacci
@@ -68,7 +69,7 @@ GAMMA_SRGB_VALUE = 0.0
 AO_AUTO_VALUE = -1.0
 #: Rays per vertex of the error view's reference (MIS; its noise is shown and taken out).
 GUI_REFERENCE_RAYS = 512
-#: Target mean error of the *Auto* button (:func:`shvis.bake.plan.plan`).
+#: Target mean error of the *Auto* button (:func:`shvis.accuracy.plan.plan`).
 AUTO_TOL = 0.01
 
 
@@ -671,10 +672,10 @@ class MainWindow(QMainWindow):
     def auto_plan(self) -> TaskJob | None:
         """Plan the cheapest model within :data:`AUTO_TOL` for the selected mesh, apply it.
 
-        :func:`shvis.bake.plan.plan` on the mesh under the current orientation; then the
+        :func:`shvis.accuracy.plan.plan` on the mesh under the current orientation; then the
         lights are taken out, the mesh re-baked with the chosen rays and scheme, and lmax set.
         """
-        from shvis.bake.plan import plan
+        from shvis.accuracy.plan import plan
 
         entry, index = self.model.selected_mesh(), self.model.selected
         if entry is None or self.model.environment is None:

@@ -29,13 +29,13 @@ from PyQt5.QtWidgets import (
 )
 
 from shvis.app.model import MeshEntry, SceneModel
-from shvis.bake.settings import part_ids_of, settings_of
+from shvis.bake.baked import BakedMesh
 from shvis.lighting.reflection import Material
 
 
 def describe(entry: MeshEntry) -> str:
     """The bake and the file's warnings, as the dock shows them (plain text)."""
-    settings = settings_of(entry.baked)
+    settings = BakedMesh.from_polydata(entry.baked).settings
     lines = [f"{entry.name}: {entry.baked.n_points:,} vertices, {entry.baked.n_cells:,} triangles"]
     if settings is not None:
         rays = f", {settings.rays} {settings.scheme} rays" if settings.traced else ""
@@ -169,7 +169,11 @@ class MeshListPanel(QWidget):
     def _sync_parts(self) -> None:
         """The part chooser: all parts, then each ``part_id`` of the selected mesh."""
         entry = self.model.selected_mesh()
-        parts = [] if entry is None else [int(p) for p in np.unique(part_ids_of(entry.baked))]
+        parts = (
+            []
+            if entry is None
+            else [int(p) for p in np.unique(BakedMesh.from_polydata(entry.baked).part_ids)]
+        )
         wanted = ["all parts"] + [f"part {p}" for p in parts] if len(parts) > 1 else ["all parts"]
         if [self.part.itemText(i) for i in range(self.part.count())] != wanted:
             self.part.clear()
@@ -178,7 +182,7 @@ class MeshListPanel(QWidget):
         self._sync_materials()
 
     def _chosen_parts(self, entry) -> list[int]:
-        parts = [int(p) for p in np.unique(part_ids_of(entry.baked))]
+        parts = [int(p) for p in np.unique(BakedMesh.from_polydata(entry.baked).part_ids)]
         text = self.part.currentText()
         return [int(text.split()[1])] if text.startswith("part ") else parts
 

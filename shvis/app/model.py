@@ -14,10 +14,9 @@ import numpy as np
 import pyvista as pv
 from psygnal import Signal, SignalGroup
 
-from shvis.bake.display import DisplayState, mode_fits
+from shvis.accuracy.reference import ReferenceIrradiance
+from shvis.bake.baked import BakedMesh
 from shvis.bake.keyframes import KeyframeBake
-from shvis.bake.reference import ReferenceIrradiance
-from shvis.bake.settings import transfer_lmax
 from shvis.lighting import Environment
 from shvis.lighting.bands import LmaxChoice, choose_lmax
 from shvis.lighting.irradiance import auto_exposure
@@ -26,6 +25,7 @@ from shvis.lighting.local import NearLight
 from shvis.lighting.reflection import Material
 from shvis.sh import rotate
 from shvis.sh.euler import euler_yaw_pitch_roll
+from shvis.shading.display import DisplayState, mode_fits
 
 #: The live lmax when no mesh bounds it.
 DEFAULT_MAX_LMAX = 10
@@ -67,14 +67,14 @@ class MeshEntry:
     def __post_init__(self) -> None:
         if self.keyframes is not None:
             self.baked = self.keyframes.at(self.pose)
-        transfer_lmax(self.baked)  # an (N, n) transfer, or ValueError before it joins
+        BakedMesh.from_polydata(self.baked)  # an (N, n) transfer, or ValueError before it joins
         self.rotation = np.asarray(self.rotation, dtype=np.float64)
         self.translation = np.asarray(self.translation, dtype=np.float64).reshape(3)
 
     @property
     def lmax(self) -> int:
         """Band limit of the bake."""
-        return transfer_lmax(self.baked)
+        return BakedMesh.from_polydata(self.baked).lmax
 
 
 @dataclass
@@ -272,7 +272,7 @@ class SceneModel:
         self._transaction(lambda: setattr(self, "env_angles", old), self.events.light)
 
     def set_display(self, **changes) -> None:
-        """Change :class:`~shvis.bake.display.DisplayState` fields; bad values raise first.
+        """Change :class:`~shvis.shading.display.DisplayState` fields; bad values raise first.
 
         ``lmax`` is clamped to what every mesh holds (ValueError above it); a band or
         coefficient mode that no longer exists at a lower lmax falls back to ``sh_ao``.

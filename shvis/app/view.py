@@ -6,6 +6,7 @@ import numpy as np
 import pyvista as pv
 
 from shvis.app.model import SceneModel
+from shvis.bake.baked import BakedMesh
 from shvis.render.legend import Legend
 from shvis.render.neighbourhood import Neighbourhood
 from shvis.render.scene import set_view
@@ -263,7 +264,7 @@ class SceneView:
             mesh = entry.baked
             step = max(1, mesh.n_points // 4000)
             pts = pv.PolyData(np.asarray(mesh.points)[::step])
-            pts["bent"] = np.asarray(mesh.point_data["bent_normal"])[::step]
+            pts["bent"] = BakedMesh.from_polydata(mesh).bent_normal[::step]
             scale = 0.02 * float(np.linalg.norm(np.ptp(np.asarray(mesh.points), axis=0)))
             glyphs = pts.glyph(orient="bent", scale=False, factor=scale, geom=pv.Arrow())
             self._glyphs = self.plotter.add_mesh(

@@ -40,14 +40,12 @@ class BakeArrays:
     ) -> BakeArrays:
         """Arrays for ``n_vertices``; memory-mapped ``.npy`` files in ``scratch`` if given."""
         transfer = (
-            None
-            if n_coeffs is None
-            else result_array("sh_transfer", (n_vertices, n_coeffs), scratch)
+            None if n_coeffs is None else result_array("transfer", (n_vertices, n_coeffs), scratch)
         )
         return cls(
             transfer,
             result_array("ao", (n_vertices,), scratch),
-            result_array("bent_normal", (n_vertices, 3), scratch),
+            result_array("bent", (n_vertices, 3), scratch),
         )
 
     def write(

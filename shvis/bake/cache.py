@@ -12,10 +12,11 @@ from pathlib import Path
 
 import pyvista as pv
 
-from shvis.bake.settings import BakeSettings, settings_of
-from shvis.bake.transfer import bake, mesh_hash
-from shvis.bake.vtk_readers import read_mesh_file
+from shvis.bake.baked import _SOURCE_HASH, _TRANSFER, is_baked, mesh_hash, settings_of
+from shvis.bake.settings import BakeSettings
+from shvis.bake.transfer import bake
 from shvis.io_utils import atomic_path
+from shvis.mesh.vtk_readers import read_mesh_file
 
 
 def cache_dir() -> Path:
@@ -37,8 +38,8 @@ def save_baked(mesh: pv.PolyData, path: Path | str) -> Path:
     path = Path(path)
     if path.suffix.lower() != ".vtp":
         raise ValueError(f"{path}: baked meshes are written as .vtp")
-    if "sh_transfer" not in mesh.point_data:
-        raise ValueError(f"{path}: the mesh carries no 'sh_transfer' to save")
+    if not is_baked(mesh):
+        raise ValueError(f"{path}: the mesh carries no '{_TRANSFER}' to save")
     with atomic_path(path) as tmp:
         mesh.save(str(tmp), binary=True)
     return path
@@ -50,7 +51,7 @@ def load_baked(path: Path | str) -> pv.PolyData:
     if not path.exists():
         raise FileNotFoundError(f"{path}: no such file")
     mesh = read_mesh_file(path)  # ValueError naming the file and VTK's reason
-    if "sh_transfer" not in mesh.point_data or settings_of(mesh) is None:
+    if not is_baked(mesh) or settings_of(mesh) is None:
         raise ValueError(
             f"{path}: not a shvis bake (no sh_transfer / bake settings); bake it "
             "with `shvis bake MESH -o OUT.vtp`"
@@ -75,7 +76,7 @@ def bake_cached(mesh: pv.PolyData, path: Path | str, **settings) -> tuple[pv.Pol
         if (
             cached is not None
             and settings_of(cached) == wanted
-            and str(cached.field_data["bake_source_hash"][0]) == mesh_hash(mesh)
+            and str(cached.field_data[_SOURCE_HASH][0]) == mesh_hash(mesh)
         ):
             return cached, True
     baked = bake(

@@ -27,16 +27,10 @@ from pathlib import Path
 import numpy as np
 
 from shvis.bake.bake_arrays import BakeArrays
-from shvis.bake.embree import RayScene
+from shvis.bake.ray_plan import chunk_size, hemisphere_scene
 from shvis.bake.settings import BakeSettings
-from shvis.bake.transfer import (
-    BakeCancelled,
-    CancelFn,
-    ProgressFn,
-    chunk_size,
-    hemisphere_scene,
-    trace_transfer,
-)
+from shvis.bake.traced import BakeCancelled, CancelFn, ProgressFn, trace_transfer
+from shvis.mesh.rays import RayScene
 from shvis.sh import n_coeffs
 
 #: Bake chunks per Dask task (a task of 256-ray vertices: 16 x 1024 vertices).

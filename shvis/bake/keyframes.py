@@ -22,8 +22,9 @@ from dataclasses import dataclass
 import numpy as np
 import pyvista as pv
 
-from shvis.bake.mesh_io import prepare_mesh
+from shvis.bake.baked import BakedMesh
 from shvis.bake.transfer import bake
+from shvis.mesh.io import prepare_mesh
 
 
 @dataclass(frozen=True)
@@ -144,17 +145,13 @@ class KeyframeBake:
             t = 0.0
         else:
             i, j, t = self.bracket(angle_deg)
-        out = self.hinge.pose(self.mesh, self.part, angle_deg)
-        out.point_data["sh_transfer"] = ((1 - t) * self.transfer[i] + t * self.transfer[j]).astype(
-            np.float32
-        )
-        out.point_data["ao"] = ((1 - t) * self.ao[i] + t * self.ao[j]).astype(np.float32)
+        posed = self.hinge.pose(self.mesh, self.part, angle_deg)
+        transfer = ((1 - t) * self.transfer[i] + t * self.transfer[j]).astype(np.float32)
+        ao = ((1 - t) * self.ao[i] + t * self.ao[j]).astype(np.float32)
         bent = (1 - t) * self.bent[i] + t * self.bent[j]
         norm = np.linalg.norm(bent, axis=1, keepdims=True)
-        out.point_data["bent_normal"] = np.where(norm > 1e-12, bent / np.maximum(norm, 1e-300), 0)
-        for key, value in self.settings.items():
-            out.field_data[f"bake_{key}"] = [value]
-        return out
+        bent = np.where(norm > 1e-12, bent / np.maximum(norm, 1e-300), 0)
+        return BakedMesh.create(posed, transfer, ao, bent, self.settings, deep=False).to_polydata()
 
 
 def bake_keyframes(
@@ -173,27 +170,22 @@ def bake_keyframes(
     angles = np.sort(np.asarray(angles, dtype=np.float64))
     if len(angles) == 0:
         raise ValueError("give at least one keyframe angle")
-    if part not in np.unique(np.asarray(mesh.point_data["part_id"])):
+    if part not in np.unique(BakedMesh(mesh).part_ids):
         raise ValueError(f"the assembly has no part {part}")
-    bakes = []
+    bakes: list[BakedMesh] = []
     for k, angle in enumerate(angles):
-        bakes.append(bake(hinge.pose(mesh, part, angle), **settings))
+        bakes.append(BakedMesh.from_polydata(bake(hinge.pose(mesh, part, angle), **settings)))
         if progress is not None:
             progress(k + 1, len(angles))
-    stored = {
-        key.removeprefix("bake_"): bakes[0].field_data[key][0]
-        for key in bakes[0].field_data
-        if key.startswith("bake_") and key != "bake_source_hash"
-    }
     return KeyframeBake(
         mesh,
         part,
         hinge,
         angles,
-        np.stack([np.asarray(b["sh_transfer"]) for b in bakes]),
-        np.stack([np.asarray(b["ao"]) for b in bakes]),
-        np.stack([np.asarray(b["bent_normal"]) for b in bakes]),
-        stored,
+        np.stack([b.transfer for b in bakes]),
+        np.stack([b.ao for b in bakes]),
+        np.stack([b.bent_normal for b in bakes]),
+        bakes[0].stored_settings,
     )
 
 

@@ -22,8 +22,8 @@ from collections.abc import Sequence
 import numpy as np
 import pyvista as pv
 
-from shvis.bake.embree import RayScene
 from shvis.lighting.lights import DirectionalLight
+from shvis.mesh.rays import RayScene, bbox_diagonal, surface_origins
 
 GOLDEN_ANGLE = np.pi * (3.0 - np.sqrt(5.0))
 
@@ -67,10 +67,9 @@ def light_visibility(
     points = np.asarray(mesh.points, dtype=np.float64)
     normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
     faces = np.asarray(mesh.regular_faces, dtype=np.int64)
-    diagonal = float(np.linalg.norm(np.ptp(points, axis=0))) or 1.0
     ids = np.arange(len(points)) if vertices is None else np.asarray(vertices, dtype=np.int64)
     normals = normals[ids]
-    origins = points[ids] + offset * diagonal * normals
+    origins = surface_origins(points[ids], normals, offset, bbox_diagonal(points))
     out = np.zeros((len(ids), len(lights)))
     own_scene = scene is None
     scene = RayScene(points, faces) if own_scene else scene

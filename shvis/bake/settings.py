@@ -1,6 +1,7 @@
-"""What determines a bake: :class:`BakeSettings`, the mode and scheme tuples, the limits.
+"""What determines a bake: :class:`BakeSettings`, the mode and scheme vocabularies, the limits.
 
-The tuples here are the one list of each kind: the CLI's ``choices``, the GUI's combo
+The enums here (and their value tuples) are the one list of each kind: the CLI's
+``choices``, the GUI's combo
 boxes and the help texts are built from them.
 
 Bake modes (see :mod:`shvis.bake.transfer` for the estimators):
@@ -14,17 +15,38 @@ Bake modes (see :mod:`shvis.bake.transfer` for the estimators):
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
+from enum import StrEnum
 
 import numpy as np
-import pyvista as pv
 
 from shvis.sh import n_coeffs
-from shvis.sh.conventions import check_lmax, lmax_of
+from shvis.sh.conventions import check_lmax
 
-MODES: tuple[str, ...] = ("unshadowed", "unshadowed+ao", "shadowed", "interreflected")
-TRACED_MODES: tuple[str, ...] = ("unshadowed+ao", "shadowed", "interreflected")
-SCHEMES: tuple[str, ...] = ("stratified", "fibonacci")
+
+class BakeMode(StrEnum):
+    """What a bake computes (string values: the CLI's, JSON's and ``.vtp`` files' spelling)."""
+
+    UNSHADOWED = "unshadowed"
+    UNSHADOWED_AO = "unshadowed+ao"
+    SHADOWED = "shadowed"
+    INTERREFLECTED = "interreflected"
+
+
+class Scheme(StrEnum):
+    """The cosine ray pattern a traced bake turns about each normal."""
+
+    STRATIFIED = "stratified"
+    FIBONACCI = "fibonacci"
+
+
+MODES: tuple[str, ...] = tuple(m.value for m in BakeMode)
+TRACED_MODES: tuple[str, ...] = (
+    BakeMode.UNSHADOWED_AO.value,
+    BakeMode.SHADOWED.value,
+    BakeMode.INTERREFLECTED.value,
+)
+SCHEMES: tuple[str, ...] = tuple(s.value for s in Scheme)
 
 #: Largest transfer a bake may write: ``vertices x (lmax+1)^2`` float32 values.
 MAX_TRANSFER_BYTES = 2 << 30
@@ -112,55 +134,3 @@ def max_lmax_for_bytes(n_vertices: int) -> int:
     """The largest lmax whose float32 transfer of ``n_vertices`` fits the byte limit."""
     per_vertex = MAX_TRANSFER_BYTES / (4 * max(1, n_vertices))
     return max(0, int(np.sqrt(per_vertex)) - 1)
-
-
-def settings_of(mesh: pv.PolyData) -> BakeSettings | None:
-    """The :class:`BakeSettings` stored in a baked mesh, or None if it has none."""
-    fd = mesh.field_data
-    values = {}
-    for f in fields(BakeSettings):
-        key = f"bake_{f.name}"
-        if key not in fd:
-            if f.name == "scheme":  # bakes written before the scheme was stored
-                values[f.name] = "stratified"
-                continue
-            return None
-        try:
-            values[f.name] = type(getattr(BakeSettings(), f.name))(fd[key][0])
-        except (IndexError, ValueError):
-            return None
-    return BakeSettings(**values)
-
-
-def bake_mode_of(mesh: pv.PolyData) -> str:
-    """The bake mode stored in a baked mesh (``"shadowed"`` when it says none)."""
-    fd = mesh.field_data
-    return str(fd["bake_mode"][0]) if "bake_mode" in fd else "shadowed"
-
-
-def transfer_of(mesh: pv.PolyData) -> np.ndarray:
-    """The mesh's ``sh_transfer`` as an (N, n) array, n = 1 included.
-
-    pyvista stores a one-column point array as 1-D; everything downstream reads the
-    coefficient count from ``shape[1]``.
-    """
-    if "sh_transfer" not in mesh.point_data:
-        raise ValueError(
-            "mesh has no 'sh_transfer': bake it first (`shvis bake MESH` or shvis.bake.bake)"
-        )
-    t = np.asarray(mesh.point_data["sh_transfer"])
-    t = t.reshape(len(t), -1)
-    lmax_of(t.shape[1])  # a square count, or a clear error
-    return t
-
-
-def part_ids_of(mesh: pv.PolyData) -> np.ndarray:
-    """Each point's ``part_id`` (N,) int; all 0 for a mesh without parts."""
-    if "part_id" not in mesh.point_data:
-        return np.zeros(mesh.n_points, dtype=int)
-    return np.asarray(mesh.point_data["part_id"]).astype(int)
-
-
-def transfer_lmax(mesh: pv.PolyData) -> int:
-    """Band limit of a baked mesh's transfer."""
-    return lmax_of(transfer_of(mesh).shape[1])

@@ -8,7 +8,7 @@ blob on its plane under
 * **night**: a dark sky with 24 small lamps of random brightness (more than the 8 lights
   a model may take out: the rest stays in the SH).
 
-For each, :func:`shvis.bake.plan.plan` judges pure SH and the hybrid (the map's brightest
+For each, :func:`shvis.accuracy.plan.plan` judges pure SH and the hybrid (the map's brightest
 lights taken out, shadowed, plus the residual's SH) at every lmax x rays x scheme on a
 vertex subsample against the SH-free MIS reference, cost = predicted bake seconds + 900
 frames of per-frame CPU work. **Direct** is the reference's own estimator at the bake's
@@ -32,18 +32,18 @@ from pathlib import Path
 import numpy as np
 import pyvista as pv
 
+from shvis.accuracy.error import relative_error
+from shvis.accuracy.plan import plan
+from shvis.accuracy.reference import reference_irradiance
 from shvis.bake import bake
-from shvis.bake import generate as G
 from shvis.bake.light_visibility import LightShadows
-from shvis.bake.plan import plan
-from shvis.bake.reference import reference_irradiance
-from shvis.bake.shade import relative_error
 from shvis.bench.common import new_figure, save_figure, time_stats, write_json
 from shvis.bench.render import SIZE, frame_stats
 from shvis.lighting import synthetic as S
 from shvis.lighting.environment import Environment
 from shvis.lighting.irradiance import irradiance_from_sh, irradiance_reference
 from shvis.lighting.lights import extract_lights
+from shvis.mesh import generate as G
 from shvis.render.offscreen import offscreen_plotter
 from shvis.render.scene import set_view
 from shvis.render.sh_actor import add_sh_mesh
@@ -228,8 +228,8 @@ def run_on(out_dir: Path, mesh: str, env: str, quick: bool = False) -> list[Path
     Writes ``accuracy_user.json`` and ``accuracy_user_pareto.png`` (the committed report
     keeps the generated scenes).
     """
-    from shvis.bake import load_mesh
     from shvis.lighting.report import load_environment
+    from shvis.mesh import load_mesh
 
     scene = G.demo_scene() if mesh == "demo" else load_mesh(mesh)
     results = {"scenes": {f"{Path(mesh).name} / {Path(env).name}": measure_scene(

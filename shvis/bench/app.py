@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from shvis.bake.display import DisplayState
 from shvis.bench.common import new_figure, save_figure, write_json
+from shvis.shading.display import DisplayState
 
 STEPS = 12
 
@@ -37,8 +37,8 @@ def _measure(quick: bool) -> dict:
     from shvis.app.main_window import MainWindow
     from shvis.app.model import MeshEntry, SceneModel
     from shvis.bake import bake
-    from shvis.bake import generate as G
     from shvis.lighting import synthetic as S
+    from shvis.mesh import generate as G
 
     sip.setdestroyonexit(False)
     app = QApplication.instance() or QApplication([])
@@ -117,9 +117,10 @@ def _frame_gaps(quick: bool) -> dict:
     from shvis.app.bake_job import gui_bake_threads
     from shvis.app.main_window import MainWindow
     from shvis.app.model import MeshEntry, SceneModel
-    from shvis.bake import bake, prepare_mesh
-    from shvis.bake import generate as G
+    from shvis.bake import bake
     from shvis.lighting import synthetic as S
+    from shvis.mesh import generate as G
+    from shvis.mesh import prepare_mesh
 
     sip.setdestroyonexit(False)
     app = QApplication.instance() or QApplication([])
@@ -202,12 +203,12 @@ def _fuzz(n_actions: int, seed: int = 0) -> dict:
     from PyQt5.QtCore import QSettings
     from PyQt5.QtWidgets import QApplication
 
-    from shvis.app.fuzz import run_fuzz
     from shvis.app.main_window import MainWindow
     from shvis.app.model import MeshEntry, SceneModel
     from shvis.bake import bake
-    from shvis.bake import generate as G
+    from shvis.bench.fuzz import run_fuzz
     from shvis.lighting import synthetic as S
+    from shvis.mesh import generate as G
 
     sip.setdestroyonexit(False)
     app = QApplication.instance() or QApplication([])

@@ -17,10 +17,10 @@ from pathlib import Path
 import numpy as np
 
 from shvis.bake import bake
-from shvis.bake import generate as G
-from shvis.bake.embree import RayScene
+from shvis.bake.baked import BakedMesh
+from shvis.bake.ray_plan import RayPlan, hemisphere_scene
 from shvis.bake.settings import BakeSettings
-from shvis.bake.transfer import RayPlan, default_threads, hemisphere_scene
+from shvis.bake.traced import default_threads
 from shvis.bench.common import (
     loglog_slope,
     min_median_max,
@@ -29,6 +29,8 @@ from shvis.bench.common import (
     time_stats,
     write_json,
 )
+from shvis.mesh import generate as G
+from shvis.mesh.rays import RayScene
 
 
 class BareEmbree:
@@ -208,21 +210,23 @@ def bench_accuracy(quick: bool) -> dict:
     """Transfer and AO error vs rays per vertex, against a 16384-ray bake."""
     mesh = G.blob(2_000 if quick else 5_000, seed=2)
     ref = bake(mesh, lmax=4, mode="shadowed", rays=16384, seed=99)
-    t_ref = np.asarray(ref["sh_transfer"], float)
-    ao_ref = np.asarray(ref["ao"], float)
+    t_ref = np.asarray(BakedMesh.from_polydata(ref).transfer, float)
+    ao_ref = np.asarray(BakedMesh.from_polydata(ref).ao, float)
     out = {}
     for scheme in ("stratified", "fibonacci"):
         rows = []
         for rays in [16, 64, 256, 1024] + ([] if quick else [4096]):
             start = time.perf_counter()
-            b = bake(mesh, lmax=4, mode="shadowed", rays=rays, scheme=scheme, seed=1)
+            b = BakedMesh.from_polydata(
+                bake(mesh, lmax=4, mode="shadowed", rays=rays, scheme=scheme, seed=1)
+            )
             seconds = time.perf_counter() - start
             rows.append(
                 {
                     "rays": rays,
                     "seconds": seconds,
-                    "transfer_rms": float(np.sqrt(np.mean((b["sh_transfer"] - t_ref) ** 2))),
-                    "ao_rms": float(np.sqrt(np.mean((b["ao"] - ao_ref) ** 2))),
+                    "transfer_rms": float(np.sqrt(np.mean((b.transfer - t_ref) ** 2))),
+                    "ao_rms": float(np.sqrt(np.mean((b.ao - ao_ref) ** 2))),
                 }
             )
         out[scheme] = rows
@@ -232,7 +236,7 @@ def bench_accuracy(quick: bool) -> dict:
 def bench_memory() -> dict:
     """Peak resident memory of a 2M-vertex, 256-ray bake, in a fresh process."""
     code = (
-        "import resource, json, time; from shvis.bake import generate as G, bake; "
+        "import resource, json, time; from shvis.mesh import generate as G, bake; "
         "m = G.blob(2_000_000, seed=5); t = time.perf_counter(); "
         "bake(m, lmax=4, mode='shadowed', rays=256); dt = time.perf_counter() - t; "
         "print(json.dumps({'vertices': m.n_points, 'seconds': dt, "

@@ -7,7 +7,7 @@ emitter of radius ``R / 4`` whose centre sits at distance ``d`` from the blob's 
 origin, the thesis' distance weighting (strength 1), radiance sampling with K = 4
 (a tetrahedron) and K = 8 (the corners of a cube) sample points at half the bounding
 radius -- against the SH-free per-vertex reference with visibility
-(:func:`shvis.bake.reference_irradiance` with ``lights``): error = mean ``|E - E_ref|``
+(:func:`shvis.accuracy.reference_irradiance` with ``lights``): error = mean ``|E - E_ref|``
 over the mean ``E_ref``, the reference's noise taken out. That error also holds the SH
 band limit's (a small bright source rings at any lmax: the issue the extracted lights
 solve), so each method is also compared with **per-vertex SH** -- the emitter's exact cap
@@ -30,15 +30,16 @@ from pathlib import Path
 
 import numpy as np
 
+from shvis.accuracy.error import relative_error
+from shvis.accuracy.reference import reference_irradiance
 from shvis.bake import bake
-from shvis.bake import generate as G
-from shvis.bake.neighbours import Body, local_environment
-from shvis.bake.reference import reference_irradiance
-from shvis.bake.shade import relative_error
+from shvis.bake.baked import BakedMesh
 from shvis.bench.common import best_time, new_figure, save_figure, time_stats, write_json
 from shvis.lighting.environment import Environment
 from shvis.lighting.local import SphereLight, distance_weights, sampled_sh
+from shvis.mesh import generate as G
 from shvis.sh import clamped_cosine_zh, n_coeffs, rotate_zonal
+from shvis.shading.neighbours import Body, local_environment
 
 LMAX = 6
 RATIOS = (1.5, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0)
@@ -76,7 +77,7 @@ def measure(quick: bool) -> dict:
     baked = bake(mesh, LMAX, "shadowed", 128 if quick else 512)
     rng = np.random.default_rng(0)
     ids = np.sort(rng.choice(mesh.n_points, 100 if quick else 300, replace=False))
-    transfer = np.asarray(baked["sh_transfer"], np.float64)[ids]
+    transfer = np.asarray(BakedMesh.from_polydata(baked).transfer, np.float64)[ids]
     black = Environment.from_array(np.zeros((32, 64, 3)), "latlong")
     samples4, samples8 = origin + 0.5 * radius * TETRAHEDRON, origin + 0.5 * radius * CUBE
     ratios = RATIOS[::2] if quick else RATIOS
@@ -127,7 +128,7 @@ def measure_neighbours(quick: bool) -> dict:
     """Per-frame cost of the neighbours' cube maps, and their accuracy per face size."""
     import pyvista as pv
 
-    from shvis.bake import prepare_mesh
+    from shvis.mesh import prepare_mesh
     from shvis.render.neighbourhood import Neighbourhood
     from shvis.render.offscreen import offscreen_plotter
     from shvis.render.sh_actor import add_sh_mesh

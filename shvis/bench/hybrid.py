@@ -25,15 +25,15 @@ from pathlib import Path
 import numpy as np
 
 from shvis.bake import bake
-from shvis.bake import generate as G
-from shvis.bake.embree import RayScene
 from shvis.bake.light_visibility import light_irradiance, light_visibility
-from shvis.bake.shade import shade
 from shvis.bench.common import new_figure, save_figure, write_json
 from shvis.lighting import synthetic as S
 from shvis.lighting.frames import latlong_directions, latlong_row_solid_angles
 from shvis.lighting.lights import extract_lights
+from shvis.mesh import generate as G
+from shvis.mesh.rays import RayScene
 from shvis.sh.euler import axis_rotation
+from shvis.shading.shade import shade
 
 #: (lmax, rays) of the shadowed bakes compared.
 BAKES = ((2, 256), (4, 256), (8, 1024))

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from shvis.bake import bake
+from shvis.bake.baked import BakedMesh
 from shvis.bake.keyframes import bake_keyframes, compress, hinged_box
 from shvis.bench.common import new_figure, save_figure, write_json
 from shvis.lighting import synthetic as S
@@ -42,7 +43,7 @@ def measure(quick: bool) -> dict:
     )  # every keyframe and test angle of every spacing, baked once
 
     def irradiance(baked) -> np.ndarray:
-        return np.pi * np.asarray(baked["sh_transfer"], np.float64) @ light
+        return np.pi * np.asarray(BakedMesh.from_polydata(baked).transfer, np.float64) @ light
 
     exact = {float(a): irradiance(finest.at(a)) for a in finest.angles}
     rows = []
@@ -68,7 +69,7 @@ def measure(quick: bool) -> dict:
         )
     check = bake(hinge.pose(mesh, 1, 45.0), **SETTINGS)
     stored = finest.subset([45.0]).transfer[0]
-    same_rays = bool(np.array_equal(np.asarray(check["sh_transfer"]), stored))
+    same_rays = bool(np.array_equal(np.asarray(BakedMesh.from_polydata(check).transfer), stored))
     return {
         "vertices": mesh.n_points,
         "settings": SETTINGS,

@@ -1,7 +1,7 @@
 """``shvis bench memory``: peak memory of Dask bakes up to 10M vertices, results memory-mapped.
 
 Each case is one :mod:`shvis.bench.memory_probe` process (its peak is its own): a
-generated ridged torus (:func:`shvis.bake.generate.large_torus`, built in numpy -- the
+generated ridged torus (:func:`shvis.mesh.generate.large_torus`, built in numpy -- the
 mesh preparation of real files is not what is measured), baked at lmax 4, shadowed, 16
 rays on a LocalCluster of 2 one-thread workers and saved as ``.vtp``. The memory-mapped
 cases are compared with the same bake holding its results in memory at the largest size.

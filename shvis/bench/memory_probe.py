@@ -2,7 +2,7 @@
 
 ``python -m shvis.bench.memory_probe --vertices N --rays R --workers W --out DIR
 [--in-memory]`` builds
-:func:`shvis.bake.generate.large_torus` of N vertices, bakes it (lmax 4, shadowed) on a
+:func:`shvis.mesh.generate.large_torus` of N vertices, bakes it (lmax 4, shadowed) on a
 LocalCluster of W one-thread workers with the results memory-mapped in a scratch
 directory (:mod:`shvis.bake.bake_arrays`), saves the ``.vtp`` atomically into DIR and
 prints one JSON line: seconds per phase, the output's size, and memory in bytes --
@@ -61,8 +61,9 @@ def probe(vertices: int, rays: int, workers: int, out_dir: Path, mapped: bool = 
     ``mapped`` False keeps the results in memory (the baseline: the same work).
     """
     from shvis.bake import bake, save_baked
+    from shvis.bake.baked import BakedMesh
     from shvis.bake.distributed import local_client
-    from shvis.bake.generate import large_torus
+    from shvis.mesh.generate import large_torus
 
     phases: dict[str, int] = {}
 
@@ -95,9 +96,7 @@ def probe(vertices: int, rays: int, workers: int, out_dir: Path, mapped: bool = 
             path = save_baked(baked, Path(out_dir) / f"torus-{vertices}.vtp")
             t3 = time.perf_counter()
             sampler = phase("save", sampler)
-            result_bytes = sum(
-                baked.point_data[k].nbytes for k in ("sh_transfer", "ao", "bent_normal")
-            )
+            result_bytes = BakedMesh.from_polydata(baked).array_bytes()
             del baked
         worker_peaks = client.run(status_bytes, "VmHWM")
     sampler.stop()

@@ -13,7 +13,6 @@ from pathlib import Path
 import numpy as np
 
 from shvis.bake import bake
-from shvis.bake import generate as G
 from shvis.bench.common import (
     best_time,
     loglog_panel,
@@ -25,6 +24,7 @@ from shvis.bench.common import (
     write_json,
 )
 from shvis.lighting import synthetic as S
+from shvis.mesh import generate as G
 from shvis.render.offscreen import offscreen_plotter
 from shvis.render.scene import set_view
 from shvis.render.sh_actor import add_sh_mesh

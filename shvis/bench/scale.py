@@ -20,9 +20,9 @@ from pathlib import Path
 import numpy as np
 
 from shvis.bake import bake
-from shvis.bake import generate as G
 from shvis.bake.distributed import local_client
 from shvis.bench.common import new_figure, save_figure, time_stats, write_json
+from shvis.mesh import generate as G
 
 WORKERS = (1, 2, 4)
 SETTINGS = {"lmax": 4, "mode": "shadowed", "rays": 256}

@@ -15,9 +15,9 @@ import pyvista as pv
 from vtkmodules.vtkCommonCore import vtkLookupTable
 from vtkmodules.vtkRenderingAnnotation import vtkScalarBarActor
 
-from shvis.bake.display import DisplayState
-from shvis.bake.shade import error_colors
+from shvis.accuracy.error import error_colors
 from shvis.lighting.tonemap import diverging
+from shvis.shading.display import DisplayState
 
 ENTRIES = 256
 

@@ -1,10 +1,10 @@
 """Several SH meshes lighting each other: each one's local environment kept up to date.
 
-A :class:`Neighbourhood` holds one :class:`~shvis.bake.neighbours.Body` per
+A :class:`Neighbourhood` holds one :class:`~shvis.shading.neighbours.Body` per
 :class:`~shvis.render.sh_actor.SHMeshController` (built once: one Embree scene per mesh
 in its own frame) and, on :meth:`Neighbourhood.update` -- called whenever a mesh moved or
 the far light changed -- takes every mesh's pose from its actor, ray-casts every mesh's
-cube map over the others (:func:`~shvis.bake.neighbours.local_environments`) and hands
+cube map over the others (:func:`~shvis.shading.neighbours.local_environments`) and hands
 each controller its change of light (:meth:`SHMeshController.set_neighbour_light`): a
 few uniforms per mesh, no vertex data. An object moving closer to another darkens the
 side facing it; one moved far away changes nothing (Lambert's rule). Meshes with mirror
@@ -18,15 +18,15 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from shvis.bake.neighbours import (
+from shvis.lighting.local import NearLight
+from shvis.render.sh_actor import SHMeshController
+from shvis.shading.neighbours import (
     FACE_SIZE,
     VIEW_HEIGHT,
     Body,
     local_environments,
     neighbour_view,
 )
-from shvis.lighting.local import NearLight
-from shvis.render.sh_actor import SHMeshController
 
 
 class Neighbourhood:

@@ -16,12 +16,11 @@ from pathlib import Path
 import numpy as np
 import pyvista as pv
 
-from shvis.bake import bake_cached, load_mesh
+from shvis.accuracy.reference import reference_irradiance
+from shvis.bake import bake_cached
+from shvis.bake.baked import BakedMesh
 from shvis.bake.cache import cache_path, load_baked
-from shvis.bake.display import DisplayState, parse_mode
-from shvis.bake.generate import demo_scene
-from shvis.bake.reference import reference_irradiance
-from shvis.bake.settings import BakeSettings, part_ids_of, settings_of, transfer_lmax
+from shvis.bake.settings import BakeSettings
 from shvis.io_utils import atomic_path
 from shvis.lighting import Environment
 from shvis.lighting.lights import extract_lights
@@ -29,12 +28,15 @@ from shvis.lighting.local import SphereLight
 from shvis.lighting.reflection import Material
 from shvis.lighting.report import load_environment
 from shvis.lighting.tonemap import CameraResponse
+from shvis.mesh import load_mesh
+from shvis.mesh.generate import demo_scene
 from shvis.render.gl import gl_limits, render_checked
 from shvis.render.legend import Legend
 from shvis.render.offscreen import ensure_opengl, offscreen_plotter
 from shvis.render.sh_actor import SHMeshController, add_lamp_actor, add_sh_mesh, check_gpu_fit
 from shvis.render.skybox import Skybox
 from shvis.sh.euler import euler_yaw_pitch_roll
+from shvis.shading.display import DisplayState, parse_mode
 
 VIEWS = {
     "+x": ((1, 0, 0), (0, 1, 0)),
@@ -64,7 +66,7 @@ def baked_mesh(
     ``spec`` is a baked ``.vtp`` (used as it is), any mesh file (baked into the cache
     folder, reused when it matches), or ``"demo"`` for the built-in scene. ``check`` is
     called with the mesh's vertex count before any bake starts (to refuse early);
-    ``orient`` and ``up`` go to :func:`shvis.bake.load_mesh`.
+    ``orient`` and ``up`` go to :func:`shvis.mesh.load_mesh`.
     """
     if spec == DEMO and not Path(spec).exists():
         mesh, name = demo_scene(), "demo"
@@ -118,13 +120,13 @@ def build_scene(
     reference. ``lamps``: near sphere lights (world units), distance-weighted at
     ``lamp_strength`` and drawn as glowing spheres; ``mirror``: a Fresnel mirror layer of
     that F0 on every part (:mod:`shvis.lighting.reflection`). ``display``:
-    :class:`~shvis.bake.display.DisplayState` fields (mode, exposure, ...).
+    :class:`~shvis.shading.display.DisplayState` fields (mode, exposure, ...).
     """
     if view not in VIEWS:
         raise ValueError(f"unknown view {view!r}; choose one of {', '.join(VIEWS)}")
     plotter = plotter or offscreen_plotter(size)
     plotter.set_background(background)
-    light_lmax = lmax if lmax is not None else transfer_lmax(baked)
+    light_lmax = lmax if lmax is not None else BakedMesh.from_polydata(baked).lmax
     lights, light = (), None
     if max_lights:
         split = extract_lights(env, max_lights=max_lights)
@@ -145,7 +147,7 @@ def build_scene(
         **display,
     )
     if mirror is not None:
-        parts = np.unique(part_ids_of(baked))
+        parts = np.unique(BakedMesh.from_polydata(baked).part_ids)
         controller.set_reflections(env, {int(p): Material(mirror) for p in parts}, render=False)
     for lamp in lamps:
         add_lamp_actor(plotter, lamp, controller.shown.exposure)
@@ -236,11 +238,11 @@ def render_file(
             orient=orient,
             up=up,
         )
-        stored = settings_of(baked)
-        use = min(lmax, transfer_lmax(baked))
+        held = BakedMesh.from_polydata(baked)
+        use = min(lmax, held.lmax)
         check_gpu_fit(use, baked.n_points, limits, "auto")
-        if stored is not None and use < lmax:
-            raise ValueError(f"{mesh}: the bake holds lmax {transfer_lmax(baked)}, not {lmax}")
+        if held.settings is not None and use < lmax:
+            raise ValueError(f"{mesh}: the bake holds lmax {held.lmax}, not {lmax}")
         parse_mode(mode, use)
         scene = build_scene(
             baked,

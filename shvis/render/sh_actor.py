@@ -6,7 +6,7 @@ point-data arrays ``shvis_c<k>`` (one array per vec4 chunk: a single 16-componen
 read as a ``mat4`` renders garbage silently) or a float texture above lmax 6, adds the
 shader replacements of ``shaders/`` and returns an :class:`SHMeshController`.
 
-The controller shows one :class:`~shvis.bake.display.DisplayState`, applied whole by
+The controller shows one :class:`~shvis.shading.display.DisplayState`, applied whole by
 :meth:`SHMeshController.update`. Every number in it is a uniform (no recompile); the
 branches it takes -- mode kind, signed view, AO power, tone operator, encoding, response --
 are compiled in as constants (:mod:`shvis.render.variant`), one program per variant,
@@ -56,22 +56,11 @@ from vtkmodules.vtkCommonDataModel import vtkDataObject
 from vtkmodules.vtkRenderingCore import vtkActor, vtkTexture
 from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLPolyDataMapper
 
-from shvis.bake.display import CPU_KINDS, DisplayState, coefficient_mask
+from shvis.accuracy.error import error_colors, error_scale_top, relative_error
+from shvis.accuracy.reference import ReferenceIrradiance
+from shvis.bake.baked import BakedMesh
 from shvis.bake.keyframes import KeyframeBake
 from shvis.bake.light_visibility import LightShadows
-from shvis.bake.reference import ReferenceIrradiance
-from shvis.bake.settings import bake_mode_of, part_ids_of, transfer_of
-from shvis.bake.shade import (
-    Mirror,
-    ObjectLight,
-    display_colors,
-    display_opacity,
-    error_colors,
-    error_scale_top,
-    model_irradiance,
-    neighbour_layers,
-    relative_error,
-)
 from shvis.lighting.environment import Environment
 from shvis.lighting.lights import DirectionalLight
 from shvis.lighting.local import LocalLighting, NearLight, RectLight, local_lighting
@@ -97,6 +86,15 @@ from shvis.render.variant import ShadingVariant, shading_variant
 from shvis.sh import rotate, rotation_blocks
 from shvis.sh.conventions import check_coeffs, check_rotation, lmax_of
 from shvis.sh.zonal import clamped_cosine_zh
+from shvis.shading.display import CPU_KINDS, DisplayState, coefficient_mask
+from shvis.shading.shade import (
+    Mirror,
+    ObjectLight,
+    display_colors,
+    display_opacity,
+    model_irradiance,
+    neighbour_layers,
+)
 
 PATHS = ("auto", "attributes", "texture")
 
@@ -265,10 +263,10 @@ class SHMeshController:
         self._pose = float(pose)
         if keyframes is not None:
             baked = keyframes.at(self._pose)
-        transfer = transfer_of(baked)
+        transfer = BakedMesh.from_polydata(baked).transfer
         self.plotter = plotter
         self.baked = baked
-        self.bake_mode = bake_mode_of(baked)
+        self.bake_mode = BakedMesh.from_polydata(baked).mode
         self.baked_lmax = lmax_of(transfer.shape[1])
         self.path_request = path
         self._light_world = check_coeffs(light).astype(np.float64)
@@ -429,7 +427,7 @@ class SHMeshController:
     def errors(self) -> np.ndarray:
         """Per-vertex relative error (N,) of :meth:`model_irradiance` against the reference.
 
-        See :func:`shvis.bake.shade.relative_error`; raises without a reference.
+        See :func:`shvis.accuracy.error.relative_error`; raises without a reference.
         """
         if self._reference is None:
             raise ValueError("the error view needs a reference: set_reference() first")
@@ -490,7 +488,7 @@ class SHMeshController:
             self.plotter.render()
 
     def set_display(self, render: bool = True, **changes) -> None:
-        """Change display fields (see :class:`~shvis.bake.display.DisplayState`)."""
+        """Change display fields (see :class:`~shvis.shading.display.DisplayState`)."""
         self.update(state=self.state.replace(**changes), render=render)
 
     def set_light(self, light: np.ndarray, render: bool = True) -> None:
@@ -553,7 +551,7 @@ class SHMeshController:
         )
 
     def _vertex_materials(self) -> np.ndarray:
-        return part_materials(part_ids_of(self.baked), self._materials)
+        return part_materials(BakedMesh.from_polydata(self.baked).part_ids, self._materials)
 
     def set_lamps(
         self, lamps: Sequence[NearLight], strength: float | None = None, render: bool = True
@@ -606,7 +604,7 @@ class SHMeshController:
     def set_neighbour_light(self, change: np.ndarray | None, render: bool = True) -> None:
         """What the other objects change of this one's light: world SH (k, 3), or None.
 
-        :func:`shvis.bake.neighbours.local_environment`'s result; added to the far light
+        :func:`shvis.shading.neighbours.local_environment`'s result; added to the far light
         before it is turned into the object frame (GPU and CPU alike).
         """
         self._neighbour_light = None if change is None else check_coeffs(change).astype(float)
@@ -624,7 +622,7 @@ class SHMeshController:
     def set_neighbour_view(self, rgba: np.ndarray | None, render: bool = True) -> None:
         """What this object's mirrors see of its neighbours: a world lat-long RGBA map.
 
-        :func:`shvis.bake.neighbours.neighbour_view` (premultiplied; None: nothing).
+        :func:`shvis.shading.neighbours.neighbour_view` (premultiplied; None: nothing).
         Shown over the mirrored environment by the shader and the CPU reference alike;
         only the texture's data changes.
         """
@@ -752,7 +750,12 @@ class SHMeshController:
             slots[:, mirror_slot : mirror_slot + 3] = normals
             slots[:, mirror_slot + 3 : mirror_slot + 6] = self._vertex_materials()
         if self.keyframes is None:
-            self._write_set(0, transfer_of(self.baked), self.baked["ao"], self.baked["bent_normal"])
+            self._write_set(
+                0,
+                BakedMesh.from_polydata(self.baked).transfer,
+                BakedMesh.from_polydata(self.baked).ao,
+                BakedMesh.from_polydata(self.baked).bent_normal,
+            )
         else:
             self._bracket = self._write_keyframes(n)
         self._shown_visibility = None  # uploaded by _apply_uniforms
@@ -986,7 +989,7 @@ class SHMeshController:
         """Faces (F,) of glass parts (transmission > 0): what the neighbours see through."""
         clear = [p for p, m in self._materials.items() if m.transmission > 0]
         first = np.asarray(self.baked.regular_faces)[:, 0]  # parts never share points
-        return np.isin(part_ids_of(self.baked)[first], clear)
+        return np.isin(BakedMesh.from_polydata(self.baked).part_ids[first], clear)
 
     @property
     def has_glass(self) -> bool:
@@ -1081,11 +1084,11 @@ def add_sh_mesh(
 
     ``lmax`` defaults to the smaller of the bake's and the light's band limits (with an
     :class:`SHWarning` when they differ; a larger request is clamped with one). Other
-    keyword arguments are :class:`~shvis.bake.display.DisplayState` fields: ``mode``,
+    keyword arguments are :class:`~shvis.shading.display.DisplayState` fields: ``mode``,
     ``exposure`` (stops), ``operator``, ``gamma`` (``"srgb"`` or a power), ``response``,
     ``sh_scale``, ``ao_exponent`` (``"auto"`` or a number), ``albedo``.
     """
-    baked_lmax = lmax_of(transfer_of(baked).shape[1])
+    baked_lmax = lmax_of(BakedMesh.from_polydata(baked).transfer.shape[1])
     light_lmax = lmax_of(check_coeffs(light).shape[0])
     limit = min(baked_lmax, light_lmax)
     if lmax is None:

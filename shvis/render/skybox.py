@@ -13,13 +13,13 @@ import pyvista as pv
 from vtkmodules.vtkRenderingCore import vtkActor
 from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLPolyDataMapper
 
-from shvis.bake.display import DisplayState
 from shvis.lighting import Environment
 from shvis.render.sh_actor import ResponseTexture, tonemap_uniforms
 from shvis.render.shaders import render_shader, tonemap_library
 from shvis.render.textures import latlong_texture
 from shvis.render.variant import ToneVariant, tone_variant
 from shvis.sh.conventions import check_rotation
+from shvis.shading.display import DisplayState
 
 #: Half-depth of the sky quad's bounds (see :class:`Skybox`).
 CULL_PROOF = 1e9

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from shvis.bake.display import KIND_IDS, DisplayState
 from shvis.lighting.tonemap import OPERATOR_IDS, SRGB
+from shvis.shading.display import KIND_IDS, DisplayState
 
 
 def _constants(values: dict[str, int | bool]) -> str:
@@ -57,7 +57,7 @@ class ToneVariant:
 class ShadingVariant:
     """The SH vertex shader's branches (``shaders/sh_vertex_impl.glsl``).
 
-    ``kind``: :data:`~shvis.bake.display.KIND_IDS` value (0 ``T . L'``, 1 AO grey,
+    ``kind``: :data:`~shvis.shading.display.KIND_IDS` value (0 ``T . L'``, 1 AO grey,
     2 bent normal); ``signed``: the diverging map of band and coefficient views;
     ``ao``: what multiplies the radiance -- 0 nothing, 1 ``AO`` itself (k = 1, the
     thesis' SH x AO and bent normals: no ``pow``), 2 ``AO^k`` (k the uniform).

@@ -9,9 +9,9 @@ from PyQt5.QtCore import QSettings
 from shvis.app.main_window import MainWindow
 from shvis.app.model import MeshEntry, SceneModel
 from shvis.bake import bake
-from shvis.bake import generate as G
-from shvis.bake.display import DisplayState
 from shvis.lighting import synthetic as S
+from shvis.mesh import generate as G
+from shvis.shading.display import DisplayState
 
 
 @pytest.fixture(scope="session", autouse=True)

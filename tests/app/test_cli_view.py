@@ -7,8 +7,8 @@ import sys
 import numpy as np
 from PIL import Image
 
-from shvis.bake import generate as G
 from shvis.lighting import synthetic as S
+from shvis.mesh import generate as G
 
 
 def view(*args, tmp_path):

@@ -4,13 +4,13 @@ it, lmax-0 bakes, transactional changes, and a seeded random-interaction run."""
 import numpy as np
 import pytest
 
-from shvis.app.fuzz import run_fuzz
 from shvis.app.model import MeshEntry
 from shvis.bake import bake
-from shvis.bake import generate as G
-from shvis.bake.display import AUTO
 from shvis.bake.settings import BakeSettings
+from shvis.bench.fuzz import run_fuzz
 from shvis.lighting.tonemap import SRGB
+from shvis.mesh import generate as G
+from shvis.shading.display import AUTO
 
 
 def pixels(window):

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from shvis.bake.settings import settings_of
+from shvis.bake.baked import settings_of
 from shvis.sh.euler import euler_yaw_pitch_roll
 from tests.app.test_workbench import view_pixels
 

@@ -5,8 +5,9 @@ import pytest
 import pyvista as pv
 
 from shvis.app.model import MeshEntry
-from shvis.bake import bake, prepare_mesh
+from shvis.bake import bake
 from shvis.lighting.environment import Environment
+from shvis.mesh import prepare_mesh
 from tests.app.test_workbench import display_point, middle_drag, view_pixels
 
 
@@ -94,8 +95,8 @@ def test_dragging_the_lamps_sphere_moves_the_lamp(window):
 
 
 def test_the_materials_row_makes_one_part_glass(window):
-    from shvis.bake import generate as G
     from shvis.lighting.reflection import Material
+    from shvis.mesh import generate as G
 
     win = window
     scene = bake(G.demo_scene(3000), 2, "unshadowed")

@@ -17,8 +17,8 @@ from shvis.app.panels.ao import AOPanel
 from shvis.app.panels.samples import SamplesPanel
 from shvis.app.panels.sparsity import SparsityPanel
 from shvis.app.panels.spectrum import SpectrumPanel
-from shvis.bake.display import DisplayState
 from shvis.lighting import synthetic as S
+from shvis.shading.display import DisplayState
 from tests.app.conftest import grab_array
 
 CACHE = Path(__file__).parent / "image_cache"

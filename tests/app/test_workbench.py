@@ -6,9 +6,9 @@ from vtkmodules.vtkCommonCore import reference
 
 from shvis.app.model import MeshEntry
 from shvis.bake import bake
-from shvis.bake import generate as G
-from shvis.bake.display import KIND_IDS
 from shvis.bake.settings import BakeSettings
+from shvis.mesh import generate as G
+from shvis.shading.display import KIND_IDS
 from tests.app.conftest import grab_array
 
 PANELS = [

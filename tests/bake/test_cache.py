@@ -6,11 +6,12 @@ import sys
 import numpy as np
 import pytest
 
-from shvis.bake import BakeSettings, bake, bake_cached, load_baked, save_baked, shade
-from shvis.bake import generate as G
-from shvis.bake.settings import settings_of
-from shvis.bake.shade import LmaxWarning
+from shvis.bake import BakeSettings, bake, bake_cached, load_baked, save_baked
+from shvis.bake.baked import settings_of
+from shvis.mesh import generate as G
 from shvis.sh import n_coeffs
+from shvis.shading.shade import shade
+from shvis.shading.shade import LmaxWarning
 
 
 @pytest.fixture(scope="module")
@@ -106,7 +107,7 @@ def test_lmax_0_bakes_round_trip_as_one_column(small, tmp_path):
     baked = bake(small, 0, "unshadowed+ao", 16)
     path = save_baked(baked, tmp_path / "l0.vtp")
     back = load_baked(path)
-    from shvis.bake.settings import transfer_of
+    from shvis.bake.baked import transfer_of
 
     t = transfer_of(back)
     assert t.shape == (small.n_points, 1)

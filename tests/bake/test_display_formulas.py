@@ -19,10 +19,10 @@ import numpy as np
 import pytest
 
 from shvis.bake import bake
-from shvis.bake import generate as G
-from shvis.bake.display import DisplayState
-from shvis.bake.shade import shade_display
+from shvis.mesh import generate as G
 from shvis.sh import eval_basis, gauss_legendre
+from shvis.shading.display import DisplayState
+from shvis.shading.shade import shade_display
 
 RAYS = 4096
 TOL = 4 * 0.5 / np.sqrt(RAYS) + 2e-3  # Bernoulli bound on the visibility, finite wall

@@ -9,10 +9,10 @@ from distributed import Client, LocalCluster
 
 from shvis.bake import BakeCancelled, bake, bake_cached
 from shvis.bake import distributed as D
-from shvis.bake import generate as G
 from shvis.bake.cache import load_baked
 from shvis.bake.distributed import task_ranges
-from shvis.bake.transfer import chunk_size
+from shvis.bake.ray_plan import chunk_size
+from shvis.mesh import generate as G
 
 FIELDS = ("sh_transfer", "ao", "bent_normal")
 
@@ -112,8 +112,10 @@ def test_memory_mapped_results_are_the_bake_bit_for_bit(client, mesh, mode, tmp_
         scratch = tmp_path / where
         mapped = bake(mesh, 4, mode, 64, seed=5, client=c, scratch=scratch)
         assert_same_bake(mapped, local)
-        for k, name in enumerate(FIELDS):  # the mesh's arrays are the files, not copies
-            on_disk = np.load(scratch / f"{name}.npy", mmap_mode="r+")
+        files = ("transfer", "ao", "bent")  # BakeArrays' scratch files, in FIELDS' order
+        for k, (name, file) in enumerate(zip(FIELDS, files, strict=True)):
+            # the mesh's arrays are the files, not copies
+            on_disk = np.load(scratch / f"{file}.npy", mmap_mode="r+")
             on_disk[0] = 100.0 + k
             on_disk.flush()
             assert np.all(np.asarray(mapped[name])[0] == 100.0 + k), name

@@ -6,12 +6,12 @@ Oracle: a float64 Moller-Trumbore ray-triangle test over every triangle, in nump
 import numpy as np
 import pyvista as pv
 
-from shvis.bake import generate as G
-from shvis.bake.embree import RayScene
 from shvis.bake.light_visibility import light_visibility
+from shvis.bake.ray_plan import RayPlan, hemisphere_scene
 from shvis.bake.settings import BakeSettings
-from shvis.bake.transfer import RayPlan, hemisphere_scene
 from shvis.lighting import DirectionalLight
+from shvis.mesh import generate as G
+from shvis.mesh.rays import RayScene
 
 
 def brute_force_blocked(points, faces, origins, dirs, margin=1e-7):

@@ -5,9 +5,9 @@ import time
 
 import numpy as np
 
-from shvis.bake import generate as G
-from shvis.bake.transfer import _closed_form_transfer, _unshadowed
+from shvis.bake.closed_form import closed_form_transfer, unshadowed_transfer
 from shvis.bench.memory_probe import AnonSampler, status_bytes
+from shvis.mesh import generate as G
 
 
 def test_large_torus_is_closed_and_its_normals_are_vtks():
@@ -26,9 +26,9 @@ def test_the_chunked_closed_form_is_the_closed_form(tmp_path):
     normals = np.random.default_rng(0).normal(size=(1000, 3))
     normals /= np.linalg.norm(normals, axis=1)[:, None]
     normals[7] = 0.0  # a dead vertex
-    whole = _unshadowed(normals, 4)[0].astype(np.float32)
+    whole = unshadowed_transfer(normals, 4)[0].astype(np.float32)
     for scratch in (None, tmp_path):
-        np.testing.assert_array_equal(_closed_form_transfer(normals, 4, scratch, rows=37), whole)
+        np.testing.assert_array_equal(closed_form_transfer(normals, 4, scratch, rows=37), whole)
 
 
 def test_the_sampler_sees_an_allocation_come_and_go():

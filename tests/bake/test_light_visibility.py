@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from shvis.bake import generate as G
 from shvis.bake.light_visibility import cone_directions, light_irradiance, light_visibility
 from shvis.lighting.lights import DirectionalLight
+from shvis.mesh import generate as G
 
 
 def test_cone_directions_cover_the_disc_with_equal_solid_angle():

@@ -5,8 +5,8 @@ import pytest
 import pyvista as pv
 from vtkmodules.vtkIOPLY import vtkPLYWriter
 
-from shvis.bake import MeshWarning, load_mesh
-from shvis.bake.mesh_io import report_of
+from shvis.mesh import MeshWarning, load_mesh
+from shvis.mesh.io import report_of
 from shvis.render.offscreen import offscreen_plotter
 
 TWO_SOLIDS = """solid a

@@ -5,10 +5,11 @@ import pytest
 import pyvista as pv
 from scipy.spatial.transform import Rotation
 
-from shvis.bake import bake, prepare_mesh
-from shvis.bake.neighbours import Body, local_environment, local_environments
+from shvis.bake import bake
 from shvis.lighting.local import SphereLight
+from shvis.mesh import prepare_mesh
 from shvis.sh import clamped_cosine_zh, n_coeffs, rotate_zonal
+from shvis.shading.neighbours import Body, local_environment, local_environments
 
 LMAX = 8
 

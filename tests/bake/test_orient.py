@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from shvis.bake import MeshWarning, bake, load_mesh, prepare_mesh
-from shvis.bake.orient import Z_UP_TO_Y_UP, closed_shells, face_shells, signed_volumes
+from shvis.bake import bake
+from shvis.mesh import MeshWarning, load_mesh, prepare_mesh
+from shvis.mesh.orient import Z_UP_TO_Y_UP, closed_shells, face_shells, signed_volumes
 
 
 def reversed_faces(mesh: pv.PolyData) -> pv.PolyData:
@@ -150,7 +151,7 @@ def test_sheets_facing_each_other_are_kept():
 
 
 def test_warn_false_keeps_the_warning_on_the_mesh_only(tmp_path):
-    from shvis.bake.mesh_io import warnings_of
+    from shvis.mesh.io import warnings_of
 
     reversed_faces(sphere()).save(tmp_path / "inside_out.ply")
     with warnings.catch_warnings(record=True) as seen:

@@ -6,13 +6,13 @@ import sys
 import numpy as np
 import pytest
 
+from shvis.accuracy.plan import plan
+from shvis.accuracy.reference import reference_irradiance
 from shvis.bake import bake
-from shvis.bake import generate as G
-from shvis.bake.plan import plan
-from shvis.bake.reference import reference_irradiance
 from shvis.bake.settings import BakeSettings
-from shvis.bake.transfer import bake_vertices
+from shvis.bake.traced import bake_vertices
 from shvis.lighting import synthetic as S
+from shvis.mesh import generate as G
 
 
 @pytest.fixture(scope="module")

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from shvis.bake import generate as G
-from shvis.bake import prepare_mesh
-from shvis.bake.reference import reference_irradiance
+from shvis.accuracy.reference import reference_irradiance
 from shvis.lighting.environment import Environment
 from shvis.lighting.frames import latlong_directions, latlong_row_solid_angles
+from shvis.mesh import generate as G
+from shvis.mesh import prepare_mesh
 
 SKY = np.array([1.0, 2.0, 3.0])
 

@@ -4,11 +4,13 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from shvis.bake import BakeCancelled, bake, prepare_mesh, shade
-from shvis.bake import generate as G
-from shvis.bake.transfer import vertex_rays
+from shvis.bake import BakeCancelled, bake
+from shvis.bake.ray_plan import vertex_rays
+from shvis.mesh import generate as G
+from shvis.mesh import prepare_mesh
 from shvis.sh import clamped_cosine_zh, eval_basis, n_coeffs, rotate_zonal
 from shvis.sh.sampling import sample_sphere
+from shvis.shading.shade import shade
 
 RAYS = 4096  # per vertex in the analytic cases: stratified error well below 1e-2
 
@@ -110,7 +112,7 @@ def test_interreflection_adds_light_only_where_occluded():
 
 
 def test_threads_and_chunks_do_not_change_the_result(monkeypatch):
-    import shvis.bake.transfer as T
+    import shvis.bake.ray_plan as T
 
     mesh = G.blob(3000, seed=2)
     a = bake(mesh, 2, "shadowed", 64, threads=1)
@@ -126,8 +128,8 @@ def test_threads_and_chunks_do_not_change_the_result(monkeypatch):
 
 def test_rotated_local_sums_equal_the_basis_at_every_ray():
     """T = D(R_v) t_local equals (1/N) sum_k V_k Y(w_k) over the bake's own turned rays."""
+    from shvis.bake.ray_plan import RayPlan, hemisphere_scene
     from shvis.bake.settings import BakeSettings
-    from shvis.bake.transfer import RayPlan, hemisphere_scene
 
     mesh = G.blob(2000, seed=4)
     for scheme in ("stratified", "fibonacci"):

@@ -7,9 +7,9 @@ import pytest
 import pyvista as pv
 from scipy.spatial.transform import Rotation
 
-from shvis.bake import MeshWarning, load_mesh
-from shvis.bake.vrml import read_vrml, transform_matrix
-from shvis.bake.vrml_worker import convert
+from shvis.mesh import MeshWarning, load_mesh
+from shvis.mesh.vrml import read_vrml, transform_matrix
+from shvis.mesh.vrml_worker import convert
 
 HEADER = "#VRML V2.0 utf8\n"
 QUAD_AND_HEX = """

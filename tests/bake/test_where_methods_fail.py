@@ -5,16 +5,17 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from shvis.bake import bake, prepare_mesh
-from shvis.bake.display import DisplayState
+from shvis.bake import bake
 from shvis.bake.light_visibility import LightShadows
-from shvis.bake.shade import ObjectLight, model_irradiance
 from shvis.lighting import synthetic as S
 from shvis.lighting.environment import Environment
 from shvis.lighting.frames import latlong_directions, latlong_row_solid_angles
 from shvis.lighting.irradiance import irradiance_reference, irradiance_sh
 from shvis.lighting.lights import extract_lights
+from shvis.mesh import prepare_mesh
 from shvis.sh.windowing import reconstruction_minimum
+from shvis.shading.display import DisplayState
+from shvis.shading.shade import ObjectLight, model_irradiance
 
 SUN = 5000.0
 
@@ -114,8 +115,8 @@ def test_more_lamps_than_lights_keep_the_rest_in_the_residual_with_the_flux():
 def test_a_broad_glow_stays_in_the_sh_and_the_sh_is_enough():
     """A 25-degree glow 8x the sky is no sun: nothing is extracted and pure SH meets 2 %
     (against the SH-free reference). Which lmax wins depends on measured times."""
-    from shvis.bake import generate as G
-    from shvis.bake.plan import plan
+    from shvis.accuracy.plan import plan
+    from shvis.mesh import generate as G
 
     env = (S.gradient() + S.cap((0.4, 0.8, 0.45), 25.0, 8.0)).to_environment(512)
     result = plan(G.demo_scene(8000), env, 0.02, sample=128, reference_rays=2048)

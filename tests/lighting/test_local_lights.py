@@ -5,12 +5,13 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from shvis.bake import bake, prepare_mesh
-from shvis.bake import generate as G
-from shvis.bake.reference import reference_irradiance
+from shvis.accuracy.reference import reference_irradiance
+from shvis.bake import bake
 from shvis.lighting.environment import Environment
 from shvis.lighting.irradiance import irradiance_from_sh
 from shvis.lighting.local import RectLight, SphereLight, distance_weights, sampled_sh
+from shvis.mesh import generate as G
+from shvis.mesh import prepare_mesh
 
 L = np.array([3.0, 2.0, 1.0])
 

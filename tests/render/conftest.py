@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from shvis.bake import bake
-from shvis.bake import generate as G
+from shvis.mesh import generate as G
 from shvis.render.offscreen import offscreen_plotter
 
 SIZE = (240, 240)

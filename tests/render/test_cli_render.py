@@ -6,7 +6,7 @@ import sys
 import numpy as np
 from PIL import Image
 
-from shvis.bake import generate as G
+from shvis.mesh import generate as G
 
 
 def run(*args, env):

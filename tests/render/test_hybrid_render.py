@@ -4,17 +4,19 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from shvis.bake import bake, prepare_mesh
-from shvis.bake.display import DisplayState
+from shvis.accuracy.error import relative_error
+from shvis.accuracy.reference import ReferenceIrradiance, reference_irradiance
+from shvis.bake import bake
 from shvis.bake.light_visibility import LightShadows
-from shvis.bake.reference import ReferenceIrradiance, reference_irradiance
-from shvis.bake.shade import ObjectLight, model_irradiance, relative_error
 from shvis.lighting.environment import Environment
 from shvis.lighting.frames import latlong_directions
 from shvis.lighting.lights import DirectionalLight, extract_lights
+from shvis.mesh import prepare_mesh
 from shvis.render.scene import set_view
 from shvis.render.sh_actor import add_sh_mesh
 from shvis.sh.euler import axis_rotation
+from shvis.shading.display import DisplayState
+from shvis.shading.shade import ObjectLight, model_irradiance
 from tests.render.conftest import gpu_matches_cpu, image_diff, shot
 
 SUN = np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from shvis.bake import bake, prepare_mesh
+from shvis.bake import bake
+from shvis.mesh import prepare_mesh
 from shvis.render.neighbourhood import Neighbourhood
 from shvis.render.scene import set_view
 from shvis.render.sh_actor import add_sh_mesh
@@ -81,9 +82,9 @@ def test_moving_a_neighbour_closer_darkens_and_far_away_changes_nothing(plotter,
 
 
 def test_a_mirror_shows_its_neighbour_where_its_reflection_looks(plotter, spheres):
-    from shvis.bake.shade import shade_display
     from shvis.lighting.environment import Environment
     from shvis.lighting.reflection import Material
+    from shvis.shading.shade import shade_display
 
     target_mesh, occluder_mesh = spheres
     sky = Environment.from_array(np.ones((32, 64, 3)), "latlong")

@@ -4,14 +4,15 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from shvis.bake import bake, prepare_mesh
-from shvis.bake.display import DisplayState
-from shvis.bake.shade import Mirror, ObjectLight, shade_display
+from shvis.bake import bake
 from shvis.lighting import synthetic as S
 from shvis.lighting.reflection import Material, reflect, schlick
+from shvis.mesh import prepare_mesh
 from shvis.render.scene import set_view
 from shvis.render.sh_actor import add_sh_mesh
 from shvis.sh.euler import axis_rotation
+from shvis.shading.display import DisplayState
+from shvis.shading.shade import Mirror, ObjectLight, shade_display
 from tests.render.conftest import gpu_matches_cpu, shot
 
 
@@ -71,7 +72,7 @@ def test_gpu_reflection_equals_the_cpu_reference_after_turns(plotter, mirror_sph
 
 def test_glass_lets_through_what_it_does_not_reflect(mirror_sphere):
     """Opacity ``1 - (1 - F) t``: ``1 - (1 - F0) t`` facing the eye, 1 at grazing."""
-    from shvis.bake.shade import display_opacity
+    from shvis.shading.shade import display_opacity
 
     env = S.gradient().to_environment(64)
     eye = np.array([0.0, 0.0, 50.0])

@@ -6,12 +6,12 @@ Regenerate after an intended change with ``pytest tests/render --reset_image_cac
 import numpy as np
 import pytest
 
-from shvis.bake.display import DisplayState
 from shvis.lighting import synthetic as S
 from shvis.render.lobes import add_lobe, basis_lobe
 from shvis.render.scene import set_view
 from shvis.render.sh_actor import add_sh_mesh
 from shvis.render.skybox import Skybox
+from shvis.shading.display import DisplayState
 
 MODES = ["sh_ao", "sh", "bent", "ao", "band_1", "coeff_6", "cpu_reference"]
 

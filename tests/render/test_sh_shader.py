@@ -6,18 +6,19 @@ import pyvista as pv
 from vtkmodules.util.misc import calldata_type
 from vtkmodules.util.vtkConstants import VTK_OBJECT
 
-from shvis.bake import bake, prepare_mesh
-from shvis.bake import generate as G
-from shvis.bake.display import DisplayState
-from shvis.bake.shade import display_colors
+from shvis.bake import bake
 from shvis.lighting import synthetic as S
 from shvis.lighting.tonemap import CameraResponse, to_uint8, tonemap
+from shvis.mesh import generate as G
+from shvis.mesh import prepare_mesh
 from shvis.render.gl import GLLimits, ShaderError, render_checked
 from shvis.render.scene import set_view
 from shvis.render.sh_actor import SHWarning, add_sh_mesh, check_gpu_fit, max_gpu_lmax
 from shvis.render.shaders import render_shader
 from shvis.render.skybox import Skybox
 from shvis.sh.euler import axis_rotation
+from shvis.shading.display import DisplayState
+from shvis.shading.shade import display_colors
 from tests.render.conftest import image_diff, shot
 
 SKY = S.sun_sky()
@@ -113,7 +114,7 @@ def test_every_program_variant_equals_the_cpu_formula(plotter, blob_bakes, chang
 def test_sh_and_sh_ao_differ_by_exactly_ao_for_unshadowed_plus_ao(blob_bakes):
     baked = blob_bakes["unshadowed+ao"]
     light = SKY.to_environment(256).project(4)
-    from shvis.bake.shade import shade_display
+    from shvis.shading.shade import shade_display
 
     sh = shade_display(baked, light, DisplayState(mode="sh"))
     sh_ao = shade_display(baked, light, DisplayState(mode="sh_ao"))

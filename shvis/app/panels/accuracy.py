@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 from PyQt5.QtWidgets import QLabel, QPushButton
 
+from shvis.accuracy.curves import error_curves, error_stats
 from shvis.app.model import MAX_LIGHTS
 from shvis.app.panels.base import PlotPanel
-from shvis.bake.accuracy import error_curves, error_stats
 from shvis.bake.light_visibility import LightShadows
 from shvis.lighting.lights import extract_lights
 

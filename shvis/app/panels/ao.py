@@ -6,6 +6,7 @@ import numpy as np
 from PyQt5.QtWidgets import QCheckBox, QHBoxLayout, QWidget
 
 from shvis.app.panels.base import PlotPanel
+from shvis.bake.baked import BakedMesh
 
 
 class AOPanel(PlotPanel):
@@ -50,9 +51,9 @@ class AOPanel(PlotPanel):
         if entry is None:
             ax.text(0.5, 0.5, "no mesh", ha="center")
         else:
-            ao = np.asarray(entry.baked.point_data["ao"], float)
+            ao = np.asarray(BakedMesh.from_polydata(entry.baked).ao, float)
             ax.hist(ao, bins=40, range=(0, 1), color="tab:green")
-            mode = str(entry.baked.field_data["bake_mode"][0])
+            mode = BakedMesh.from_polydata(entry.baked).mode
             ax.set(
                 xlabel="AO", ylabel="vertices", title=f"{entry.name}: mean {ao.mean():.3f} ({mode})"
             )

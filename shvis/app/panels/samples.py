@@ -53,7 +53,7 @@ class SamplesPanel(PlotPanel):
         entry = self.model.selected_mesh()
         if entry is None or self.model.picked_vertex is None:
             return None
-        from shvis.bake.transfer import vertex_rays
+        from shvis.bake.ray_plan import vertex_rays
 
         try:
             return vertex_rays(entry.baked, self.model.picked_vertex)
@@ -62,10 +62,10 @@ class SamplesPanel(PlotPanel):
 
     def bake_text(self) -> str:
         """The selected mesh's ray settings, as baked."""
-        from shvis.bake.settings import settings_of
+        from shvis.bake.baked import BakedMesh
 
         entry = self.model.selected_mesh()
-        settings = settings_of(entry.baked) if entry is not None else None
+        settings = BakedMesh.from_polydata(entry.baked).settings if entry is not None else None
         if settings is None:
             return "no mesh selected" if entry is None else f"{entry.name}: no bake settings"
         if not settings.traced:

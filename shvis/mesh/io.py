@@ -6,11 +6,11 @@ groups, STL solids; 0 otherwise). Points shared by two parts are duplicated, so 
 normals survive. PLY and VTK/VTP files keep their vertex order and count (vertex-by-vertex
 comparison with other tools); other formats may be re-indexed by their readers.
 
-VRML goes through VTK's importer in a child process (:mod:`shvis.bake.vrml_worker`): the
+VRML goes through VTK's importer in a child process (:mod:`shvis.mesh.vrml_worker`): the
 importer segfaults on some files and imports nothing from files with unknown fields; then
-shvis' own reader (:mod:`shvis.bake.vrml`) takes the file, with a :class:`MeshWarning`
+shvis' own reader (:mod:`shvis.mesh.vrml`) takes the file, with a :class:`MeshWarning`
 naming what it skipped. Other formats go through VTK's readers quietly
-(:mod:`shvis.bake.vtk_readers`): their complaints end up in the ``ValueError``.
+(:mod:`shvis.mesh.vtk_readers`): their complaints end up in the ``ValueError``.
 """
 
 from __future__ import annotations
@@ -26,11 +26,11 @@ import numpy as np
 import pyvista as pv
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
-from shvis.bake.normals import MeshReport, diagnose, vertex_normals
-from shvis.bake.orient import ORIENT_MODES, to_y_up
-from shvis.bake.orient import orient as orient_shells
-from shvis.bake.vrml import read_text, read_vrml
-from shvis.bake.vtk_readers import read_mesh_file
+from shvis.mesh.normals import MeshReport, diagnose, vertex_normals
+from shvis.mesh.orient import ORIENT_MODES, to_y_up
+from shvis.mesh.orient import orient as orient_shells
+from shvis.mesh.vrml import read_text, read_vrml
+from shvis.mesh.vtk_readers import read_mesh_file
 
 MESH_SUFFIXES = (".wrl", ".vrml", ".ply", ".obj", ".stl", ".vtk", ".vtp")
 ORDER_PRESERVING = (".ply", ".vtk", ".vtp")
@@ -46,7 +46,7 @@ def load_mesh(
 ) -> pv.PolyData:
     """Read a mesh file into a triangulated PolyData with ``Normals`` and ``part_id``.
 
-    ``orient`` and ``up`` are those of :mod:`shvis.bake.orient`: closed shells wound
+    ``orient`` and ``up`` are those of :mod:`shvis.mesh.orient`: closed shells wound
     inward are turned right side out by default (with a :class:`MeshWarning` saying how
     many); ``up="z"`` brings Z-up data into the Y-up world.
 
@@ -112,7 +112,7 @@ def _import_with_vtk(path: Path) -> pv.DataSet:
         out = Path(tmp) / "merged.vtp"
         try:
             res = subprocess.run(
-                [sys.executable, "-m", "shvis.bake.vrml_worker", str(path), str(out)],
+                [sys.executable, "-m", "shvis.mesh.vrml_worker", str(path), str(out)],
                 capture_output=True,
                 text=True,
                 timeout=VRML_TIMEOUT_S,

@@ -1,6 +1,6 @@
 """Child process that runs VTK's VRML importer, so a crash cannot take the caller down.
 
-``python -m shvis.bake.vrml_worker IN.wrl OUT.vtp`` imports every Shape, applies each
+``python -m shvis.mesh.vrml_worker IN.wrl OUT.vtp`` imports every Shape, applies each
 actor's transform to its points and normals, tags cells and points with a part id (one
 per Shape) and writes one triangulated PolyData. Exit status 3: nothing imported.
 """

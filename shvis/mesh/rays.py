@@ -1,4 +1,12 @@
-"""Embree ray queries through embreex, with the conventions spelled out.
+"""Rays into a mesh: the one Embree scene wrapper and the one ray-origin rule.
+
+Every ray caster (the bake, the reference, lights' visibility, orientation) builds its
+scene with :class:`RayScene` and starts its rays at :func:`surface_origins`:
+``p + offset * diag * n`` -- points (N, 3) lifted along their unit normals by ``offset``
+(a fraction of the bounding-box diagonal ``diag``, :func:`bbox_diagonal`), which keeps a
+ray off the faces it leaves.
+
+Embree through embreex, with the conventions spelled out:
 
 embreex' ``run(..., query="OCCLUDED")`` returns 0 for an occluded ray and -1 for a free
 one (``astype(bool)`` inverts that); :func:`RayScene.occluded` returns a plain boolean
@@ -13,7 +21,7 @@ vertex may pass through: from the centre of an icosphere, 6 % of the rays aimed 
 its edge midpoints (robust: none) and 20 % of those at its vertices (robust: 0.8 %) got
 out (embreex 4.4), and parallel rays lined up with two aligned grids leak through the
 upper one's vertices. Only rays in generic directions from generic points -- a bake's
-turned hemisphere patterns -- use it (:func:`shvis.bake.transfer.hemisphere_scene`); a
+turned hemisphere patterns -- use it (:func:`shvis.bake.ray_plan.hemisphere_scene`); a
 light sends parallel rays, so its shadows keep the robust mode.
 
 All scenes share one Embree device, created on first use, and building or releasing a
@@ -39,6 +47,23 @@ def _device():
     if not _DEVICE:
         _DEVICE.append(rtcore.EmbreeDevice())
     return _DEVICE[0]
+
+
+def bbox_diagonal(points: np.ndarray) -> float:
+    """Length of the bounding-box diagonal of ``points`` (N, 3); 1.0 where it is 0."""
+    points = np.asarray(points, dtype=np.float64)
+    return (float(np.linalg.norm(np.ptp(points, axis=0))) if len(points) else 0.0) or 1.0
+
+
+def surface_origins(
+    points: np.ndarray, normals: np.ndarray, offset: float, diagonal: float
+) -> np.ndarray:
+    """Ray origins (N, 3) float64: ``points + offset * diagonal * normals``.
+
+    ``offset`` is in units of ``diagonal`` (the mesh's :func:`bbox_diagonal`, or the scale
+    a caller names); ``normals`` (N, 3) are unit vectors (or zero: the point itself).
+    """
+    return np.asarray(points, dtype=np.float64) + offset * diagonal * np.asarray(normals)
 
 
 class RayScene:

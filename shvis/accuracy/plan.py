@@ -4,9 +4,9 @@ A model is a :class:`Candidate`: how many lights are taken out of the map
 (:func:`shvis.lighting.lights.extract_lights`, shadowed per vertex by
 :func:`shvis.bake.light_visibility.light_visibility`; 0 = pure SH), the band limit of the
 (residual) SH, and the rays and scheme of the shadowed bake. Every candidate is judged on a
-vertex subsample against :func:`shvis.bake.reference.reference_irradiance` (no SH), by the
+vertex subsample against :func:`shvis.accuracy.reference.reference_irradiance` (no SH), by the
 relative error of the shadowed irradiance ``|E - E_ref|`` (mean over RGB, the reference's
-own noise taken out: see :func:`shvis.bake.shade.relative_error`) / mean ``E_ref``: its mean
+own noise taken out: see :func:`shvis.accuracy.error.relative_error`) / mean ``E_ref``: its mean
 and 99th percentile over the subsample.
 
 Jointly, because they interact: noise grows with lmax at a fixed ray count, and a sun
@@ -33,14 +33,16 @@ from dataclasses import dataclass, field
 import numpy as np
 import pyvista as pv
 
-from shvis.bake.embree import RayScene
+from shvis.accuracy.error import relative_error
+from shvis.accuracy.reference import ReferenceIrradiance, reference_irradiance
+from shvis.bake.baked import BakedMesh
 from shvis.bake.light_visibility import light_irradiance, light_visibility
-from shvis.bake.reference import ReferenceIrradiance, reference_irradiance
 from shvis.bake.settings import BakeSettings
-from shvis.bake.shade import relative_error
-from shvis.bake.transfer import bake, bake_vertices
+from shvis.bake.traced import bake_vertices
+from shvis.bake.transfer import bake
 from shvis.lighting.environment import Environment
 from shvis.lighting.lights import LightSplit, extract_lights
+from shvis.mesh.rays import RayScene
 from shvis.sh import n_coeffs
 from shvis.sh.rotation import rotate, rotation_blocks
 from shvis.sh.sampling import random_rotation
@@ -133,7 +135,7 @@ class Plan:
         ``pi sum_i L_i T_i`` (the residual's SH, T holding the 1/pi) plus each light's
         ``E_k C_k`` (cosine visibility) -- what the shader shows, divided by the albedo.
         """
-        transfer = np.asarray(baked.point_data["sh_transfer"], dtype=np.float64)
+        transfer = np.asarray(BakedMesh.from_polydata(baked).transfer, dtype=np.float64)
         n = n_coeffs(self.candidate.lmax)
         out = np.pi * transfer[:, :n] @ self.light_coefficients()[:n]
         if self.lights:

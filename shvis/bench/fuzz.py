@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from shvis.bake import generate as G
 from shvis.bake.settings import BakeSettings
+from shvis.mesh import generate as G
 
 #: Actions, each drawn with equal probability.
 ACTIONS = (

@@ -1,7 +1,7 @@
 """What a picture shows: display modes and the one :class:`DisplayState` (no VTK, no Qt).
 
 The GPU shader (``shaders/sh_vertex_impl.glsl``) and the CPU reference
-(:func:`shvis.bake.shade.shade_display`) both compute, per vertex and linear RGB channel,
+(:func:`shvis.shading.shade.shade_display`) both compute, per vertex and linear RGB channel,
 with ``L'`` the light in the object's frame, ``s`` the SH scale, ``rho`` the albedo:
 
 ============== =========================================================================
@@ -18,7 +18,7 @@ with ``L'`` the light in the object's frame, ``s`` the SH scale, ``rho`` the alb
 ``cpu_reference`` the ``sh_ao`` colours computed on the CPU (numpy + Python tonemap),
                drawn as vertex colours by plain VTK: the independent check of the GPU path
 ``error``      the ``sh_ao`` model's relative error per vertex against a ray-traced
-               reference (:func:`shvis.bake.shade.relative_error`), on a colour scale
+               reference (:func:`shvis.accuracy.error.relative_error`), on a colour scale
 ============== =========================================================================
 
 Lights taken out of the map (:class:`~shvis.lighting.DirectionalLight`, irradiance

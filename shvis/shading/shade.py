@@ -1,7 +1,7 @@
 """CPU reference shading: what the GPU shader computes, in numpy.
 
 :func:`shade` is the PRT dot product ``c = albedo (T . L) AO^k`` per vertex and channel;
-:func:`shade_display` evaluates every display mode of :mod:`shvis.bake.display` and
+:func:`shade_display` evaluates every display mode of :mod:`shvis.shading.display` and
 :func:`display_colors` tonemaps it to the 8-bit colours the ``cpu_reference`` actor draws.
 All light coefficients and lights here are in the mesh's own (object) frame.
 """
@@ -13,18 +13,16 @@ from dataclasses import dataclass
 
 import numpy as np
 import pyvista as pv
-from matplotlib import colormaps
 
-from shvis.bake.display import DisplayState, auto_ao_exponent, coefficient_mask
+from shvis.bake.baked import BakedMesh
 from shvis.bake.light_visibility import light_irradiance
-from shvis.bake.reference import ReferenceIrradiance
-from shvis.bake.settings import bake_mode_of, transfer_of
 from shvis.lighting.environment import Environment
 from shvis.lighting.local import LocalLighting
 from shvis.lighting.reflection import glass_opacity, reflect, schlick
 from shvis.lighting.tonemap import diverging, to_uint8, tonemap
 from shvis.sh.conventions import check_coeffs, lmax_of
 from shvis.sh.zonal import clamped_cosine_zh, rotate_zonal
+from shvis.shading.display import DisplayState, auto_ao_exponent, coefficient_mask
 
 
 class LmaxWarning(UserWarning):
@@ -32,8 +30,8 @@ class LmaxWarning(UserWarning):
 
 
 def default_ao_exponent(mesh: pv.PolyData, mode: str = "sh_ao") -> float:
-    """``ao_exponent="auto"`` for ``mode`` on this bake (see :mod:`shvis.bake.display`)."""
-    return auto_ao_exponent(mode, bake_mode_of(mesh))
+    """``ao_exponent="auto"`` for ``mode`` on this bake (see :mod:`shvis.shading.display`)."""
+    return auto_ao_exponent(mode, BakedMesh.from_polydata(mesh).mode)
 
 
 def shade(
@@ -49,7 +47,8 @@ def shade(
     automatic value for this bake; ``lmax`` (default: the smaller of the two band limits)
     truncates both transfer and light. Mismatched band limits warn once.
     """
-    transfer = transfer_of(mesh).astype(np.float64)
+    baked = BakedMesh.from_polydata(mesh)
+    transfer = baked.transfer.astype(np.float64)
     light = check_coeffs(light)
     lt, ll = lmax_of(transfer.shape[1]), lmax_of(light.shape[0])
     use = min(lt, ll) if lmax is None else lmax
@@ -63,7 +62,7 @@ def shade(
     radiance = transfer[:, :n] @ (light[:n] if light.ndim == 2 else light[:n, None])
     k = default_ao_exponent(mesh) if ao_exponent is None else ao_exponent
     if k:
-        radiance *= np.asarray(mesh.point_data["ao"], dtype=np.float64)[:, None] ** k
+        radiance *= np.asarray(baked.ao, dtype=np.float64)[:, None] ** k
     return radiance * np.broadcast_to(np.asarray(albedo, dtype=np.float64), (3,))
 
 
@@ -118,7 +117,7 @@ def neighbour_layers(rgba: np.ndarray, to_object: np.ndarray) -> tuple[Environme
     """A world lat-long premultiplied RGBA map as two environments in the object frame.
 
     ``(rgb, alpha)``, each looked up bilinearly like the GPU's texture; ``to_object``:
-    ``R_obj^T``. See :func:`shvis.bake.neighbours.neighbour_view`.
+    ``R_obj^T``. See :func:`shvis.shading.neighbours.neighbour_view`.
     """
     rgba = np.asarray(rgba, dtype=np.float32)
     rgb = Environment.from_array(rgba[..., :3], "latlong")
@@ -137,25 +136,26 @@ def shade_display(
 
     ``light``: object-frame SH coefficients (n^2, 3) or an :class:`ObjectLight`. ``state``
     is resolved for this mesh first (``"auto"`` AO exponent, lmax capped at the bake's);
-    the formulas are those of :mod:`shvis.bake.display`; a :class:`Mirror` then blends the
+    the formulas are those of :mod:`shvis.shading.display`; a :class:`Mirror` then blends the
     picture modes with the reflected environment by Fresnel.
     """
     lit = _object_light(light)
     lights, visibility, local = lit.lights, lit.visibility, lit.local
-    state = state.resolved(bake_mode_of(mesh), lmax_of(transfer_of(mesh).shape[1]))
+    baked = BakedMesh.from_polydata(mesh)
+    state = state.resolved(baked.mode, baked.lmax)
     light = check_coeffs(lit.sh)
     n = (state.lmax + 1) ** 2
     if light.shape[0] < n:
         raise ValueError(f"light has {light.shape[0]} coefficients, lmax {state.lmax} needs {n}")
     parsed = state.parsed
-    ao = np.clip(np.asarray(mesh.point_data["ao"], dtype=np.float64), 0.0, None)
+    ao = np.clip(np.asarray(baked.ao, dtype=np.float64), 0.0, None)
     if parsed.kind == "ao":
         return np.repeat(ao[:, None], 3, axis=1)
     local_sh = light[:n] * coefficient_mask(parsed, state.lmax)[:, None]
     if parsed.kind == "bent":
-        transfer = bent_transfer(np.asarray(mesh.point_data["bent_normal"]), state.lmax)
+        transfer = bent_transfer(baked.bent_normal, state.lmax)
     else:
-        transfer = transfer_of(mesh)[:, :n].astype(np.float64)
+        transfer = baked.transfer[:, :n].astype(np.float64)
     radiance = transfer @ local_sh
     for lamp_light in local if parsed.shader_kind == "transfer" else ():
         lamp = lamp_light.sh[:n] * coefficient_mask(parsed, state.lmax)[:, None]
@@ -220,20 +220,6 @@ def model_irradiance(
     return np.pi * shade_display(mesh, light, plain)
 
 
-def relative_error(estimate: np.ndarray, reference: ReferenceIrradiance) -> np.ndarray:
-    """Per-vertex error (V,) of ``estimate`` (V, 3) relative to the reference's mean.
-
-    ``sqrt(max(0, (E - E_ref)^2 - stderr^2))`` averaged over RGB -- the reference's own
-    noise taken out in quadrature (``E[(E - E_ref)^2] = (E - E_true)^2 + stderr^2``) --
-    divided by the mean reference irradiance over the vertices (so a fully shadowed vertex
-    counts by its absolute error instead of dividing by zero). The same measure
-    :func:`shvis.bake.plan.plan` chooses models by.
-    """
-    squared = (np.asarray(estimate, float) - reference.irradiance) ** 2 - reference.stderr**2
-    scale = max(float(reference.irradiance.mean()), 1e-300)
-    return np.sqrt(np.maximum(squared, 0.0)).mean(axis=1) / scale
-
-
 def display_colors(
     mesh: pv.PolyData, light: np.ndarray | ObjectLight, state: DisplayState
 ) -> np.ndarray:
@@ -249,21 +235,3 @@ def display_colors(
     if state.parsed.signed:
         return to_uint8(diverging(radiance, state.exposure))
     return to_uint8(tonemap(radiance, state.exposure, state.operator, state.gamma, state.response))
-
-
-#: Tops the error colour scale may take (fractions): the first at or above the p99.
-ERROR_SCALE_TOPS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
-#: The colour map of the ``error`` mode (perceptually uniform, dark = small error).
-ERROR_COLORMAP = "magma"
-
-
-def error_scale_top(errors: np.ndarray) -> float:
-    """The top of the ``error`` colour scale: the first of :data:`ERROR_SCALE_TOPS` >= p99."""
-    p99 = float(np.percentile(errors, 99)) if len(errors) else 0.0
-    return next((top for top in ERROR_SCALE_TOPS if top >= p99), ERROR_SCALE_TOPS[-1])
-
-
-def error_colors(errors: np.ndarray, top: float) -> np.ndarray:
-    """Display colours (N, 3) in [0, 1] of relative errors on ``[0, top]`` (clipped)."""
-    t = np.clip(np.asarray(errors, dtype=np.float64) / top, 0.0, 1.0)
-    return colormaps[ERROR_COLORMAP](t)[:, :3]

@@ -39,11 +39,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import pyvista as pv
 
-from shvis.bake.embree import RayScene
-from shvis.bake.settings import transfer_of
+from shvis.bake.baked import BakedMesh
 from shvis.lighting.frames import cube_directions, latlong_directions
 from shvis.lighting.local import NearLight, RectLight, SphereLight
 from shvis.lighting.projection import cube_weighted_basis
+from shvis.mesh.rays import RayScene
 from shvis.sh import n_coeffs, rotate, rotation_blocks
 from shvis.sh.basis import eval_basis
 
@@ -91,7 +91,7 @@ class Body:
         faces = np.asarray(self.baked.regular_faces, dtype=np.int64)
         self.faces = faces if self.clear is None else faces[~np.asarray(self.clear, bool)]
         self.scene = RayScene(points, self.faces) if len(self.faces) else None
-        self.transfer = np.asarray(transfer_of(self.baked), dtype=np.float64)
+        self.transfer = np.asarray(BakedMesh.from_polydata(self.baked).transfer, dtype=np.float64)
         self.local_origin = 0.5 * (points.min(axis=0) + points.max(axis=0))
 
     @property

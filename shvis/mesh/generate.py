@@ -1,7 +1,7 @@
 """Generated meshes: benchmark blobs, the demo scene and analytic-visibility test scenes.
 
 Everything is built in code (no downloads). Y is up. All meshes come back through
-:func:`shvis.bake.mesh_io.prepare_mesh`, i.e. with ``Normals`` and ``part_id`` -- except
+:func:`shvis.mesh.io.prepare_mesh`, i.e. with ``Normals`` and ``part_id`` -- except
 :func:`large_torus`, built straight in numpy for memory benchmarks at 10M vertices.
 """
 
@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pyvista as pv
 
-from shvis.bake.mesh_io import prepare_mesh
+from shvis.mesh.io import prepare_mesh
 
 
 def blob(

@@ -27,12 +27,12 @@ from dataclasses import dataclass
 import numpy as np
 import pyvista as pv
 
-from shvis.bake.embree import RayScene
-from shvis.bake.transfer import BakeCancelled, default_threads
+from shvis.bake.traced import BakeCancelled, default_threads
 from shvis.lighting.environment import Environment
 from shvis.lighting.frames import latlong_row_solid_angles, latlong_theta_edges
 from shvis.lighting.local import NearLight
 from shvis.lighting.tonemap import REC709
+from shvis.mesh.rays import RayScene, bbox_diagonal, surface_origins
 from shvis.sh.batch_rotation import zyz_matrices
 
 #: Vertices whose samples are drawn and traced at once (bounds memory: 24 B per ray).
@@ -115,7 +115,7 @@ def reference_irradiance(
     Parameters
     ----------
     mesh : pyvista.PolyData
-        Triangles with point ``Normals`` (as :func:`shvis.bake.load_mesh` returns).
+        Triangles with point ``Normals`` (as :func:`shvis.mesh.load_mesh` returns).
     env : Environment
         The light; a cube map is resampled to lat-long first.
     rays : int
@@ -140,18 +140,17 @@ def reference_irradiance(
     if rays < 4 or rays % 2:
         raise ValueError(f"rays must be even and >= 4 (half per strategy), got {rays}")
     if "Normals" not in mesh.point_data:
-        raise ValueError("mesh has no point 'Normals': load it with shvis.bake.load_mesh")
+        raise ValueError("mesh has no point 'Normals': load it with shvis.mesh.load_mesh")
     points = np.asarray(mesh.points, dtype=np.float64)
     normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
     ids = np.arange(mesh.n_points) if vertices is None else np.asarray(vertices, dtype=np.int64)
-    diag = float(np.linalg.norm(np.ptp(points, axis=0))) or 1.0
+    diag = bbox_diagonal(points)
     sampler = _MapSampler(env)
     starts = range(0, len(ids), VERTICES_PER_CHUNK)
     generators = np.random.SeedSequence(seed).spawn(len(starts))
     mean = np.zeros((len(ids), 3))
     stderr = np.zeros((len(ids), 3))
     half = rays // 2
-    lift = offset * diag
     scene = RayScene(points, np.asarray(mesh.regular_faces))
 
     def run(k: int) -> int:
@@ -160,12 +159,12 @@ def reference_irradiance(
         chunk = slice(starts[k], starts[k] + VERTICES_PER_CHUNK)
         v = ids[chunk]
         rng = np.random.default_rng(generators[k])
-        terms = _terms(scene, sampler, rng, points[v], normals[v], rays, lift)
+        terms = _terms(scene, sampler, rng, points[v], normals[v], rays, offset, diag)
         by_cos, by_map = terms[:, :half], terms[:, half:]
         mean[chunk] = by_cos.mean(axis=1) + by_map.mean(axis=1)
         variance = (by_cos.var(axis=1, ddof=1) + by_map.var(axis=1, ddof=1)) / half
         for light in lights:
-            emitted = _emitter_terms(scene, light, rng, points[v], normals[v], rays, lift)
+            emitted = _emitter_terms(scene, light, rng, points[v], normals[v], rays, offset, diag)
             mean[chunk] += emitted.mean(axis=1)
             variance = variance + emitted.var(axis=1, ddof=1) / rays
         stderr[chunk] = np.sqrt(variance)
@@ -183,13 +182,13 @@ def reference_irradiance(
     return ReferenceIrradiance(ids, mean, stderr, rays)
 
 
-def _emitter_terms(scene, light, rng, points, normals, rays, lift) -> np.ndarray:
+def _emitter_terms(scene, light, rng, points, normals, rays, offset, diag) -> np.ndarray:
     """Terms ``L max(0, n . w) V / pdf`` (C, rays, 3) of one near emitter, per vertex.
 
     The emitter draws its own samples (:meth:`~shvis.lighting.local.SphereLight.sample`):
     unit directions, the distance to its surface along each, and ``1 / pdf`` per sample.
     """
-    origins = points + lift * normals
+    origins = surface_origins(points, normals, offset, diag)
     dirs, reach, inverse_pdf = light.sample(origins, rays, rng)
     cos = np.einsum("ckj,cj->ck", dirs, normals)
     up = (cos > 0) & (inverse_pdf > 0)
@@ -204,7 +203,7 @@ def _emitter_terms(scene, light, rng, points, normals, rays, lift) -> np.ndarray
     return weight[..., None] * light.radiance[None, None, :]
 
 
-def _terms(scene, sampler, rng, points, normals, rays, lift) -> np.ndarray:
+def _terms(scene, sampler, rng, points, normals, rays, offset, diag) -> np.ndarray:
     """Terms ``L V cos / (p_cos + p_map)`` (C, rays, 3): cosine samples, then map samples."""
     c, half = len(points), rays // 2
     # cosine samples about each normal: frames Rz(a) Ry(b) Rz(random twist) map +Z to n
@@ -225,7 +224,7 @@ def _terms(scene, sampler, rng, points, normals, rays, lift) -> np.ndarray:
     visible = np.zeros((c, rays), dtype=bool)
     flat = np.flatnonzero(above.ravel())
     if flat.size:
-        origins = np.repeat(points + lift * normals, rays, axis=0)[flat]
+        origins = np.repeat(surface_origins(points, normals, offset, diag), rays, axis=0)[flat]
         visible.ravel()[flat] = ~scene.occluded(origins, dirs.reshape(-1, 3)[flat])
     weight = np.where(visible, cos / np.where(above, pdf, 1.0), 0.0)
     return radiance.reshape(c, rays, 3) * weight[..., None]

@@ -1,10 +1,10 @@
 """How wrong each light model is on a mesh: error per vertex and error versus lmax.
 
 Everything here is in the mesh's object frame and compares the ``sh_ao`` model's
-irradiance (:func:`shvis.bake.shade.model_irradiance`: SH with the bake's AO rule, plus
+irradiance (:func:`shvis.shading.shade.model_irradiance`: SH with the bake's AO rule, plus
 the extracted lights' shadowed direct term) with a ray-traced
-:class:`~shvis.bake.reference.ReferenceIrradiance` of every vertex, by
-:func:`shvis.bake.shade.relative_error`.
+:class:`~shvis.accuracy.reference.ReferenceIrradiance` of every vertex, by
+:func:`shvis.accuracy.error.relative_error`.
 """
 
 from __future__ import annotations
@@ -15,12 +15,13 @@ from dataclasses import dataclass
 import numpy as np
 import pyvista as pv
 
-from shvis.bake.display import DisplayState
-from shvis.bake.reference import ReferenceIrradiance
-from shvis.bake.settings import transfer_lmax
-from shvis.bake.shade import ObjectLight, model_irradiance, relative_error
+from shvis.accuracy.error import relative_error
+from shvis.accuracy.reference import ReferenceIrradiance
+from shvis.bake.baked import BakedMesh
 from shvis.lighting.environment import Environment
 from shvis.lighting.lights import LightSplit
+from shvis.shading.display import DisplayState
+from shvis.shading.shade import ObjectLight, model_irradiance
 
 
 @dataclass(frozen=True)
@@ -51,7 +52,9 @@ def error_curves(
     ``env`` and ``split`` are in the object frame; ``visibility`` (N, K) is that of the
     split's lights. ``lmaxes`` default to every band the bake holds.
     """
-    lmaxes = tuple(range(transfer_lmax(baked) + 1)) if lmaxes is None else tuple(lmaxes)
+    lmaxes = (
+        tuple(range(BakedMesh.from_polydata(baked).lmax + 1)) if lmaxes is None else tuple(lmaxes)
+    )
     top = max(lmaxes)
     pure = env.project(top)
     families = [("pure SH", lambda lmax: pure[: (lmax + 1) ** 2], ())]

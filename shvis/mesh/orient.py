@@ -1,7 +1,7 @@
 """Meshes the way they come: shells wound inside out, and models stored Z-up.
 
 ``points`` (V, 3) float64, ``faces`` (F, 3) int64, ``normals`` (V, 3) unit or zero, as in
-:mod:`shvis.bake.normals`. A *shell* is a connected component of faces sharing vertices.
+:mod:`shvis.mesh.normals`. A *shell* is a connected component of faces sharing vertices.
 
 Orientation modes (``--orient``):
 
@@ -25,7 +25,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from shvis.bake.embree import RayScene
+from shvis.mesh.rays import RayScene, surface_origins
 
 ORIENT_MODES: tuple[str, ...] = ("auto", "keep", "flip")
 UP_AXES: tuple[str, ...] = ("y", "z")
@@ -159,12 +159,17 @@ def open_shells_inward(
     sample, normal = sample[good], normal[good] / length[good, None]
     centroid = (a[good] + b[good] + c[good]) / 3.0
     scale = float(np.ptp(points, axis=0).max()) or 1.0
-    lift = 1e-4 * scale * normal
     shell = labels[sample]
     scene = RayScene(points, faces)
     try:
         front_free, back_free = (
-            _leaves_own_shell(scene, centroid + sign * lift, sign * normal, shell, labels)
+            _leaves_own_shell(
+                scene,
+                surface_origins(centroid, sign * normal, 1e-4, scale),
+                sign * normal,
+                shell,
+                labels,
+            )
             for sign in (1.0, -1.0)
         )
     finally:
