@@ -13,12 +13,21 @@ formulas for the GPU path and the skybox):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 from pathlib import Path
 
 import numpy as np
 
-OPERATORS = ("linear", "reinhard", "filmic")
-OPERATOR_IDS = {name: i for i, name in enumerate(OPERATORS)}  # as the shader's uniform
+
+class ToneOperator(StrEnum):
+    """Tone curves (string values: the CLI's, JSON's and saved sessions' spelling)."""
+
+    LINEAR = "linear"
+    REINHARD = "reinhard"
+    FILMIC = "filmic"
+
+
+OPERATORS: tuple[str, ...] = tuple(op.value for op in ToneOperator)
 
 #: The display encoding that is not a power law.
 SRGB = "srgb"

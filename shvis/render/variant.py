@@ -18,8 +18,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from shvis.lighting.tonemap import OPERATOR_IDS, SRGB
-from shvis.shading.display import KIND_IDS, DisplayState
+from shvis.lighting.tonemap import OPERATORS, SRGB
+from shvis.shading.display import DisplayState, TransferKind
+
+#: Shader ids of the tone operators (``shvisOperator`` in ``shaders/tonemap.glsl``).
+OPERATOR_IDS = {name: i for i, name in enumerate(OPERATORS)}
+#: Shader ids of the transfer kinds (``shvisKind`` in ``shaders/sh_vertex_impl.glsl``).
+KIND_IDS = {TransferKind.TRANSFER: 0, TransferKind.AO: 1, TransferKind.BENT: 2}
 
 
 def _constants(values: dict[str, int | bool]) -> str:
@@ -34,7 +39,7 @@ def _constants(values: dict[str, int | bool]) -> str:
 class ToneVariant:
     """The tonemap's branches (``shaders/tonemap.glsl``).
 
-    ``operator``: :data:`~shvis.lighting.tonemap.OPERATOR_IDS` value; ``power_gamma``:
+    ``operator``: :data:`OPERATOR_IDS` value; ``power_gamma``:
     ``x^(1/gamma)`` instead of sRGB; ``response``: a camera response LUT replaces both.
     """
 
@@ -57,7 +62,7 @@ class ToneVariant:
 class ShadingVariant:
     """The SH vertex shader's branches (``shaders/sh_vertex_impl.glsl``).
 
-    ``kind``: :data:`~shvis.shading.display.KIND_IDS` value (0 ``T . L'``, 1 AO grey,
+    ``kind``: :data:`KIND_IDS` value (0 ``T . L'``, 1 AO grey,
     2 bent normal); ``signed``: the diverging map of band and coefficient views;
     ``ao``: what multiplies the radiance -- 0 nothing, 1 ``AO`` itself (k = 1, the
     thesis' SH x AO and bent normals: no ``pow``), 2 ``AO^k`` (k the uniform).

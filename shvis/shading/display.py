@@ -36,32 +36,48 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from enum import StrEnum
 
 import numpy as np
 
 from shvis.bake.settings import MODES as BAKE_MODES
 from shvis.lighting.tonemap import OPERATORS, SRGB, CameraResponse
 
+
+class DisplayKind(StrEnum):
+    """The kinds of display mode (the module docstring's table); values as users type them."""
+
+    SH_AO = "sh_ao"
+    SH = "sh"
+    BENT = "bent"
+    AO = "ao"
+    BAND = "band"
+    COEFF = "coeff"
+    CPU_REFERENCE = "cpu_reference"
+    ERROR = "error"
+
+
+class TransferKind(StrEnum):
+    """What the vertex shader evaluates for a mode: the transfer, AO, or the bent normal's."""
+
+    TRANSFER = "transfer"
+    AO = "ao"
+    BENT = "bent"
+
+
+#: Kinds that take an argument: a band ``band:<l>`` or a flat coefficient ``coeff:<i>``.
+_ARGUMENT = {DisplayKind.BAND: "<l>", DisplayKind.COEFF: "<i>"}
 #: Display modes; ``<l>`` and ``<i>`` stand for a band and a flat coefficient index.
-DISPLAY_MODES: tuple[str, ...] = (
-    "sh_ao",
-    "sh",
-    "bent",
-    "ao",
-    "band:<l>",
-    "coeff:<i>",
-    "cpu_reference",
-    "error",
+DISPLAY_MODES: tuple[str, ...] = tuple(
+    f"{kind.value}:{_ARGUMENT[kind]}" if kind in _ARGUMENT else kind.value for kind in DisplayKind
 )
 #: Modes without an argument (the GUI lists these, then ``band:0 .. band:lmax``).
 PLAIN_MODES: tuple[str, ...] = tuple(m for m in DISPLAY_MODES if "<" not in m)
 
 AUTO = "auto"
 
-#: Shader ids of the mode kinds (``shvisKind``): what the vertex shader computes.
-KIND_IDS = {"transfer": 0, "ao": 1, "bent": 2}
 #: Modes drawn from CPU colours by plain VTK (the GPU actor hidden).
-CPU_KINDS = ("cpu_reference", "error")
+CPU_KINDS = (DisplayKind.CPU_REFERENCE.value, DisplayKind.ERROR.value)
 
 
 @dataclass(frozen=True)
@@ -72,11 +88,11 @@ class ParsedMode:
     arg: int | None = None
 
     @property
-    def shader_kind(self) -> str:
-        """What the shader evaluates: ``"transfer"``, ``"ao"`` or ``"bent"``."""
-        if self.kind in ("ao", "bent"):
-            return self.kind
-        return "transfer"
+    def shader_kind(self) -> TransferKind:
+        """What the shader evaluates: the transfer, AO or the bent normal's transfer."""
+        if self.kind in (DisplayKind.AO, DisplayKind.BENT):
+            return TransferKind(self.kind)
+        return TransferKind.TRANSFER
 
     @property
     def signed(self) -> bool:

@@ -8,7 +8,7 @@ from shvis.app.model import MeshEntry
 from shvis.bake import bake
 from shvis.bake.settings import BakeSettings
 from shvis.mesh import generate as G
-from shvis.shading.display import KIND_IDS
+from shvis.render.variant import KIND_IDS
 from tests.app.conftest import grab_array
 
 PANELS = [

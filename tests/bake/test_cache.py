@@ -10,8 +10,7 @@ from shvis.bake import BakeSettings, bake, bake_cached, load_baked, save_baked
 from shvis.bake.baked import settings_of
 from shvis.mesh import generate as G
 from shvis.sh import n_coeffs
-from shvis.shading.shade import shade
-from shvis.shading.shade import LmaxWarning
+from shvis.shading.shade import LmaxWarning, shade
 
 
 @pytest.fixture(scope="module")
