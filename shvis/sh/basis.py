@@ -98,25 +98,6 @@ def eval_basis(
     return _eval_recurrence(d, lmax, dtype)
 
 
-def eval_basis_trusted(unit_dirs: np.ndarray, lmax: int) -> tuple[np.ndarray, np.ndarray]:
-    """Basis values for hot loops: ``(values, signs)`` with ``values * signs = Y``.
-
-    ``unit_dirs`` (N, 3) float32 or float64 must already be unit vectors (not checked).
-    Up to ``SPHERICART_MAX_LMAX`` the values come from sphericart without the sign
-    adapter's copy: ``signs`` is ``(-1)^|m|`` per coefficient, to be applied to whatever
-    linear combination the caller forms (a projection, a transfer vector). Above it the
-    recurrence is used and ``signs`` is all ones.
-    """
-    lmax = check_lmax(lmax)
-    n = n_coeffs(lmax)
-    if lmax <= SPHERICART_MAX_LMAX:
-        m = np.arange(n) - np.repeat(
-            np.arange(lmax + 1) * (np.arange(lmax + 1) + 1), 2 * np.arange(lmax + 1) + 1
-        )
-        return _sphericart(lmax).compute(np.ascontiguousarray(unit_dirs)), (-1.0) ** np.abs(m)
-    return _eval_recurrence(np.asarray(unit_dirs, np.float64), lmax, np.float64), np.ones(n)
-
-
 @functools.lru_cache(maxsize=16)
 def _sphericart(lmax: int) -> sphericart.SphericalHarmonics:
     """One sphericart calculator per band limit (construction allocates its tables)."""

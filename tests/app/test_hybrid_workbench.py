@@ -54,7 +54,7 @@ def test_the_error_view_traces_a_reference_and_the_accuracy_panel_charts_it(wind
 
 def test_auto_applies_the_cheapest_model_within_tol(window, qtbot):
     """The window applies what the plan chose (which candidate wins depends on measured
-    times, so the plan is read from the job; tests/bake/test_plan.py checks plans)."""
+    times, so the plan is read from the job; tests/accuracy/test_plan.py checks plans)."""
     job = window.auto_plan()
     with qtbot.waitSignal(job.succeeded, timeout=120_000) as blocker:
         pass
