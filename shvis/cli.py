@@ -9,30 +9,28 @@ from __future__ import annotations
 import argparse
 import contextlib
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, TextIO
 
 from shvis.bake.settings import MODES as BAKE_MODES
-from shvis.bake.settings import SCHEMES
-from shvis.lighting.tonemap import OPERATORS, SRGB
-from shvis.mesh.orient import ORIENT_MODES, UP_AXES
-from shvis.shading.display import DISPLAY_MODES
+from shvis.bake.settings import SCHEMES, BakeMode, Scheme
+from shvis.bench import SUITES
+from shvis.lighting.environment import KINDS as ENVIRONMENT_KINDS
+from shvis.lighting.environment import EnvironmentKind
+from shvis.lighting.frames import UP_AXES as ENVIRONMENT_UP_AXES
+from shvis.lighting.frames import UpAxis
+from shvis.lighting.layouts import CUBE_LAYOUTS, LAYOUTS
+from shvis.lighting.tonemap import OPERATORS, SRGB, ToneOperator
+from shvis.mesh.orient import ORIENT_MODES
+from shvis.mesh.orient import UP_AXES as MESH_UP_AXES
+from shvis.shading.display import DISPLAY_MODES, DisplayKind
 
-LAYOUT_CHOICES = ("latlong", "hcross", "vcross", "vstrip", "hstrip")
-BENCH_SUITES = (
-    "sh",
-    "env",
-    "bake",
-    "render",
-    "app",
-    "hybrid",
-    "accuracy",
-    "scale",
-    "memory",
-    "keyframes",
-    "dynamic",
-)
-VIEW_CHOICES = ("+x", "-x", "+y", "-y", "+z", "-z", "iso")
+if TYPE_CHECKING:  # annotations only: these load Dask, tqdm and the lights at run time
+    from distributed import Client
+    from tqdm import tqdm
+
+    from shvis.lighting.local import RectLight, SphereLight
 
 #: Options whose values may start with "-" (``--view -x``, ``--rotate-env -30,0,0``);
 #: argparse would take those values for options of their own.
@@ -43,7 +41,92 @@ class UserError(Exception):
     """A problem with the user's input: printed as one line, exit status 2."""
 
 
+# ------------------------------------------------------------------ shared by several commands
+def _progress_bar(desc: str, total: int | None = None) -> tuple[tqdm, Callable[[int, int], None]]:
+    """A tqdm bar (with ETA; silent when not a terminal) and a bake progress callback."""
+    # Heavy modules are imported inside the functions that use them, here and in every
+    # handler below, so that `shvis --help` and argument errors do not load them.
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, unit="vtx", unit_scale=True, desc=desc, disable=None)
+
+    def progress(done: int, all_vertices: int) -> None:
+        bar.total = all_vertices
+        bar.update(done - bar.n)
+
+    return bar, progress
+
+
+def _triple(text: str) -> tuple[float, float, float]:
+    """``yaw,pitch,roll`` -> three floats (degrees)."""
+    parts = text.split(",")
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f"expected yaw,pitch,roll in degrees, got {text!r}")
+    return tuple(float(p) for p in parts)  # type: ignore[return-value]
+
+
+def _add_screenshot_option(parser: argparse.ArgumentParser) -> None:
+    """``--screenshot PATH`` of the workbench commands."""
+    parser.add_argument(
+        "--screenshot",
+        type=Path,
+        default=None,
+        help="save the whole window once baked and rendered, then exit",
+    )
+
+
+def _add_mesh_options(parser: argparse.ArgumentParser) -> None:
+    """``--orient`` and ``--up``: how a mesh file is read."""
+    parser.add_argument(
+        "--orient",
+        choices=ORIENT_MODES,
+        default="auto",
+        help="auto (default): turn closed shells wound inward right side out; keep; flip",
+    )
+    parser.add_argument(
+        "--up", choices=MESH_UP_AXES, default="y", help="the mesh file's up axis (default: y)"
+    )
+
+
+def _add_rotate_env_option(parser: argparse.ArgumentParser) -> None:
+    """``--rotate-env YAW,PITCH,ROLL``."""
+    parser.add_argument(
+        "--rotate-env",
+        type=_triple,
+        default=(0.0, 0.0, 0.0),
+        metavar="YAW,PITCH,ROLL",
+        help="degrees: Ry(yaw) Rx(pitch) Rz(roll)",
+    )
+
+
+# ------------------------------------------------------------------ shvis demo
+def _add_demo(subparsers: argparse._SubParsersAction) -> None:
+    """``shvis demo``: the workbench on the demo scene, or the SH lobes picture."""
+    demo = subparsers.add_parser("demo", help="the workbench on the built-in demo scene")
+    _add_screenshot_option(demo)
+    demo.add_argument(
+        "--lobes",
+        type=Path,
+        default=None,
+        help="instead: write the SH basis lobes picture to this PNG",
+    )
+    demo.add_argument("--lmax", type=int, default=4, help="bands of --lobes (default: 4)")
+    demo.add_argument(
+        "--lid",
+        action="store_true",
+        help="the keyframe demo: a box whose hinged lid the pose slider swings",
+    )
+    demo.add_argument(
+        "--dynamic",
+        action="store_true",
+        help="the demo scene with a chrome ball and a near lamp lighting each other "
+        "(drag them in Move object mode)",
+    )
+    demo.set_defaults(func=_demo)
+
+
 def _demo(args: argparse.Namespace) -> int:
+    """Run ``shvis demo``; returns the exit status."""
     from shvis.app.main import DEMO_SCREENSHOT, needs_virtual_display, rerun_under_xvfb
 
     if args.lobes is not None:
@@ -66,7 +149,22 @@ def _demo(args: argparse.Namespace) -> int:
     )
 
 
+# ------------------------------------------------------------------ shvis view
+def _add_view(subparsers: argparse._SubParsersAction) -> None:
+    """``shvis view``: the workbench with the user's meshes and environment."""
+    view = subparsers.add_parser("view", help="the workbench with your meshes and environment")
+    view.add_argument("meshes", nargs="*", help="mesh files to open (baked on opening)")
+    view.add_argument("--env", default=None, help="EXR/.hdr environment (default: sky)")
+    view.add_argument(
+        "--response", default=None, metavar="FILE.m", help="HDR Shop camera response curve"
+    )
+    _add_mesh_options(view)
+    _add_screenshot_option(view)
+    view.set_defaults(func=_view)
+
+
 def _view(args: argparse.Namespace) -> int:
+    """Run ``shvis view`` (under Xvfb when there is no display); returns the exit status."""
     from shvis.app.main import needs_virtual_display, rerun_under_xvfb, run_workbench
 
     if needs_virtual_display():
@@ -86,7 +184,41 @@ def _view(args: argparse.Namespace) -> int:
     )
 
 
+# ------------------------------------------------------------------ shvis env
+def _add_env(subparsers: argparse._SubParsersAction) -> None:
+    """``shvis env`` and its sub-commands ``info``, ``lights`` and ``convert``."""
+    env = subparsers.add_parser("env", help="inspect and convert HDR environments")
+    env_sub = env.add_subparsers(dest="env_command", required=True)
+    _add_env_info(env_sub)
+    _add_env_lights(env_sub)
+    _add_env_convert(env_sub)
+
+
+def _add_layout_option(parser: argparse.ArgumentParser) -> None:
+    """``--layout``: override the detected image layout."""
+    parser.add_argument(
+        "--layout",
+        choices=LAYOUTS,
+        default=None,
+        help="override the layout detected from the image's shape",
+    )
+
+
+def _add_env_info(subparsers: argparse._SubParsersAction) -> None:
+    """``shvis env info``: a report on one environment."""
+    info = subparsers.add_parser("info", help="resolution, range, bad pixels, SH, recommended lmax")
+    info.add_argument("file", help="EXR or .hdr file, or 'sky' for the built-in sun and sky")
+    info.add_argument("--lmax", type=int, default=4, help="bands to report (default: 4)")
+    info.add_argument(
+        "--up", choices=ENVIRONMENT_UP_AXES, default=UpAxis.Y.value, help="the file's up axis"
+    )
+    _add_layout_option(info)
+    info.add_argument("--json", action="store_true", help="print JSON instead of text")
+    info.set_defaults(func=_env_info)
+
+
 def _env_info(args: argparse.Namespace) -> None:
+    """Run ``shvis env info``."""
     import json
 
     from shvis.lighting.report import describe, format_report, load_environment
@@ -95,7 +227,29 @@ def _env_info(args: argparse.Namespace) -> None:
     print(json.dumps(info, indent=2) if args.json else format_report(info))
 
 
+def _add_env_lights(subparsers: argparse._SubParsersAction) -> None:
+    """``shvis env lights``: the lights found in a map."""
+    lights = subparsers.add_parser(
+        "lights", help="suns and lamps found in the map (directional lights + residual)"
+    )
+    lights.add_argument("file", help="EXR or .hdr file, or 'sky' for the built-in sun and sky")
+    lights.add_argument("--max", type=int, default=8, help="lights at most (default: 8)")
+    lights.add_argument(
+        "--factor",
+        type=float,
+        default=20.0,
+        help="threshold: this many times the median luminance (default: 20)",
+    )
+    lights.add_argument(
+        "--up", choices=ENVIRONMENT_UP_AXES, default=UpAxis.Y.value, help="the file's up axis"
+    )
+    _add_layout_option(lights)
+    lights.add_argument("--json", action="store_true", help="print JSON instead of text")
+    lights.set_defaults(func=_env_lights)
+
+
 def _env_lights(args: argparse.Namespace) -> None:
+    """Run ``shvis env lights``."""
     import json
 
     import numpy as np
@@ -127,11 +281,34 @@ def _env_lights(args: argparse.Namespace) -> None:
         )
 
 
+def _add_env_convert(subparsers: argparse._SubParsersAction) -> None:
+    """``shvis env convert``: lat-long <-> cube map."""
+    convert = subparsers.add_parser("convert", help="lat-long <-> cube map, written as EXR")
+    convert.add_argument("input")
+    convert.add_argument("output", type=Path)
+    convert.add_argument("--to", choices=ENVIRONMENT_KINDS, required=True)
+    convert.add_argument(
+        "--size",
+        type=int,
+        default=None,
+        help="lat-long width or cube face size (default: thesis eq. 6.1)",
+    )
+    convert.add_argument(
+        "--cube-layout",
+        choices=CUBE_LAYOUTS,
+        default="vcross",
+        help="layout of the written cube map (default: %(default)s)",
+    )
+    _add_layout_option(convert)
+    convert.set_defaults(func=_env_convert)
+
+
 def _env_convert(args: argparse.Namespace) -> None:
+    """Run ``shvis env convert``."""
     from shvis.lighting.report import load_environment
 
-    env = load_environment(args.input, up="y", layout=args.layout)
-    if args.to == "latlong":
+    env = load_environment(args.input, up=UpAxis.Y.value, layout=args.layout)
+    if args.to == EnvironmentKind.LATLONG:
         out = env.to_latlong(args.size)
         path = out.save(args.output, layout="latlong")
     else:
@@ -139,24 +316,54 @@ def _env_convert(args: argparse.Namespace) -> None:
         path = out.save(args.output, layout=args.cube_layout)
     print(
         f"wrote {path} ({args.to}, {out.resolution[0]} x {out.resolution[1]}"
-        f"{' per face' if out.kind == 'cube' else ''})"
+        f"{' per face' if out.kind == EnvironmentKind.CUBE else ''})"
     )
 
 
-def _progress_bar(desc: str, total: int | None = None):
-    """A tqdm bar (with ETA; silent when not a terminal) and a bake progress callback."""
-    from tqdm import tqdm
-
-    bar = tqdm(total=total, unit="vtx", unit_scale=True, desc=desc, disable=None)
-
-    def progress(done: int, all_vertices: int) -> None:
-        bar.total = all_vertices
-        bar.update(done - bar.n)
-
-    return bar, progress
+# ------------------------------------------------------------------ shvis bake
+def _add_bake(subparsers: argparse._SubParsersAction) -> None:
+    """``shvis bake``: bake one mesh to a ``.vtp``."""
+    bake = subparsers.add_parser(
+        "bake", help="per-vertex SH transfer, AO and bent normals (Embree)"
+    )
+    bake.add_argument("mesh", help="VRML, PLY, OBJ, STL, VTK or VTP mesh, or 'demo'")
+    bake.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        help="baked .vtp (default: MESH.baked.vtp in the current folder)",
+    )
+    bake.add_argument("--lmax", type=int, default=4, help="highest band (default: 4)")
+    bake.add_argument("--mode", choices=BAKE_MODES, default=BakeMode.SHADOWED.value)
+    bake.add_argument("--rays", type=int, default=256, help="rays per vertex (default: 256)")
+    bake.add_argument(
+        "--scheme",
+        choices=SCHEMES,
+        default=Scheme.FIBONACCI.value,
+        help="ray pattern (default: fibonacci)",
+    )
+    bake.add_argument("--seed", type=int, default=0)
+    bake.add_argument("--threads", type=int, default=None, help="default: all cores")
+    bake.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="bake on a local Dask cluster of N worker processes (same result)",
+    )
+    bake.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="bake on the Dask cluster whose scheduler is at ADDRESS (tcp://host:8786)",
+    )
+    _add_mesh_options(bake)
+    bake.set_defaults(func=_bake)
 
 
 def _bake(args: argparse.Namespace) -> None:
+    """Run ``shvis bake`` (or reuse its cache)."""
     import time
 
     from shvis.bake import bake_cached
@@ -210,7 +417,7 @@ MEMORY_MAPPED_VERTICES = 1_000_000
 
 
 @contextlib.contextmanager
-def _results_scratch(n_vertices: int, output: Path | str):
+def _results_scratch(n_vertices: int, output: Path | str) -> Iterator[Path | None]:
     """A scratch directory beside ``output`` for a large bake's mapped results, or None."""
     if n_vertices < MEMORY_MAPPED_VERTICES:
         yield None
@@ -224,7 +431,7 @@ def _results_scratch(n_vertices: int, output: Path | str):
 
 
 @contextlib.contextmanager
-def _dask_client(args: argparse.Namespace):
+def _dask_client(args: argparse.Namespace) -> Iterator[Client | None]:
     """The Dask client of ``shvis bake``, or None (bake in this process).
 
     A LocalCluster of ``--workers`` processes (one thread each), or the cluster at
@@ -251,6 +458,7 @@ def _dask_client(args: argparse.Namespace):
         yield client
 
 
+# ------------------------------------------------------------------ shvis plan
 def _fraction(text: str) -> float:
     """``1%`` -> 0.01, ``0.01`` -> 0.01."""
     try:
@@ -264,7 +472,29 @@ def _fraction(text: str) -> float:
     return value
 
 
+def _add_plan(subparsers: argparse._SubParsersAction) -> None:
+    """``shvis plan``: the cheapest light model for a target error."""
+    plan = subparsers.add_parser(
+        "plan", help="the cheapest light model (lights + SH lmax + rays) for a target error"
+    )
+    plan.add_argument("mesh", help="mesh file or 'demo'")
+    plan.add_argument("--env", default="sky", help="EXR/.hdr file or 'sky' (default)")
+    plan.add_argument(
+        "--tol", type=_fraction, default=0.01, help="mean relative error, e.g. 1%% (default)"
+    )
+    _add_rotate_env_option(plan)
+    plan.add_argument("--sample", type=int, default=256, help="vertices judged (default: 256)")
+    plan.add_argument("--seed", type=int, default=0)
+    plan.add_argument("--json", action="store_true", help="every candidate as JSON")
+    plan.add_argument(
+        "-o", "--output", type=Path, default=None, help="bake the chosen model to this .vtp"
+    )
+    _add_mesh_options(plan)
+    plan.set_defaults(func=_plan)
+
+
 def _plan(args: argparse.Namespace) -> int:
+    """Run ``shvis plan``; returns 0 when a candidate meets ``--tol``, else 1."""
     import json
 
     from shvis.accuracy.plan import plan
@@ -329,53 +559,14 @@ def _plan(args: argparse.Namespace) -> int:
     return 0 if result.met else 1
 
 
-def _render(args: argparse.Namespace) -> None:
-
-    from shvis.render.scene import render_file
-
-    bar, progress = _progress_bar("bake")
-
-    try:
-        path = render_file(
-            args.mesh,
-            args.output,
-            env=args.env,
-            lmax=args.lmax,
-            mode=args.mode,
-            rays=args.rays,
-            bake_mode=args.bake_mode,
-            scheme=args.scheme,
-            rotate_env=args.rotate_env,
-            exposure=args.exposure,
-            operator=args.operator,
-            gamma=args.gamma,
-            response=args.response,
-            view=args.view,
-            size=args.size,
-            skybox=not args.no_skybox,
-            progress=progress,
-            orient=args.orient,
-            up=args.up,
-            max_lights=args.lights,
-            reference_rays=args.reference_rays,
-            report=print,
-            lamps=(*(args.lamp or ()), *(args.rect_lamp or ())),
-            lamp_strength=args.lamp_strength,
-            mirror=args.mirror,
-        )
-    finally:
-        bar.close()
-    print(f"wrote {path}")
+# ------------------------------------------------------------------ shvis render
+#: The camera views of ``shvis render``: the names of :data:`shvis.render.scene.VIEWS`,
+#: spelled out because importing :mod:`shvis.render` loads VTK's OpenGL modules
+#: (tests/test_cli.py checks that the two lists agree).
+VIEW_CHOICES = ("+x", "-x", "+y", "-y", "+z", "-z", "iso")
 
 
-def _triple(text: str) -> tuple[float, float, float]:
-    parts = text.split(",")
-    if len(parts) != 3:
-        raise argparse.ArgumentTypeError(f"expected yaw,pitch,roll in degrees, got {text!r}")
-    return tuple(float(p) for p in parts)  # type: ignore[return-value]
-
-
-def _lamp(text: str):
+def _lamp(text: str) -> SphereLight:
     """``x,y,z,radius,radiance`` -> a SphereLight (grey radiance)."""
     from shvis.lighting.local import SphereLight
 
@@ -389,7 +580,7 @@ def _lamp(text: str):
         ) from exc
 
 
-def _rect_lamp(text: str):
+def _rect_lamp(text: str) -> RectLight:
     """``cx,cy,cz,ux,uy,uz,vx,vy,vz,radiance`` -> a RectLight (grey radiance)."""
     from shvis.lighting.local import RectLight
 
@@ -406,6 +597,7 @@ def _rect_lamp(text: str):
 
 
 def _gamma(text: str) -> float | str:
+    """``srgb`` or a power law's exponent > 0."""
     if text.lower() == SRGB:
         return SRGB
     try:
@@ -418,233 +610,38 @@ def _gamma(text: str) -> float | str:
 
 
 def _size(text: str) -> tuple[int, int]:
+    """``WxH`` -> (width, height), each at least 16."""
     w, _, h = text.lower().partition("x")
     if not (w.isdigit() and h.isdigit()) or int(w) < 16 or int(h) < 16:
         raise argparse.ArgumentTypeError(f"expected WxH of at least 16x16, got {text!r}")
     return int(w), int(h)
 
 
-def _bench(args: argparse.Namespace) -> None:
-    import importlib
-
-    if args.fuzz:
-        if args.suite != "app":
-            raise UserError("--fuzz N belongs to `shvis bench app`")
-        from shvis.bench.app import run_fuzz_suite
-
-        for path in run_fuzz_suite(args.out_dir, args.fuzz):
-            print(f"wrote {path}")
-        return
-    if (args.mesh or args.env) and args.suite != "accuracy":
-        raise UserError("--mesh and --env belong to `shvis bench accuracy`")
-    if args.suite == "accuracy" and (args.mesh or args.env):
-        from shvis.bench.accuracy import run_on
-
-        for path in run_on(args.out_dir, args.mesh or "demo", args.env or "sky", args.quick):
-            print(f"wrote {path}")
-        return
-    if args.suite == "report":
-        from shvis.bench.report import write_report
-
-        print(f"wrote {write_report(args.out_dir, args.report)}")
-        return
-    suites = BENCH_SUITES if args.suite == "all" else (args.suite,)
-    for suite in suites:
-        run_suite = importlib.import_module(f"shvis.bench.{suite}").run
-        written = run_suite(args.out_dir, quick=args.quick)
-        for path in written:
-            print(f"wrote {path}")
-
-
-def _add_screenshot_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--screenshot",
-        type=Path,
-        default=None,
-        help="save the whole window once baked and rendered, then exit",
-    )
-
-
-def _add_mesh_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--orient",
-        choices=ORIENT_MODES,
-        default="auto",
-        help="auto (default): turn closed shells wound inward right side out; keep; flip",
-    )
-    parser.add_argument(
-        "--up", choices=UP_AXES, default="y", help="the mesh file's up axis (default: y)"
-    )
-
-
-def _add_rotate_env_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--rotate-env",
-        type=_triple,
-        default=(0.0, 0.0, 0.0),
-        metavar="YAW,PITCH,ROLL",
-        help="degrees: Ry(yaw) Rx(pitch) Rz(roll)",
-    )
-
-
-def _add_layout_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--layout",
-        choices=LAYOUT_CHOICES,
-        default=None,
-        help="override the layout detected from the image's shape",
-    )
-
-
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``shvis`` with all sub-commands."""
-    parser = argparse.ArgumentParser(prog="shvis", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", required=True)
-
-    demo = sub.add_parser("demo", help="the workbench on the built-in demo scene")
-    _add_screenshot_option(demo)
-    demo.add_argument(
-        "--lobes",
-        type=Path,
-        default=None,
-        help="instead: write the SH basis lobes picture to this PNG",
-    )
-    demo.add_argument("--lmax", type=int, default=4, help="bands of --lobes (default: 4)")
-    demo.add_argument(
-        "--lid",
-        action="store_true",
-        help="the keyframe demo: a box whose hinged lid the pose slider swings",
-    )
-    demo.add_argument(
-        "--dynamic",
-        action="store_true",
-        help="the demo scene with a chrome ball and a near lamp lighting each other "
-        "(drag them in Move object mode)",
-    )
-    demo.set_defaults(func=_demo)
-
-    view = sub.add_parser("view", help="the workbench with your meshes and environment")
-    view.add_argument("meshes", nargs="*", help="mesh files to open (baked on opening)")
-    view.add_argument("--env", default=None, help="EXR/.hdr environment (default: sky)")
-    view.add_argument(
-        "--response", default=None, metavar="FILE.m", help="HDR Shop camera response curve"
-    )
-    _add_mesh_options(view)
-    _add_screenshot_option(view)
-    view.set_defaults(func=_view)
-
-    env = sub.add_parser("env", help="inspect and convert HDR environments")
-    env_sub = env.add_subparsers(dest="env_command", required=True)
-    info = env_sub.add_parser("info", help="resolution, range, bad pixels, SH, recommended lmax")
-    info.add_argument("file", help="EXR or .hdr file, or 'sky' for the built-in sun and sky")
-    info.add_argument("--lmax", type=int, default=4, help="bands to report (default: 4)")
-    info.add_argument("--up", choices=("y", "z"), default="y", help="the file's up axis")
-    _add_layout_option(info)
-    info.add_argument("--json", action="store_true", help="print JSON instead of text")
-    info.set_defaults(func=_env_info)
-    lights = env_sub.add_parser(
-        "lights", help="suns and lamps found in the map (directional lights + residual)"
-    )
-    lights.add_argument("file", help="EXR or .hdr file, or 'sky' for the built-in sun and sky")
-    lights.add_argument("--max", type=int, default=8, help="lights at most (default: 8)")
-    lights.add_argument(
-        "--factor",
-        type=float,
-        default=20.0,
-        help="threshold: this many times the median luminance (default: 20)",
-    )
-    lights.add_argument("--up", choices=("y", "z"), default="y", help="the file's up axis")
-    _add_layout_option(lights)
-    lights.add_argument("--json", action="store_true", help="print JSON instead of text")
-    lights.set_defaults(func=_env_lights)
-    convert = env_sub.add_parser("convert", help="lat-long <-> cube map, written as EXR")
-    convert.add_argument("input")
-    convert.add_argument("output", type=Path)
-    convert.add_argument("--to", choices=("cube", "latlong"), required=True)
-    convert.add_argument(
-        "--size",
-        type=int,
-        default=None,
-        help="lat-long width or cube face size (default: thesis eq. 6.1)",
-    )
-    convert.add_argument(
-        "--cube-layout",
-        choices=LAYOUT_CHOICES[1:],
-        default="vcross",
-        help="layout of the written cube map (default: %(default)s)",
-    )
-    _add_layout_option(convert)
-    convert.set_defaults(func=_env_convert)
-
-    bake = sub.add_parser("bake", help="per-vertex SH transfer, AO and bent normals (Embree)")
-    bake.add_argument("mesh", help="VRML, PLY, OBJ, STL, VTK or VTP mesh, or 'demo'")
-    bake.add_argument(
-        "-o",
-        "--output",
-        type=Path,
-        default=None,
-        help="baked .vtp (default: MESH.baked.vtp in the current folder)",
-    )
-    bake.add_argument("--lmax", type=int, default=4, help="highest band (default: 4)")
-    bake.add_argument("--mode", choices=BAKE_MODES, default="shadowed")
-    bake.add_argument("--rays", type=int, default=256, help="rays per vertex (default: 256)")
-    bake.add_argument(
-        "--scheme", choices=SCHEMES, default="fibonacci", help="ray pattern (default: fibonacci)"
-    )
-    bake.add_argument("--seed", type=int, default=0)
-    bake.add_argument("--threads", type=int, default=None, help="default: all cores")
-    bake.add_argument(
-        "--workers",
-        type=int,
-        default=None,
-        metavar="N",
-        help="bake on a local Dask cluster of N worker processes (same result)",
-    )
-    bake.add_argument(
-        "--scheduler",
-        default=None,
-        metavar="ADDRESS",
-        help="bake on the Dask cluster whose scheduler is at ADDRESS (tcp://host:8786)",
-    )
-    _add_mesh_options(bake)
-    bake.set_defaults(func=_bake)
-
-    plan = sub.add_parser(
-        "plan", help="the cheapest light model (lights + SH lmax + rays) for a target error"
-    )
-    plan.add_argument("mesh", help="mesh file or 'demo'")
-    plan.add_argument("--env", default="sky", help="EXR/.hdr file or 'sky' (default)")
-    plan.add_argument(
-        "--tol", type=_fraction, default=0.01, help="mean relative error, e.g. 1%% (default)"
-    )
-    _add_rotate_env_option(plan)
-    plan.add_argument("--sample", type=int, default=256, help="vertices judged (default: 256)")
-    plan.add_argument("--seed", type=int, default=0)
-    plan.add_argument("--json", action="store_true", help="every candidate as JSON")
-    plan.add_argument(
-        "-o", "--output", type=Path, default=None, help="bake the chosen model to this .vtp"
-    )
-    _add_mesh_options(plan)
-    plan.set_defaults(func=_plan)
-
-    render = sub.add_parser("render", help="offscreen screenshot of an SH-lit mesh (EGL)")
+def _add_render(subparsers: argparse._SubParsersAction) -> None:
+    """``shvis render``: an offscreen picture of an SH-lit mesh."""
+    render = subparsers.add_parser("render", help="offscreen screenshot of an SH-lit mesh (EGL)")
     render.add_argument("mesh", help="mesh file, a baked .vtp, or 'demo'")
     render.add_argument("-o", "--output", type=Path, required=True, help="PNG to write")
     render.add_argument("--env", default="sky", help="EXR/.hdr file or 'sky' (default)")
     render.add_argument("--lmax", type=int, default=4)
     render.add_argument(
         "--mode",
-        default="sh_ao",
+        default=DisplayKind.SH_AO.value,
         help=f"display mode: {', '.join(DISPLAY_MODES)} (default: %(default)s)",
     )
     render.add_argument("--rays", type=int, default=256, help="rays per vertex when baking")
-    render.add_argument("--bake-mode", choices=BAKE_MODES, default="shadowed")
+    render.add_argument("--bake-mode", choices=BAKE_MODES, default=BakeMode.SHADOWED.value)
     render.add_argument(
-        "--scheme", choices=SCHEMES, default="fibonacci", help="ray pattern (default: fibonacci)"
+        "--scheme",
+        choices=SCHEMES,
+        default=Scheme.FIBONACCI.value,
+        help="ray pattern (default: fibonacci)",
     )
     _add_rotate_env_option(render)
     render.add_argument("--exposure", type=float, default=0.0, help="stops (EV)")
-    render.add_argument("--operator", choices=OPERATORS, default="reinhard", help="tone curve")
+    render.add_argument(
+        "--operator", choices=OPERATORS, default=ToneOperator.REINHARD.value, help="tone curve"
+    )
     render.add_argument(
         "--gamma",
         type=_gamma,
@@ -708,10 +705,54 @@ def build_parser() -> argparse.ArgumentParser:
     _add_mesh_options(render)
     render.set_defaults(func=_render)
 
-    bench = sub.add_parser("bench", help="speed/accuracy benchmarks writing JSON + PNG charts")
+
+def _render(args: argparse.Namespace) -> None:
+    """Run ``shvis render`` (baking first unless the cache holds the bake)."""
+    from shvis.render.scene import render_file
+
+    bar, progress = _progress_bar("bake")
+    try:
+        path = render_file(
+            args.mesh,
+            args.output,
+            env=args.env,
+            lmax=args.lmax,
+            mode=args.mode,
+            rays=args.rays,
+            bake_mode=args.bake_mode,
+            scheme=args.scheme,
+            rotate_env=args.rotate_env,
+            exposure=args.exposure,
+            operator=args.operator,
+            gamma=args.gamma,
+            response=args.response,
+            view=args.view,
+            size=args.size,
+            skybox=not args.no_skybox,
+            progress=progress,
+            orient=args.orient,
+            up=args.up,
+            max_lights=args.lights,
+            reference_rays=args.reference_rays,
+            report=print,
+            lamps=(*(args.lamp or ()), *(args.rect_lamp or ())),
+            lamp_strength=args.lamp_strength,
+            mirror=args.mirror,
+        )
+    finally:
+        bar.close()
+    print(f"wrote {path}")
+
+
+# ------------------------------------------------------------------ shvis bench
+def _add_bench(subparsers: argparse._SubParsersAction) -> None:
+    """``shvis bench``: a benchmark suite, all of them, or the report."""
+    bench = subparsers.add_parser(
+        "bench", help="speed/accuracy benchmarks writing JSON + PNG charts"
+    )
     bench.add_argument(
         "suite",
-        choices=(*BENCH_SUITES, "all", "report"),
+        choices=(*SUITES, "all", "report"),
         help="a suite, all of them, or `report`: the Markdown report from the JSON in --out-dir",
     )
     bench.add_argument(
@@ -748,6 +789,53 @@ def build_parser() -> argparse.ArgumentParser:
         "memory per action type, frame times)",
     )
     bench.set_defaults(func=_bench)
+
+
+def _bench(args: argparse.Namespace) -> None:
+    """Run ``shvis bench``: one suite, all of them, the fuzz run or the report."""
+    import importlib
+
+    if args.fuzz:
+        if args.suite != "app":
+            raise UserError("--fuzz N belongs to `shvis bench app`")
+        from shvis.bench.app import run_fuzz_suite
+
+        for path in run_fuzz_suite(args.out_dir, args.fuzz):
+            print(f"wrote {path}")
+        return
+    if (args.mesh or args.env) and args.suite != "accuracy":
+        raise UserError("--mesh and --env belong to `shvis bench accuracy`")
+    if args.suite == "accuracy" and (args.mesh or args.env):
+        from shvis.bench.accuracy import run_on
+
+        for path in run_on(args.out_dir, args.mesh or "demo", args.env or "sky", args.quick):
+            print(f"wrote {path}")
+        return
+    if args.suite == "report":
+        from shvis.bench.report import write_report
+
+        print(f"wrote {write_report(args.out_dir, args.report)}")
+        return
+    suites = SUITES if args.suite == "all" else (args.suite,)
+    for suite in suites:
+        run_suite = importlib.import_module(f"shvis.bench.{suite}").run
+        written = run_suite(args.out_dir, quick=args.quick)
+        for path in written:
+            print(f"wrote {path}")
+
+
+# ------------------------------------------------------------------ the command
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``shvis`` with all sub-commands."""
+    parser = argparse.ArgumentParser(prog="shvis", description=__doc__.splitlines()[0])
+    subparsers = parser.add_subparsers(dest="command", required=True)
+    _add_demo(subparsers)
+    _add_view(subparsers)
+    _add_env(subparsers)
+    _add_bake(subparsers)
+    _add_plan(subparsers)
+    _add_render(subparsers)
+    _add_bench(subparsers)
     return parser
 
 
@@ -769,7 +857,14 @@ def join_dash_values(argv: Sequence[str]) -> list[str]:
     return out
 
 
-def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
     """Warnings as one line each (``shvis: warning: ...``), without Python's source lines."""
     print(f"shvis: warning: {message}", file=file or sys.stderr)
 

@@ -76,3 +76,11 @@ def test_bench_hybrid_quick_beats_pure_sh_under_a_sun(tmp_path):
     for row in data["bakes"]:
         assert row["hybrid"]["mean"] < 0.25 * row["pure_sh"]["mean"]
         assert row["hybrid"]["mean"] < 0.01
+
+
+def test_view_choices_are_the_render_views():
+    # cli spells the names out so that `shvis --help` does not load VTK's OpenGL modules
+    from shvis.cli import VIEW_CHOICES
+    from shvis.render.scene import VIEWS
+
+    assert VIEW_CHOICES == tuple(VIEWS)

@@ -17,15 +17,10 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
+from shvis.bench import SUITES
 from shvis.bench.bake import THESIS_MESHES
 from shvis.bench.render import SIZE as SIZE_OF_RENDER
 from shvis.io_utils import atomic_path
-
-#: The suites in report order, with the JSON each one writes.
-SUITES = (
-    "sh", "env", "bake", "render", "app", "hybrid", "accuracy", "scale", "memory", "keyframes",
-    "dynamic",
-)  # fmt: skip
 
 
 def sig(x: float, digits: int = 3) -> str:

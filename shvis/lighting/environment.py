@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from enum import StrEnum
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,7 @@ import numpy as np
 from shvis.lighting.frames import (
     FACE_NAMES,
     UP_Z_ROTATION,
+    UpAxis,
     cube_directions,
     cube_face_size_for,
     cube_texel_solid_angles,
@@ -34,6 +36,16 @@ from shvis.sh.conventions import check_dirs, check_lmax, check_rotation
 from shvis.sh.sampling import sample_sphere
 
 PROJECTION_METHODS = ("quadrature", "fejer", "dense", "montecarlo", "stratified", "fibonacci")
+
+
+class EnvironmentKind(StrEnum):
+    """An environment's parametrisation (string values: :attr:`Environment.kind`, the CLI's)."""
+
+    CUBE = "cube"
+    LATLONG = "latlong"
+
+
+KINDS: tuple[str, ...] = tuple(kind.value for kind in EnvironmentKind)
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -66,13 +78,13 @@ class Environment:
         return f"Environment({self.kind} {shape}, {self.source!r}{turned})"
 
     def __post_init__(self) -> None:
-        if self.kind == "latlong":
+        if self.kind == EnvironmentKind.LATLONG:
             ok = (
                 self.data.ndim == 3
                 and self.data.shape[2] == 3
                 and (self.data.shape[1] == 2 * self.data.shape[0])
             )
-        elif self.kind == "cube":
+        elif self.kind == EnvironmentKind.CUBE:
             ok = (
                 self.data.ndim == 4
                 and self.data.shape[0] == 6
@@ -278,8 +290,8 @@ class Environment:
 
 
 def _up_rotation(up: str) -> np.ndarray:
-    if up == "y":
+    if up == UpAxis.Y:
         return np.eye(3)
-    if up == "z":
+    if up == UpAxis.Z:
         return UP_Z_ROTATION.copy()
     raise ValueError(f"up must be 'y' or 'z', got {up!r}")

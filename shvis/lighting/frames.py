@@ -21,6 +21,7 @@ Cube map
 from __future__ import annotations
 
 import functools
+from enum import StrEnum
 
 import numpy as np
 
@@ -38,6 +39,16 @@ FACE_AXES = np.array(
     ],
     dtype=np.float64,
 )
+
+
+class UpAxis(StrEnum):
+    """An environment file's up axis (string values: the CLI's spelling, ``up=`` arguments)."""
+
+    Y = "y"
+    Z = "z"
+
+
+UP_AXES: tuple[str, ...] = tuple(axis.value for axis in UpAxis)
 
 #: Fixed rotation for ``up="z"`` data: the image's +Y (top) becomes world +Z, its +Z
 #: becomes world -Y (a right-handed turn of +90 degrees about +X).

@@ -15,7 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-LAYOUTS = ("latlong", "hcross", "vcross", "vstrip", "hstrip")
+LAYOUTS: tuple[str, ...] = ("latlong", "hcross", "vcross", "vstrip", "hstrip")
+#: The layouts of a cube map in one image (all but lat-long).
+CUBE_LAYOUTS: tuple[str, ...] = tuple(layout for layout in LAYOUTS if layout != "latlong")
 
 # (row, column, quarter turns counter-clockwise) of each face in its layout grid.
 _GRIDS: dict[str, tuple[tuple[int, int], dict[int, tuple[int, int, int]]]] = {
