@@ -366,7 +366,7 @@ def _bake(args: argparse.Namespace) -> None:
     """Run ``shvis bake`` (or reuse its cache)."""
     import time
 
-    from shvis.bake import bake_cached
+    from shvis.bake import BakedMesh, bake_cached
     from shvis.mesh import load_mesh
     from shvis.mesh.io import report_of
 
@@ -407,7 +407,7 @@ def _bake(args: argparse.Namespace) -> None:
         what = "reused the cache" if reused else f"baked in {seconds:.2f} s"
         print(
             f"{what}: {output} (lmax {args.lmax}, {args.mode}, {args.rays} rays); "
-            f"AO mean {float(baked['ao'].mean()):.3f}"
+            f"AO mean {float(BakedMesh.from_polydata(baked).ao.mean()):.3f}"
             + ("" if scratch is None or reused else "; results were memory-mapped")
         )
 

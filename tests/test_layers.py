@@ -55,8 +55,11 @@ def test_bake_layer_and_the_model_touch_no_opengl_and_no_qt(module):
 
 @pytest.mark.parametrize("module", ["shvis.render.scene", "shvis.render.offscreen", "shvis.cli"])
 def test_importing_sets_no_environment_variables(module):
+    # threadpoolctl >= 3.6 sets KMP_DUPLICATE_LIB_OK itself when imported: its business, not
+    # shvis', so it is imported before the snapshot
     code = (
-        f"import os; before = dict(os.environ); import {module}; print(dict(os.environ) == before)"
+        "import os, threadpoolctl; before = dict(os.environ); "
+        f"import {module}; print(dict(os.environ) == before)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "True"
