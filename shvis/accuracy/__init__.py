@@ -9,6 +9,18 @@ Nothing here touches OpenGL or Qt.
 """
 
 from shvis.accuracy.plan import Plan, plan
-from shvis.accuracy.reference import ReferenceIrradiance, reference_irradiance
+from shvis.accuracy.reference import (
+    Placement,
+    ReferenceIrradiance,
+    placed_references,
+    reference_irradiance,
+)
 
-__all__ = ["Plan", "ReferenceIrradiance", "plan", "reference_irradiance"]
+__all__ = [
+    "Placement",
+    "Plan",
+    "ReferenceIrradiance",
+    "placed_references",
+    "plan",
+    "reference_irradiance",
+]

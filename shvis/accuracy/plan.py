@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import pyvista as pv
@@ -124,10 +124,14 @@ class Plan:
             )
         return self._residual_cache[key]
 
+    def bake_settings(self) -> BakeSettings:
+        """The chosen model's whole-mesh bake: shadowed, its lmax, rays and scheme, the seed."""
+        c = self.candidate
+        return BakeSettings(c.lmax, "shadowed", c.rays, self.seed, c.scheme)
+
     def bake(self, **kwargs) -> pv.PolyData:
         """Bake the chosen model on the whole mesh (``kwargs``: progress, cancel, threads)."""
-        c = self.candidate
-        return bake(self.mesh, c.lmax, "shadowed", c.rays, self.seed, scheme=c.scheme, **kwargs)
+        return bake(self.mesh, **asdict(self.bake_settings()), **kwargs)
 
     def irradiance(self, baked: pv.PolyData) -> np.ndarray:
         """The model's shadowed irradiance (N, 3) per vertex of ``baked`` (its own bake).

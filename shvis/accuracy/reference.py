@@ -16,6 +16,9 @@ The map is the piecewise-constant function of its texels (no filtering), so a la
 map's own every-texel sum is exactly what this converges to. Visibility rays start
 ``offset x bbox diagonal`` off the surface along the normal, as the bake's do; Embree
 tests both faces.
+
+:func:`placed_references` traces several meshes set in one world (a :class:`Placement`
+each: turned, then moved), each alone in its own frame, with one progress count.
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import pyvista as pv
 
-from shvis.bake.traced import BakeCancelled, default_threads
+from shvis.bake.traced import BakeCancelled, CancelFn, ProgressFn, default_threads
 from shvis.lighting.environment import Environment
 from shvis.lighting.frames import latlong_row_solid_angles, latlong_theta_edges
 from shvis.lighting.local import NearLight
@@ -47,6 +50,24 @@ class ReferenceIrradiance:
     irradiance: np.ndarray
     stderr: np.ndarray
     rays: int
+
+
+@dataclass(frozen=True, eq=False)
+class Placement:
+    """A mesh set in the world: object -> world ``rotation`` (3, 3), then ``translation`` (3,)."""
+
+    mesh: pv.PolyData
+    rotation: np.ndarray
+    translation: np.ndarray
+
+    def environment(self, env: Environment) -> Environment:
+        """A world-frame environment as the mesh's frame sees it (distant: rotation only)."""
+        return env.rotated(self.rotation.T)
+
+    def near_lights(self, lights: Sequence[NearLight]) -> list[NearLight]:
+        """World-frame near lights moved into the mesh's frame."""
+        to_mesh = self.rotation.T
+        return [light.transformed(to_mesh, -to_mesh @ self.translation) for light in lights]
 
 
 class _MapSampler:
@@ -228,3 +249,38 @@ def _terms(scene, sampler, rng, points, normals, rays, offset, diag) -> np.ndarr
         visible.ravel()[flat] = ~scene.occluded(origins, dirs.reshape(-1, 3)[flat])
     weight = np.where(visible, cos / np.where(above, pdf, 1.0), 0.0)
     return radiance.reshape(c, rays, 3) * weight[..., None]
+
+
+def placed_references(
+    placements: Sequence[Placement],
+    env: Environment,
+    rays: int = 1024,
+    *,
+    lights: Sequence[NearLight] = (),
+    progress: ProgressFn | None = None,
+    cancel: CancelFn | None = None,
+) -> list[ReferenceIrradiance]:
+    """:func:`reference_irradiance` of every placed mesh under one world's light.
+
+    ``env`` (world frame) and the near ``lights`` (world units) are taken into each mesh's
+    frame (:class:`Placement`); each mesh is traced alone (none shadows another), at every
+    vertex, seed 0. ``progress(done, total)`` counts vertices over all the meshes;
+    ``cancel`` is polled as :func:`reference_irradiance` polls it.
+    """
+    total = sum(p.mesh.n_points for p in placements)
+    done, out = 0, []
+    for placement in placements:
+        out.append(
+            reference_irradiance(
+                placement.mesh,
+                placement.environment(env),
+                rays=rays,
+                lights=placement.near_lights(lights),
+                progress=None
+                if progress is None
+                else lambda d, _total, base=done: progress(base + d, total),
+                cancel=cancel,
+            )
+        )
+        done += placement.mesh.n_points
+    return out

@@ -116,10 +116,10 @@ def run_workbench(
         window.close()
         app.quit()
 
-    window.bake_finished.connect(maybe_finish)
+    window.jobs.finished.connect(maybe_finish)
     if demo:
         pending["n"] += 1
-        window.start_bake(demo_scene(), "demo", BakeSettings(**DEMO_BAKE))
+        window.jobs.start_bake(demo_scene(), "demo", BakeSettings(**DEMO_BAKE))
     if dynamic:
         from shvis.lighting.local import SphereLight
         from shvis.lighting.reflection import Material
@@ -130,7 +130,7 @@ def run_workbench(
         model.set_neighbours(True)
         window.neighbours_action.setChecked(True)
         pending["n"] += 1
-        window.start_bake(
+        window.jobs.start_bake(
             ball(BALL_RADIUS),
             "chrome ball",
             BakeSettings(**BALL_BAKE),
@@ -141,7 +141,7 @@ def run_workbench(
 
         pending["n"] += 1
         box, hinge = hinged_box()
-        window.start_keyframe_bake(
+        window.jobs.start_keyframe_bake(
             box, 1, hinge, LID_ANGLES, BakeSettings(**LID_BAKE), "hinged box", LID_POSE
         )
     for path in meshes:

@@ -1,42 +1,41 @@
 """The workbench window: the PyVista view in the middle, panels docked around it.
 
-Menus and the toolbar only call the model (or start bake jobs); the view and the panels
-follow the model's events. A bad file opens a dialog and leaves the scene as it was;
-bakes go to the cache folder, never next to the user's files.
+Menus and the toolbars only call the model (or start jobs: :mod:`shvis.app.jobs`); the
+view, the panels and the display toolbars (:mod:`shvis.app.display_controls`) follow the
+model's events. A bad file opens a dialog and leaves the scene as it was; bakes go to the
+cache folder, never next to the user's files.
 """
 
 from __future__ import annotations
 
 import sys
 import warnings
-from dataclasses import replace
 from pathlib import Path
 
-from PyQt5.QtCore import QSettings, Qt, QTimer, pyqtSignal
+import pyvista as pv
+from PyQt5.QtCore import QSettings, Qt, QTimer
 from PyQt5.QtWidgets import (
     QAction,
     QActionGroup,
-    QComboBox,
     QDockWidget,
-    QDoubleSpinBox,
     QFileDialog,
     QLabel,
     QMainWindow,
     QMessageBox,
-    QSlider,
-    QSpinBox,
     QWidget,
 )
 from pyvistaqt import QtInteractor
 
-from shvis.accuracy.reference import reference_irradiance
+from shvis.accuracy.plan import Plan
 from shvis.app.bake_job import BakeJob
-from shvis.app.dialogs import BakeProgressDialog, BakeSettingsDialog
+from shvis.app.dialogs import BakeSettingsDialog
+from shvis.app.display_controls import DisplayControls, LightControls
 from shvis.app.interaction import Interaction
+from shvis.app.jobs import AUTO_TOL, Jobs
 from shvis.app.lamp_panel import LampPanel
 from shvis.app.log_panel import LogPanel
 from shvis.app.mesh_list import MeshListPanel
-from shvis.app.model import MAX_LIGHTS, MeshEntry, SceneModel
+from shvis.app.model import MeshEntry, SceneModel
 from shvis.app.panels.accuracy import AccuracyPanel
 from shvis.app.panels.ao import AOPanel
 from shvis.app.panels.benchmarks import BenchmarksPanel
@@ -44,39 +43,26 @@ from shvis.app.panels.lobes import LobesPanel
 from shvis.app.panels.samples import SamplesPanel
 from shvis.app.panels.sparsity import SparsityPanel
 from shvis.app.panels.spectrum import SpectrumPanel
-from shvis.app.task_job import TaskJob
 from shvis.app.view import SceneView
-from shvis.bake import BakeCancelled
+from shvis.bake.cache import load_baked
 from shvis.bake.settings import BakeSettings
+from shvis.io_utils import atomic_path
 from shvis.lighting import Environment
 from shvis.lighting.hdr_io import HDR_SUFFIXES
-from shvis.lighting.tonemap import OPERATORS, SRGB, CameraResponse
+from shvis.lighting.tonemap import CameraResponse
 from shvis.mesh import load_mesh
 from shvis.mesh.io import MESH_SUFFIXES
 from shvis.mesh.orient import ORIENT_MODES, UP_AXES
-from shvis.shading.display import AUTO, PLAIN_MODES
 
 MAX_RECENT = 8
-#: What the workbench bakes a mesh with unless told otherwise: 256 spherical-Fibonacci
-#: rays (at 128, sunny maps show speckle; Fibonacci has 0.55-0.6x stratified's noise).
-GUI_BAKE = BakeSettings(rays=256, scheme="fibonacci")
 #: Size the window asks for; it takes 90 % of the screen's free area when that is less.
 PREFERRED_SIZE = (1500, 950)
 #: Narrower than this (a 1280 x 720 screen), the bottom panels share one tabbed dock.
 COMPACT_WIDTH = 1400
-#: Gamma box value standing for sRGB, AO^k box value standing for "auto".
-GAMMA_SRGB_VALUE = 0.0
-AO_AUTO_VALUE = -1.0
-#: Rays per vertex of the error view's reference (MIS; its noise is shown and taken out).
-GUI_REFERENCE_RAYS = 512
-#: Target mean error of the *Auto* button (:func:`shvis.accuracy.plan.plan`).
-AUTO_TOL = 0.01
 
 
 class MainWindow(QMainWindow):
     """The shvis workbench."""
-
-    bake_finished = pyqtSignal()
 
     def __init__(
         self,
@@ -95,17 +81,16 @@ class MainWindow(QMainWindow):
         self.plotter = QtInteractor(self)
         self.setCentralWidget(self.plotter.interactor)
         self.view = SceneView(self.model, self.plotter)
-        self.jobs: list[BakeJob] = []
-        self.tracing: TaskJob | None = None  # the reference trace under way, if any
+        self.jobs = Jobs(self.model, self)
+        self.jobs.error.connect(self.show_error)
+        self.jobs.warning.connect(self.warn)
+        self.jobs.planned.connect(self._show_plan)
         self.panels = {}
         self._build_panels()
-        self._build_toolbar()
+        self._build_toolbars()
         self._build_menus()
         self._build_status()
         self.interaction = Interaction(self.model, self.view)
-        for name in ("light", "display", "meshes", "environment"):
-            getattr(self.model.events, name).connect(self._sync_controls)
-        self._sync_controls()
         self._restore()
 
     # ------------------------------------------------------------------ layout
@@ -139,7 +124,7 @@ class MainWindow(QMainWindow):
             docks[area].append(dock)
             self.panels[cls.title] = panel
         self.panels[AccuracyPanel.title].trace_button.clicked.connect(
-            lambda _=False: self.trace_reference()
+            lambda _=False: self.jobs.trace_reference()
         )
         for dock in docks[right][1:]:
             self.tabifyDockWidget(docks[right][0], dock)
@@ -172,7 +157,8 @@ class MainWindow(QMainWindow):
         self.addDockWidget(area, dock)
         return dock
 
-    def _build_toolbar(self) -> None:
+    def _build_toolbars(self) -> None:
+        """Files and mouse modes, then the model's display toolbars (and *Auto*)."""
         files = self.addToolBar("Files")
         files.setObjectName("FilesToolbar")
         self._action(files, "Open mesh", self.open_mesh_dialog)
@@ -195,91 +181,27 @@ class MainWindow(QMainWindow):
         files.addSeparator()
         self._action(files, "Reset", self.reset_camera).setToolTip("Reset camera (Home)")
         self._action(files, "Frame", self.frame_selected).setToolTip("Frame selected (Ctrl+F)")
-        light_bar = self.addToolBar("Light")
-        light_bar.setObjectName("LightToolbar")
+        self.light_controls = LightControls(self.model, self)
+        self.addToolBar(self.light_controls)
         self.addToolBarBreak()
-        bar = self.addToolBar("Display")
-        bar.setObjectName("DisplayToolbar")
-        self.lmax_box = QSpinBox()
-        self.lmax_box.valueChanged.connect(lambda v: self._change(lmax=v))
-        self.exposure_box = QDoubleSpinBox()
-        self.exposure_box.setRange(-20, 20)
-        self.exposure_box.setSingleStep(0.5)
-        self.exposure_box.setDecimals(2)
-        self.exposure_box.valueChanged.connect(lambda v: self._change(exposure=v))
-        self.gamma_box = QDoubleSpinBox()
-        self.gamma_box.setRange(GAMMA_SRGB_VALUE, 4.0)
-        self.gamma_box.setSingleStep(0.1)
-        self.gamma_box.setSpecialValueText("sRGB")
-        self.gamma_box.valueChanged.connect(
-            lambda v: self._change(gamma=SRGB if v <= GAMMA_SRGB_VALUE else v)
-        )
-        self.operator_box = QComboBox()
-        self.operator_box.addItems(OPERATORS)
-        self.operator_box.currentTextChanged.connect(lambda t: self._change(operator=t))
-        self.mode_box = QComboBox()
-        self.mode_box.setEditable(True)
-        self.mode_box.activated.connect(lambda _: self._change(mode=self.mode_box.currentText()))
-        self.mode_box.lineEdit().returnPressed.connect(
-            lambda: self._change(mode=self.mode_box.currentText())
-        )
-        self.scale_box = QDoubleSpinBox()
-        self.scale_box.setRange(0.0, 100.0)
-        self.scale_box.setSingleStep(0.1)
-        self.scale_box.valueChanged.connect(lambda v: self._change(sh_scale=v))
-        self.ao_box = QDoubleSpinBox()
-        self.ao_box.setRange(AO_AUTO_VALUE, 8.0)
-        self.ao_box.setSpecialValueText("auto")
-        self.ao_box.valueChanged.connect(
-            lambda v: self._change(ao_exponent=AUTO if v <= AO_AUTO_VALUE else v)
-        )
-        self.lights_box = QSpinBox()
-        self.lights_box.setRange(0, MAX_LIGHTS)
-        self.lights_box.setSpecialValueText("none")
-        self.lights_box.setToolTip("Suns and lamps taken out of the map as shadowed lights")
-        self.lights_box.valueChanged.connect(self.model.set_max_lights)
-        self.yaw = QSlider(Qt.Horizontal)
-        self.yaw.setRange(-180, 180)
-        self.pitch = QSlider(Qt.Horizontal)
-        self.pitch.setRange(-90, 90)
-        for s in (self.yaw, self.pitch):
-            s.setFixedWidth(90)
-            s.valueChanged.connect(
-                lambda _: self.model.set_env_angles(
-                    self.yaw.value(), self.pitch.value(), self.model.env_angles[2]
-                )
-            )
-        self.mode_box.setMinimumContentsLength(8)
-        for toolbar, label, widget in (
-            (bar, "mode", self.mode_box),
-            (bar, "lmax", self.lmax_box),
-            (bar, "lights", self.lights_box),
-            (bar, "EV", self.exposure_box),
-            (bar, "gamma", self.gamma_box),
-            (bar, "tonemap", self.operator_box),
-            (light_bar, "SH scale", self.scale_box),
-            (light_bar, "AO^k", self.ao_box),
-            (light_bar, "yaw", self.yaw),
-            (light_bar, "pitch", self.pitch),
-        ):
-            toolbar.addWidget(QLabel(f" {label} "))
-            toolbar.addWidget(widget)
-        self.auto_action = self._action(bar, "Auto", self.auto_plan)
+        self.display_controls = DisplayControls(self.model, self)
+        self.addToolBar(self.display_controls)
+        for controls in (self.light_controls, self.display_controls):
+            controls.refused.connect(self.show_error)
+            controls.changed.connect(self._display_changed)
+        self.auto_action = self._action(self.display_controls, "Auto", self.jobs.auto_plan)
         self.auto_action.setToolTip(
             f"Choose the cheapest light model within {AUTO_TOL:.0%} mean error and bake it"
         )
-        self.toolbar_controls = (
-            self.mode_box, self.lmax_box, self.exposure_box, self.gamma_box,
-            self.operator_box, self.scale_box, self.ao_box, self.lights_box, self.yaw,
-            self.pitch,
-        )  # fmt: skip
 
     def _build_menus(self) -> None:
         file_menu = self.menuBar().addMenu("&File")
         self._action(file_menu, "Open &mesh...", self.open_mesh_dialog, "Ctrl+O")
         self._action(file_menu, "Open &environment...", self.open_env_dialog, "Ctrl+E")
         self._action(file_menu, "Load camera &response curve (.m)...", self.open_response_dialog)
-        self._action(file_menu, "Clear response curve", lambda: self._change(response=None))
+        self._action(
+            file_menu, "Clear response curve", lambda: self.display_controls.apply(response=None)
+        )
         self.recent_menu = file_menu.addMenu("Recent files")
         self._build_import_menu(file_menu.addMenu("Mesh &import"))
         self._action(file_menu, "Save window &screenshot...", self.screenshot_dialog)
@@ -290,7 +212,9 @@ class MainWindow(QMainWindow):
         view_menu = self.menuBar().addMenu("&View")
         self._action(view_menu, "&Reset camera", self.reset_camera, "Home")
         self._action(view_menu, "&Frame selected", self.frame_selected, "Ctrl+F")
-        self._action(view_menu, "&Trace reference (error view)", self.trace_reference, "Ctrl+R")
+        self._action(
+            view_menu, "&Trace reference (error view)", self.jobs.trace_reference, "Ctrl+R"
+        )
         self.neighbours_action = self._action(
             view_menu,
             "Objects &light each other",
@@ -353,52 +277,15 @@ class MainWindow(QMainWindow):
         self.timer.start(500)
 
     # ------------------------------------------------------------------ state -> widgets
-    def _change(self, **changes) -> bool:
-        """Ask the model for a display change; a refusal opens a dialog, nothing changes."""
-        try:
-            self.model.set_display(**changes)
-        except ValueError as exc:
-            self.show_error("Display", str(exc))
-            self._sync_controls()
-            return False
+    def _display_changed(self) -> None:
+        """The error view needs references: trace those missing (after a display change)."""
         if self.model.display.parsed.kind == "error":
-            self.trace_reference(missing_only=True)
-        return True
+            self.jobs.trace_reference(missing_only=True)
 
-    def _sync_controls(self) -> None:
-        """Every toolbar control shows the model's value (whoever changed it)."""
-        d = self.model.display
-        modes = [*PLAIN_MODES, *(f"band:{band}" for band in range(d.lmax + 1))]
-        if d.mode not in modes:
-            modes.append(d.mode)
-        values = (
-            (self.lmax_box, d.lmax),
-            (self.exposure_box, d.exposure),
-            (self.gamma_box, GAMMA_SRGB_VALUE if d.gamma == SRGB else d.gamma),
-            (self.scale_box, d.sh_scale),
-            (self.ao_box, AO_AUTO_VALUE if d.ao_exponent == AUTO else d.ao_exponent),
-            (self.lights_box, self.model.max_lights),
-        )
-        yaw, pitch, _ = self.model.env_angles
-        controls = self.toolbar_controls
-        for widget in controls:
-            widget.blockSignals(True)
-        try:
-            self.lmax_box.setRange(0, self.model.max_lmax)
-            for widget, value in values:
-                widget.setValue(value)
-            self.operator_box.setCurrentText(d.operator)
-            self.operator_box.setEnabled(d.response is None)
-            self.gamma_box.setEnabled(d.response is None)
-            if [self.mode_box.itemText(i) for i in range(self.mode_box.count())] != modes:
-                self.mode_box.clear()
-                self.mode_box.addItems(modes)
-            self.mode_box.setCurrentText(d.mode)
-            self.yaw.setValue(int(round(yaw)))
-            self.pitch.setValue(int(round(pitch)))
-        finally:
-            for widget in controls:
-                widget.blockSignals(False)
+    def _show_plan(self, result: Plan) -> None:
+        """What *Auto* chose: in full in the log, briefly in the status bar."""
+        self.log.add("info", f"Auto: {result.summary()}")
+        self.statusBar().showMessage(f"Auto: {result.candidate.describe()}", 15000)
 
     def update_status(self) -> None:
         """Frame time, vertices, coefficients and the current error estimate."""
@@ -463,7 +350,7 @@ class MainWindow(QMainWindow):
         except (ValueError, OSError) as exc:
             self.show_error("Cannot open response curve", str(exc))
             return False
-        return self._change(response=curve)
+        return self.display_controls.apply(response=curve)
 
     def open_environment(self, path: str) -> bool:
         """Load an EXR/.hdr; on failure show the error and keep the current environment."""
@@ -508,15 +395,13 @@ class MainWindow(QMainWindow):
                 return None
             return entry
         options = dict(self.import_options)
-        return self.start_bake(
+        return self.jobs.start_bake(
             lambda: load_mesh(path, warn=False, **options), Path(path).stem, settings, source=path
         )
 
     @staticmethod
-    def _existing_bake(path: str):
+    def _existing_bake(path: str) -> pv.PolyData | None:
         """The bake held in a ``.vtp`` written by shvis, or None for any other file."""
-        from shvis.bake.cache import load_baked
-
         if Path(path).suffix.lower() != ".vtp" or not Path(path).exists():
             return None
         try:
@@ -524,199 +409,18 @@ class MainWindow(QMainWindow):
         except ValueError:
             return None  # a plain .vtp mesh: bake it
 
-    def start_bake(
-        self,
-        mesh,
-        name: str,
-        settings: BakeSettings | None = None,
-        source=None,
-        replace: int | None = None,
-        entry_options: dict | None = None,
-    ) -> BakeJob:
-        """Bake ``mesh`` (a PolyData, or a loader run in the job) with a progress dialog.
-
-        ``entry_options``: more :class:`MeshEntry` fields (``translation``, ``materials``).
-        """
-        settings = (settings or self.default_bake()).validate()
-        job = BakeJob(mesh, name, settings, self)
-        dialog = BakeProgressDialog(job, name, self)
-        job.warned.connect(self.warn)
-
-        def done(baked) -> None:
-            try:
-                entry = MeshEntry(
-                    name, baked, source, warnings=tuple(job.warnings), **(entry_options or {})
-                )
-                if replace is None:
-                    self.model.add_mesh(entry)
-                else:
-                    self.model.replace_mesh(replace, entry)
-            except Exception as exc:  # the model is as it was; say why
-                self.show_error("Cannot show the bake", f"{name}: {exc}")
-            finally:
-                self.bake_finished.emit()
-
-        job.succeeded.connect(done)
-        job.failed.connect(
-            lambda msg: self.show_error(
-                "Cannot open mesh" if job.stage == "load" else "Bake failed", msg
-            )
-        )
-        job.failed.connect(lambda _: self.bake_finished.emit())
-        job.cancelled.connect(self.bake_finished.emit)
-        job.finished.connect(lambda: self.jobs.remove(job) if job in self.jobs else None)
-        self.jobs.append(job)
-        self._progress = dialog
-        dialog.show()
-        job.start()
-        return job
-
-    def start_task(self, work, name: str, verb: str) -> TaskJob:
-        """Run ``work(progress, cancel)`` off the GUI thread with a progress dialog."""
-        job = TaskJob(work, name, self)
-        dialog = BakeProgressDialog(job, name, self, verb=verb)
-        job.failed.connect(lambda msg: self.show_error(verb.split()[0], msg))
-        job.finished.connect(lambda: self.jobs.remove(job) if job in self.jobs else None)
-        for signal in (job.succeeded, job.failed, job.cancelled):
-            signal.connect(lambda *_: self.bake_finished.emit())
-        self.jobs.append(job)
-        self._progress = dialog
-        dialog.show()
-        job.start()
-        return job
-
-    def start_keyframe_bake(
-        self, mesh, part: int, hinge, angles, settings: BakeSettings, name: str, pose: float = 0.0
-    ) -> TaskJob:
-        """Bake ``mesh`` at every ``angles`` of ``part`` about ``hinge`` off the GUI thread.
-
-        The keyframed mesh joins the scene posed at ``pose`` (the pose slider moves it).
-        """
-        from dataclasses import asdict
-
-        from shvis.bake.keyframes import bake_keyframes
-
-        def work(progress, cancel):
-            def each(done, total):
-                if cancel():
-                    raise BakeCancelled("bake cancelled")
-                progress(done, total)
-
-            return bake_keyframes(mesh, part, hinge, angles, progress=each, **asdict(settings))
-
-        def done(keyframes) -> None:
-            try:
-                self.model.add_mesh(MeshEntry(name, None, keyframes=keyframes, pose=pose))
-            except Exception as exc:  # the model is as it was; say why
-                self.show_error("Cannot show the bake", f"{name}: {exc}")
-
-        job = self.start_task(work, name, "Baking keyframes of")
-        job.succeeded.connect(done)
-        return job
-
-    def trace_reference(self, missing_only: bool = False) -> TaskJob | None:
-        """Ray-trace every mesh's reference irradiance at the current orientation.
-
-        The error view and the Accuracy panel compare with it; the lamp, if on, is in it.
-        With ``missing_only`` only
-        meshes without a current reference are traced (None when there are none).
-        A reference finished after the orientation changed is dropped as stale.
-        """
-        if self.model.environment is None or not self.model.meshes:
-            self.show_error("Reference", "open a mesh and an environment first")
-            return None
-        running = self.tracing if self.tracing is not None and self.tracing.isRunning() else None
-        if missing_only and running is not None:
-            return running  # the one under way traces them
-        todo = [
-            i
-            for i in range(len(self.model.meshes))
-            if not missing_only or self.model.reference(i) is None
-        ]
-        if not todo:
-            return None
-        env, lamps = self.model.oriented_environment(), self.model.lamps
-        entries = [self.model.meshes[i] for i in todo]
-        keys = [self.model.reference_key(i) for i in todo]
-        total = sum(e.baked.n_points for e in entries)
-
-        def work(progress, cancel):
-            done, out = 0, []
-            for entry in entries:
-                to_mesh = entry.rotation.T
-                seen = [lamp.transformed(to_mesh, -to_mesh @ entry.translation) for lamp in lamps]
-                ref = reference_irradiance(
-                    entry.baked,
-                    env.rotated(entry.rotation.T),
-                    rays=GUI_REFERENCE_RAYS,
-                    lights=seen,
-                    progress=lambda d, _t, base=done: progress(base + d, total),
-                    cancel=cancel,
-                )
-                done += entry.baked.n_points
-                out.append(ref)
-            return out
-
-        def done(references) -> None:
-            for i, key, ref in zip(todo, keys, references, strict=True):
-                if i < len(self.model.meshes) and self.model.reference_key(i) == key:
-                    self.model.set_reference(i, ref)
-                else:
-                    self.warn("the orientation changed while tracing: reference dropped")
-
-        job = self.start_task(work, f"{len(todo)} mesh(es)", "Tracing the reference of")
-        job.succeeded.connect(done)
-        self.tracing = job
-        return job
-
-    def auto_plan(self) -> TaskJob | None:
-        """Plan the cheapest model within :data:`AUTO_TOL` for the selected mesh, apply it.
-
-        :func:`shvis.accuracy.plan.plan` on the mesh under the current orientation; then the
-        lights are taken out, the mesh re-baked with the chosen rays and scheme, and lmax set.
-        """
-        from shvis.accuracy.plan import plan
-
-        entry, index = self.model.selected_mesh(), self.model.selected
-        if entry is None or self.model.environment is None:
-            self.show_error("Auto", "open a mesh and an environment first")
-            return None
-        env = self.model.oriented_environment().rotated(entry.rotation.T)
-
-        def work(progress, cancel):
-            progress(0, entry.baked.n_points)
-            return plan(entry.baked, env, AUTO_TOL, max_lights=MAX_LIGHTS)
-
-        def apply(result) -> None:
-            c = result.candidate
-            self.log.add("info", f"Auto: {result.summary()}")
-            self.statusBar().showMessage(f"Auto: {c.describe()}", 15000)
-            self.model.set_max_lights(len(result.lights))
-            settings = BakeSettings(c.lmax, "shadowed", c.rays, result.seed, c.scheme)
-            bake = self.start_bake(entry.baked, entry.name, settings, entry.source, replace=index)
-            bake.succeeded.connect(lambda _: self.model.set_lmax(c.lmax))
-
-        job = self.start_task(work, entry.name, "Planning")
-        job.succeeded.connect(apply)
-        self.last_plan_job = job
-        return job
-
     def bake_dialog(self) -> BakeJob | None:
         """Re-bake the selected mesh with chosen settings; Cancel keeps the old result."""
         entry = self.model.selected_mesh()
         if entry is None:
             self.show_error("Bake", "no mesh selected: open one first")
             return None
-        dialog = BakeSettingsDialog(self.default_bake(), parent=self)
+        dialog = BakeSettingsDialog(self.jobs.default_bake(), parent=self)
         if dialog.exec_() != BakeSettingsDialog.Accepted:
             return None
-        return self.start_bake(
+        return self.jobs.start_bake(
             entry.baked, entry.name, dialog.settings(), entry.source, replace=self.model.selected
         )
-
-    def default_bake(self) -> BakeSettings:
-        """:data:`GUI_BAKE` at the live band limit."""
-        return replace(GUI_BAKE, lmax=self.model.lmax)
 
     def screenshot_dialog(self) -> None:
         """Ask for a PNG path and save the window there."""
@@ -743,8 +447,6 @@ class MainWindow(QMainWindow):
 
     def save_screenshot(self, path: str | Path) -> Path:
         """The whole window (plotter and panels) as a PNG."""
-        from shvis.io_utils import atomic_path
-
         self.flush_panels()
         self.plotter.render()
         path = Path(path)
@@ -797,13 +499,13 @@ class MainWindow(QMainWindow):
         """Stop jobs, save the layout, release panels and plotters."""
         self.settings.setValue("window_state", self.saveState())
         self.settings.setValue("window_geometry", self.saveGeometry())
-        for job in list(self.jobs):
-            job.cancel()
-            job.wait()
+        self.jobs.stop()
         self.timer.stop()
         for dock in self.findChildren(QDockWidget):
             widget: QWidget = dock.widget()
             widget.close()
+        self.light_controls.close()
+        self.display_controls.close()
         self.view.disconnect()
         self.plotter.close()
         super().closeEvent(event)

@@ -46,6 +46,11 @@ def describe(entry: MeshEntry) -> str:
     return "\n".join(lines)
 
 
+def _parts(entry: MeshEntry) -> list[int]:
+    """The mesh's part ids (``part_id``), each once, in order."""
+    return [int(p) for p in np.unique(BakedMesh.from_polydata(entry.baked).part_ids)]
+
+
 class MeshListPanel(QWidget):
     """List of meshes with visibility checkboxes and Frame / Re-bake / Remove buttons."""
 
@@ -169,11 +174,7 @@ class MeshListPanel(QWidget):
     def _sync_parts(self) -> None:
         """The part chooser: all parts, then each ``part_id`` of the selected mesh."""
         entry = self.model.selected_mesh()
-        parts = (
-            []
-            if entry is None
-            else [int(p) for p in np.unique(BakedMesh.from_polydata(entry.baked).part_ids)]
-        )
+        parts = [] if entry is None else _parts(entry)
         wanted = ["all parts"] + [f"part {p}" for p in parts] if len(parts) > 1 else ["all parts"]
         if [self.part.itemText(i) for i in range(self.part.count())] != wanted:
             self.part.clear()
@@ -181,10 +182,9 @@ class MeshListPanel(QWidget):
         self.part.setEnabled(len(wanted) > 1)
         self._sync_materials()
 
-    def _chosen_parts(self, entry) -> list[int]:
-        parts = [int(p) for p in np.unique(BakedMesh.from_polydata(entry.baked).part_ids)]
+    def _chosen_parts(self, entry: MeshEntry) -> list[int]:
         text = self.part.currentText()
-        return [int(text.split()[1])] if text.startswith("part ") else parts
+        return [int(text.split()[1])] if text.startswith("part ") else _parts(entry)
 
     def _sync_materials(self) -> None:
         """The mirror and glass boxes show the chosen part's material (the first's)."""

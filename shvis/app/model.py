@@ -14,7 +14,7 @@ import numpy as np
 import pyvista as pv
 from psygnal import Signal, SignalGroup
 
-from shvis.accuracy.reference import ReferenceIrradiance
+from shvis.accuracy.reference import Placement, ReferenceIrradiance
 from shvis.bake.baked import BakedMesh
 from shvis.bake.keyframes import KeyframeBake
 from shvis.lighting import Environment
@@ -75,6 +75,11 @@ class MeshEntry:
     def lmax(self) -> int:
         """Band limit of the bake."""
         return BakedMesh.from_polydata(self.baked).lmax
+
+    @property
+    def placement(self) -> Placement:
+        """The bake as it sits in the world now (its reference is traced there)."""
+        return Placement(self.baked, self.rotation, self.translation)
 
 
 @dataclass
@@ -168,6 +173,10 @@ class SceneModel:
         if stored is None or stored[0] != self.reference_key(index):
             return None
         return stored[1]
+
+    def unreferenced(self) -> list[int]:
+        """The meshes without a reference that holds for the current orientation."""
+        return [i for i in range(len(self.meshes)) if self.reference(i) is None]
 
     def reference_key(self, index: int) -> tuple:
         """What a reference of mesh ``index`` depends on: map, placement, pose and lamps."""

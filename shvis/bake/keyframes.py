@@ -23,6 +23,7 @@ import numpy as np
 import pyvista as pv
 
 from shvis.bake.baked import BakedMesh
+from shvis.bake.traced import BakeCancelled, CancelFn, ProgressFn
 from shvis.bake.transfer import bake
 from shvis.mesh.io import prepare_mesh
 
@@ -159,13 +160,16 @@ def bake_keyframes(
     part: int,
     hinge: Hinge,
     angles: Sequence[float],
-    progress=None,
+    progress: ProgressFn | None = None,
+    cancel: CancelFn | None = None,
     **settings,
 ) -> KeyframeBake:
     """Bake the whole assembly at every angle (sorted) of ``part``.
 
     ``settings`` go to :func:`shvis.bake.bake` (lmax, mode, rays, seed, scheme, client,
-    ...); ``progress(done, total)`` counts keyframes.
+    ...); ``progress(done, total)`` counts keyframes; ``cancel`` goes to each bake and is
+    polled after each keyframe too: when it returns True the bake stops with
+    :class:`~shvis.bake.traced.BakeCancelled`.
     """
     angles = np.sort(np.asarray(angles, dtype=np.float64))
     if len(angles) == 0:
@@ -174,7 +178,10 @@ def bake_keyframes(
         raise ValueError(f"the assembly has no part {part}")
     bakes: list[BakedMesh] = []
     for k, angle in enumerate(angles):
-        bakes.append(BakedMesh.from_polydata(bake(hinge.pose(mesh, part, angle), **settings)))
+        posed = hinge.pose(mesh, part, angle)
+        bakes.append(BakedMesh.from_polydata(bake(posed, cancel=cancel, **settings)))
+        if cancel is not None and cancel():
+            raise BakeCancelled("bake cancelled")
         if progress is not None:
             progress(k + 1, len(angles))
     return KeyframeBake(

@@ -136,9 +136,9 @@ def _frame_gaps(quick: bool) -> dict:
     count = iter(range(IDLE_FRAMES))
     idle = _drag_gaps(app, win, lambda: next(count, None) is not None)
     big = prepare_mesh(G.blob(50_000 if quick else 200_000, seed=4), "blob")
-    settings_used = win.default_bake()
+    settings_used = win.jobs.default_bake()
     start = time.perf_counter()
-    job = win.start_bake(big, "gaps", settings_used)
+    job = win.jobs.start_bake(big, "gaps", settings_used)
     while not job.isRunning() and not job.isFinished():
         app.processEvents()
     busy = _drag_gaps(app, win, job.isRunning)

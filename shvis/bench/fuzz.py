@@ -125,20 +125,22 @@ class _Fuzzer:
 
     # ---------------------------------------------------------------- controls
     def a_lmax(self):
-        self.win.lmax_box.setValue(self.rng.randint(0, self.win.lmax_box.maximum()))
+        self.win.display_controls.lmax_box.setValue(
+            self.rng.randint(0, self.win.display_controls.lmax_box.maximum())
+        )
 
     def a_exposure(self):
-        self.win.exposure_box.setValue(self.rng.uniform(-6.0, 2.0))
+        self.win.display_controls.exposure_box.setValue(self.rng.uniform(-6.0, 2.0))
 
     def a_gamma(self):
-        self.win.gamma_box.setValue(self.rng.choice([0.0, 1.0, 1.8, 2.2, 2.6]))
+        self.win.display_controls.gamma_box.setValue(self.rng.choice([0.0, 1.0, 1.8, 2.2, 2.6]))
 
     def a_operator(self):
-        box = self.win.operator_box
+        box = self.win.display_controls.operator_box
         box.setCurrentIndex(self.rng.randrange(box.count()))
 
     def a_mode(self):
-        box = self.win.mode_box
+        box = self.win.display_controls.mode_box
         if self.rng.random() < 0.15:  # typed by hand, sometimes wrong
             box.setEditText(self.rng.choice(["band:9", "coeff:99", "nonsense", "band:0"]))
             box.lineEdit().returnPressed.emit()
@@ -148,16 +150,16 @@ class _Fuzzer:
         box.activated.emit(index)
 
     def a_scale(self):
-        self.win.scale_box.setValue(self.rng.choice([0.0, 0.5, 1.0, 2.0]))
+        self.win.light_controls.scale_box.setValue(self.rng.choice([0.0, 0.5, 1.0, 2.0]))
 
     def a_ao(self):
-        self.win.ao_box.setValue(self.rng.choice([-1.0, 0.0, 1.0, 2.0]))
+        self.win.light_controls.ao_box.setValue(self.rng.choice([-1.0, 0.0, 1.0, 2.0]))
 
     def a_yaw(self):
-        self.win.yaw.setValue(self.rng.randint(-180, 180))
+        self.win.light_controls.yaw.setValue(self.rng.randint(-180, 180))
 
     def a_pitch(self):
-        self.win.pitch.setValue(self.rng.randint(-90, 90))
+        self.win.light_controls.pitch.setValue(self.rng.randint(-90, 90))
 
     def a_bent_normals(self):
         self.win.model.set_display(bent_normals=not self.win.model.display.bent_normals)
@@ -207,7 +209,7 @@ class _Fuzzer:
         mesh = self.rng.choice(self.meshes)
         count = len(self.win.model.meshes)
         replace = self.rng.randrange(count) if count >= MAX_MESHES else None  # a fixed scene
-        job = self.win.start_bake(mesh, f"fuzz{mesh.n_points}", settings, replace=replace)
+        job = self.win.jobs.start_bake(mesh, f"fuzz{mesh.n_points}", settings, replace=replace)
         if self.rng.random() < 0.3:
             job.cancel()
         job.wait()
@@ -225,7 +227,7 @@ class _Fuzzer:
         if self.rng.random() < 0.5:
             self.win.open_response(str(self.scratch / "camera.m"))
         else:
-            self.win._change(response=None)
+            self.win.display_controls.apply(response=None)
 
     def a_remove_mesh(self):
         model = self.win.model

@@ -49,9 +49,7 @@ def workbench(qapp, tmp_path_factory):
     win.resize(1200, 800)
     win.show()
     yield win
-    for job in list(win.jobs):
-        job.cancel()
-        job.wait()
+    win.jobs.stop()
     win.hide()
 
 

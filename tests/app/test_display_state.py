@@ -34,10 +34,10 @@ def ao_window(window, ao_baked):
 def test_gamma_srgb_to_22_and_back_returns_mesh_and_sky_to_the_same_pixels(ao_window):
     win = ao_window
     start = pixels(win)
-    win.gamma_box.setValue(2.2)
+    win.display_controls.gamma_box.setValue(2.2)
     assert win.model.display.gamma == 2.2
     changed = pixels(win)
-    win.gamma_box.setValue(0.0)  # the box's "sRGB"
+    win.display_controls.gamma_box.setValue(0.0)  # the box's "sRGB"
     assert win.model.display.gamma == SRGB
     back = pixels(win)
     assert np.abs(changed - start).mean() > 0.5  # mesh and sky both moved
@@ -47,10 +47,10 @@ def test_gamma_srgb_to_22_and_back_returns_mesh_and_sky_to_the_same_pixels(ao_wi
 def test_ao_exponent_auto_to_2_and_back(ao_window):
     win = ao_window
     start = pixels(win)
-    win.ao_box.setValue(2.0)
+    win.light_controls.ao_box.setValue(2.0)
     assert win.view.meshes[0].shown.ao_exponent == 2.0
     squared = pixels(win)
-    win.ao_box.setValue(-1.0)  # "auto": 1 for an unshadowed+ao bake
+    win.light_controls.ao_box.setValue(-1.0)  # "auto": 1 for an unshadowed+ao bake
     assert win.model.display.ao_exponent == AUTO
     assert win.view.meshes[0].shown.ao_exponent == 1.0
     assert (np.abs(squared - start).max(axis=2) > 3).sum() > 100  # the cavities darkened
@@ -61,12 +61,12 @@ def test_an_lmax_change_keeps_ao_exponent_albedo_and_scale(ao_window):
     win = ao_window
     win.model.set_display(ao_exponent=2.0, albedo=(0.5, 0.7, 0.9), sh_scale=1.3, exposure=-2.0)
     before = pixels(win)
-    win.lmax_box.setValue(2)
+    win.display_controls.lmax_box.setValue(2)
     ctrl = win.view.meshes[0]
     assert ctrl.lmax == 2
     assert ctrl.shown.ao_exponent == 2.0 and ctrl.shown.albedo == (0.5, 0.7, 0.9)
     assert ctrl.shown.sh_scale == 1.3 and ctrl.shown.exposure == -2.0
-    win.lmax_box.setValue(4)
+    win.display_controls.lmax_box.setValue(4)
     assert win.view.meshes[0].lmax == 4
     np.testing.assert_array_equal(pixels(win), before)
 
@@ -83,33 +83,38 @@ def test_every_toolbar_control_shows_what_the_api_set(window):
         ao_exponent=2.0,
     )
     model.set_env_angles(30.0, -20.0, 0.0)
-    assert win.lmax_box.value() == 2
-    assert win.exposure_box.value() == pytest.approx(1.25)
-    assert win.gamma_box.value() == pytest.approx(1.8)
-    assert win.operator_box.currentText() == "filmic"
-    assert win.mode_box.currentText() == "band:1"
-    assert win.scale_box.value() == pytest.approx(0.75)
-    assert win.ao_box.value() == pytest.approx(2.0)
-    assert (win.yaw.value(), win.pitch.value()) == (30, -20)
+    assert win.display_controls.lmax_box.value() == 2
+    assert win.display_controls.exposure_box.value() == pytest.approx(1.25)
+    assert win.display_controls.gamma_box.value() == pytest.approx(1.8)
+    assert win.display_controls.operator_box.currentText() == "filmic"
+    assert win.display_controls.mode_box.currentText() == "band:1"
+    assert win.light_controls.scale_box.value() == pytest.approx(0.75)
+    assert win.light_controls.ao_box.value() == pytest.approx(2.0)
+    assert (win.light_controls.yaw.value(), win.light_controls.pitch.value()) == (30, -20)
     model.set_display(gamma=SRGB, ao_exponent=AUTO)
-    assert win.gamma_box.text() == "sRGB" and win.ao_box.text() == "auto"
+    assert (
+        win.display_controls.gamma_box.text() == "sRGB"
+        and win.light_controls.ao_box.text() == "auto"
+    )
     # and a refused value leaves both model and toolbar as they were
     with pytest.raises(ValueError):
         model.set_display(mode="band:7")
-    assert win.mode_box.currentText() == "band:1"
+    assert win.display_controls.mode_box.currentText() == "band:1"
 
 
 def test_an_lmax_0_bake_joins_the_scene_and_everything_still_works(window, qtbot):
     win = window
-    with qtbot.waitSignal(win.bake_finished, timeout=60_000):
-        win.start_bake(G.blob(800, seed=3), "l0", BakeSettings(lmax=0, mode="shadowed", rays=16))
+    with qtbot.waitSignal(win.jobs.finished, timeout=60_000):
+        win.jobs.start_bake(
+            G.blob(800, seed=3), "l0", BakeSettings(lmax=0, mode="shadowed", rays=16)
+        )
     assert win.model.meshes[-1].lmax == 0 and win.model.lmax == 0
     assert [c.lmax for c in win.view.meshes] == [0, 0]
     for change in ({"exposure": -1.0}, {"mode": "bent"}, {"mode": "band:0"}, {"gamma": 2.0}):
         win.model.set_display(**change)
-    win.yaw.setValue(45)
+    win.light_controls.yaw.setValue(45)
     win.model.remove_mesh(1)
-    win.lmax_box.setValue(3)
+    win.display_controls.lmax_box.setValue(3)
     assert win.model.lmax == 3 and win.view.meshes[0].lmax == 3
 
 

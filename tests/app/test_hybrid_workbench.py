@@ -9,7 +9,7 @@ from tests.app.test_workbench import view_pixels
 
 def test_taking_the_sun_out_lights_every_mesh_and_turns_with_the_environment(window, qtbot):
     before = view_pixels(window)
-    window.lights_box.setValue(1)
+    window.display_controls.lights_box.setValue(1)
     assert window.model.max_lights == 1
     ctrl = window.view.meshes[0]
     (light,) = ctrl.lights
@@ -18,20 +18,20 @@ def test_taking_the_sun_out_lights_every_mesh_and_turns_with_the_environment(win
     # the residual's SH plus the shadowed sun: the same scene, drawn another way
     after = view_pixels(window)
     assert np.abs(after.astype(int) - before.astype(int)).mean() < 10
-    window.yaw.setValue(90)
+    window.light_controls.yaw.setValue(90)
     (turned,) = window.view.meshes[0].lights
     expected = euler_yaw_pitch_roll(90, 0, 0) @ window.model.split().lights[0].direction
     np.testing.assert_allclose(turned.direction, expected, atol=1e-12)
-    window.lights_box.setValue(0)
+    window.display_controls.lights_box.setValue(0)
     assert window.view.meshes[0].lights == ()
 
 
 def test_the_error_view_traces_a_reference_and_the_accuracy_panel_charts_it(window, qtbot):
     panel = window.panels["Accuracy"]
-    window.mode_box.setCurrentText("error")
-    window.mode_box.activated.emit(0)
-    assert window.trace_reference(missing_only=True) is window.tracing  # no second trace
-    with qtbot.waitSignal(window.tracing.succeeded, timeout=120_000):
+    window.display_controls.mode_box.setCurrentText("error")
+    window.display_controls.mode_box.activated.emit(0)
+    assert window.jobs.trace_reference(missing_only=True) is window.jobs.tracing  # no second trace
+    with qtbot.waitSignal(window.jobs.tracing.succeeded, timeout=120_000):
         pass
     ctrl = window.view.meshes[0]
     assert ctrl.mode == "error" and window.view.legend.title == "error %"
@@ -42,11 +42,11 @@ def test_the_error_view_traces_a_reference_and_the_accuracy_panel_charts_it(wind
     hybrid_best, _ = panel.stats["1 light(s) + SH"]
     assert hybrid_best < pure_best  # under a sun the hybrid wins at its best lmax
     # turning the map makes the reference stale: the view falls back, the panel says so
-    window.yaw.setValue(40)
+    window.light_controls.yaw.setValue(40)
     assert window.view.meshes[0].mode == "sh_ao"
     window.flush_panels()
     assert panel.stats == {}
-    job = window.trace_reference()
+    job = window.jobs.trace_reference()
     with qtbot.waitSignal(job.succeeded, timeout=120_000):
         pass
     assert window.view.meshes[0].mode == "error"
@@ -55,13 +55,13 @@ def test_the_error_view_traces_a_reference_and_the_accuracy_panel_charts_it(wind
 def test_auto_applies_the_cheapest_model_within_tol(window, qtbot):
     """The window applies what the plan chose (which candidate wins depends on measured
     times, so the plan is read from the job; tests/bake/test_plan.py checks plans)."""
-    job = window.auto_plan()
+    job = window.jobs.auto_plan()
     with qtbot.waitSignal(job.succeeded, timeout=120_000) as blocker:
         pass
     chosen = blocker.args[0]
     assert chosen.met  # 1 % is reachable on this blob under the sun sky
     expected = chosen.candidate
-    with qtbot.waitSignal(window.bake_finished, timeout=120_000):
+    with qtbot.waitSignal(window.jobs.finished, timeout=120_000):
         pass  # the re-bake with the chosen rays
     qtbot.waitUntil(lambda: window.model.lmax == expected.lmax, timeout=10_000)
     assert (window.model.max_lights > 0) == (expected.lights > 0)

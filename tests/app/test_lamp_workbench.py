@@ -60,7 +60,7 @@ def test_the_mirror_box_gives_the_mesh_a_fresnel_layer_that_follows_the_map(wind
     assert np.abs(chrome - before).mean() > 1
     ctrl = window.view.meshes[0]
     built = ctrl.actor
-    window.yaw.setValue(60)  # the same map turned: uniforms only, no new program
+    window.light_controls.yaw.setValue(60)  # the same map turned: uniforms only, no new program
     assert ctrl.actor is built
     assert np.abs(view_pixels(window) - chrome).mean() > 0.2  # the reflection turned
     window.mesh_list.mirror.setValue(-0.01)
@@ -68,7 +68,7 @@ def test_the_mirror_box_gives_the_mesh_a_fresnel_layer_that_follows_the_map(wind
 
 
 def test_the_error_views_reference_holds_the_lamp_and_a_lamp_change_makes_it_stale(window, qtbot):
-    job = window.trace_reference()
+    job = window.jobs.trace_reference()
     with qtbot.waitSignal(job.succeeded, timeout=120_000):
         pass
     dark = window.model.reference(0).irradiance.mean()
@@ -77,7 +77,7 @@ def test_the_error_views_reference_holds_the_lamp_and_a_lamp_change_makes_it_sta
     assert window.model.reference(0) is None  # traced without the lamp
     window.model.set_display(mode="error")
     assert window.view.meshes[0].mode == "sh_ao"  # a stale reference is never shown
-    job = window.trace_reference()
+    job = window.jobs.trace_reference()
     with qtbot.waitSignal(job.succeeded, timeout=120_000):
         pass
     assert window.model.reference(0).irradiance.mean() > dark * 1.05  # the lamp is in it

@@ -22,7 +22,7 @@ for _ in range(20):
 free = app.primaryScreen().availableGeometry()
 frame = win.frameGeometry()
 hidden = []
-for w in win.toolbar_controls:
+for w in (*win.light_controls.controls, *win.display_controls.controls):
     box = QRect(w.mapTo(win, w.rect().topLeft()), w.size())
     if not (w.isVisible() and win.rect().contains(box)):
         hidden.append(type(w).__name__)

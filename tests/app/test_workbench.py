@@ -45,15 +45,15 @@ def test_window_opens_with_every_panel(window, qtbot):
 def test_controls_update_uniforms_and_pixels(window, qtbot):
     ctrl = window.view.meshes[0]
     before = view_pixels(window)
-    window.exposure_box.setValue(-1.0)
+    window.display_controls.exposure_box.setValue(-1.0)
     ctrl = window.view.meshes[0]
     assert uniform(ctrl, "shvisExposure") == pytest.approx(-1.0)
     brighter = view_pixels(window)
     assert brighter.mean() > before.mean() + 3
-    window.lmax_box.setValue(2)
+    window.display_controls.lmax_box.setValue(2)
     assert window.model.lmax == 2 and window.view.meshes[0].lmax == 2
-    window.mode_box.setCurrentText("ao")
-    window.mode_box.activated.emit(0)
+    window.display_controls.mode_box.setCurrentText("ao")
+    window.display_controls.mode_box.activated.emit(0)
     window.flush_panels()
     assert window.model.display.mode == "ao"
     assert window.view.meshes[0].variant.kind == KIND_IDS["ao"]  # the AO grey
@@ -71,7 +71,7 @@ def test_environment_rotation_updates_light_and_sparsity_panel(window, qtbot):
     label = window.panels["Rotation sparsity"].label.text()
     assert label.startswith("non-zero 25 of")  # identity: only the diagonal
     before = view_pixels(window)
-    window.yaw.setValue(120)
+    window.light_controls.yaw.setValue(120)
     assert window.model.env_angles[0] == 120
     window.flush_panels()
     assert not window.panels["Rotation sparsity"].label.text().startswith("non-zero 25 of")
@@ -91,7 +91,7 @@ def test_choosing_a_lobe_shows_that_coefficient(window, qtbot):
 def test_bad_files_show_a_dialog_and_keep_the_scene(window, errors, tmp_path, qtbot):
     (tmp_path / "bad.ply").write_text("not a ply")
     env_before, meshes_before = window.model.environment, list(window.model.meshes)
-    with qtbot.waitSignal(window.bake_finished, timeout=60_000):
+    with qtbot.waitSignal(window.jobs.finished, timeout=60_000):
         window.open_mesh(str(tmp_path / "bad.ply"))  # read off the GUI thread
     (tmp_path / "bad.exr").write_text("not an exr")
     assert not window.open_environment(str(tmp_path / "bad.exr"))
@@ -105,18 +105,18 @@ def test_bake_cancel_changes_nothing_and_bake_to_the_end_updates_the_ao_panel(
 ):
     big = G.blob(150_000, seed=3)
     meshes_before = list(window.model.meshes)
-    job = window.start_bake(big, "big", BakeSettings(lmax=4, mode="shadowed", rays=512))
+    job = window.jobs.start_bake(big, "big", BakeSettings(lmax=4, mode="shadowed", rays=512))
     qtbot.waitUntil(lambda: job.isRunning(), timeout=5000)
     job.cancel()
-    with qtbot.waitSignal(window.bake_finished, timeout=60_000):
+    with qtbot.waitSignal(window.jobs.finished, timeout=60_000):
         pass
     job.wait()
     assert window.model.meshes == meshes_before
     assert not list((tmp_path / "cache").rglob("*.vtp"))  # nothing written
     ao_panel = window.panels["AO field"]
     small = G.blob(2000, seed=5)
-    with qtbot.waitSignal(window.bake_finished, timeout=60_000):
-        window.start_bake(small, "fresh", BakeSettings(lmax=2, mode="shadowed", rays=16))
+    with qtbot.waitSignal(window.jobs.finished, timeout=60_000):
+        window.jobs.start_bake(small, "fresh", BakeSettings(lmax=2, mode="shadowed", rays=16))
     assert window.model.meshes[-1].name == "fresh"
     window.flush_panels()
     assert "fresh" in ao_panel.figure.axes[0].get_title()
@@ -128,7 +128,7 @@ def test_several_meshes_and_lmax_limited_by_the_bake(window, small_baked, errors
     window.model.add_mesh(MeshEntry("second", small_baked))
     assert len(window.view.meshes) == 2
     window.model.add_mesh(MeshEntry("low", low))  # baked at lmax 2: the scene drops to 2
-    assert window.model.lmax == 2 and window.lmax_box.maximum() == 2
+    assert window.model.lmax == 2 and window.display_controls.lmax_box.maximum() == 2
     assert [c.lmax for c in window.view.meshes] == [2, 2, 2]
     # the model refuses more than every bake holds, asked directly (not via the spin box)
     with pytest.raises(ValueError, match=r"lmax must be in \[0, 2\]"):
@@ -136,7 +136,7 @@ def test_several_meshes_and_lmax_limited_by_the_bake(window, small_baked, errors
     window.model.set_lmax(8)  # the clamping setter
     assert window.model.lmax == 2
     window.model.remove_mesh(2)
-    assert window.lmax_box.maximum() == 4 and len(window.view.meshes) == 2
+    assert window.display_controls.lmax_box.maximum() == 4 and len(window.view.meshes) == 2
 
 
 def test_click_picks_a_mesh_and_its_vertex_rays(window, qtbot):
@@ -163,7 +163,7 @@ def test_environment_trackball_mode_turns_the_environment(window, qtbot):
     iren.InvokeEvent("MouseMoveEvent")
     iren.InvokeEvent("LeftButtonReleaseEvent")
     assert win.model.env_angles[0] == pytest.approx(30.0)
-    assert win.yaw.value() == 30
+    assert win.light_controls.yaw.value() == 30
     win.interaction.set_mode("camera")
 
 
@@ -186,9 +186,9 @@ def test_opening_a_shvis_bake_uses_it_as_it_is(window, small_baked, tmp_path):
     from shvis.bake import save_baked
 
     path = save_baked(small_baked, tmp_path / "blob.baked.vtp")
-    jobs_before = len(window.jobs)
+    jobs_before = len(window.jobs.running)
     opened = window.open_mesh(str(path))
-    assert isinstance(opened, MeshEntry) and len(window.jobs) == jobs_before  # no bake
+    assert isinstance(opened, MeshEntry) and len(window.jobs.running) == jobs_before  # no bake
     assert window.model.meshes[-1].name == "blob"
     np.testing.assert_array_equal(
         window.model.meshes[-1].baked["sh_transfer"], small_baked["sh_transfer"]
@@ -207,7 +207,7 @@ def test_mesh_import_options_reach_the_loader(window, tmp_path, errors, qtbot):
     assert window.import_options == {"orient": "keep", "up": "y"}
     for orient, said in (("keep", "wound inward"), ("auto", "right side out")):
         window.import_actions[("orient", orient)].trigger()
-        with qtbot.waitSignal(window.bake_finished, timeout=60_000):
+        with qtbot.waitSignal(window.jobs.finished, timeout=60_000):
             job = window.open_mesh(str(tmp_path / "inside_out.ply"))  # read in the job
         assert any(said in w for w in job.warnings), job.warnings
         assert said in window.log.messages[-1]  # the log dock has it

@@ -94,3 +94,14 @@ def test_bad_input(box):
     with pytest.raises(ValueError, match="at least one"):
         bake_keyframes(mesh, 1, hinge, [], **SETTINGS)
     assert isinstance(hinge, Hinge)
+
+
+def test_cancel_stops_the_keyframes_with_bake_cancelled(box):
+    from shvis.bake import BakeCancelled
+
+    mesh, hinge = box
+    calls = []
+    with pytest.raises(BakeCancelled):
+        bake_keyframes(mesh, 1, hinge, [0, 60], progress=lambda *a: calls.append(a),
+                       cancel=lambda: True, **SETTINGS)  # fmt: skip
+    assert calls == []  # stopped before the first keyframe was reported

@@ -100,3 +100,27 @@ def test_with_shadows_it_agrees_with_the_every_texel_sum_on_the_demo_scene():
     ref = reference_irradiance(mesh, env, rays=4096, seed=7, vertices=vertices)
     # texel-centre vs in-texel visibility and cosine differ by O(texel) at shadow edges
     assert np.all(np.abs(ref.irradiance - exact) < 4 * ref.stderr + 0.01 * exact.mean())
+
+
+def test_placed_references_trace_each_mesh_in_its_own_frame_with_one_progress_count():
+    from shvis.accuracy.reference import Placement, placed_references
+    from shvis.lighting.local import SphereLight
+    from shvis.sh.euler import euler_yaw_pitch_roll
+
+    env, _ = disc_sky([0.3, 1.0, 0.2], 10.0, width=256)
+    mesh, _ = lone_plane()
+    R, t = euler_yaw_pitch_roll(40.0, 20.0, 0.0), np.array([0.5, -1.0, 2.0])
+    lamp = SphereLight([1.0, 2.0, 0.5], 0.2, [50.0] * 3)
+    seen = []
+    placed = [Placement(mesh, np.eye(3), np.zeros(3)), Placement(mesh, R, t)]
+    first, second = placed_references(
+        placed, env, rays=64, lights=[lamp], progress=lambda d, n: seen.append((d, n))
+    )
+    alone = reference_irradiance(mesh, env, rays=64, lights=[lamp])
+    np.testing.assert_array_equal(first.irradiance, alone.irradiance)
+    moved = reference_irradiance(
+        mesh, env.rotated(R.T), rays=64, lights=[lamp.transformed(R.T, -R.T @ t)]
+    )
+    np.testing.assert_array_equal(second.irradiance, moved.irradiance)
+    assert seen[-1] == (2 * mesh.n_points, 2 * mesh.n_points)
+    assert [d for d, _ in seen] == sorted(d for d, _ in seen)

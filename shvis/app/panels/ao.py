@@ -51,10 +51,12 @@ class AOPanel(PlotPanel):
         if entry is None:
             ax.text(0.5, 0.5, "no mesh", ha="center")
         else:
-            ao = np.asarray(BakedMesh.from_polydata(entry.baked).ao, float)
+            baked = BakedMesh.from_polydata(entry.baked)
+            ao = np.asarray(baked.ao, float)
             ax.hist(ao, bins=40, range=(0, 1), color="tab:green")
-            mode = BakedMesh.from_polydata(entry.baked).mode
             ax.set(
-                xlabel="AO", ylabel="vertices", title=f"{entry.name}: mean {ao.mean():.3f} ({mode})"
+                xlabel="AO",
+                ylabel="vertices",
+                title=f"{entry.name}: mean {ao.mean():.3f} ({baked.mode})",
             )
         self.canvas.draw_idle()
