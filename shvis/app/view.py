@@ -8,9 +8,10 @@ import pyvista as pv
 from shvis.app.model import SceneModel
 from shvis.bake.baked import BakedMesh
 from shvis.render.legend import Legend
+from shvis.render.mesh_controller import SHMeshController
 from shvis.render.neighbourhood import Neighbourhood
 from shvis.render.scene import set_view
-from shvis.render.sh_actor import SHMeshController, add_lamp_actor
+from shvis.render.sh_actor import add_lamp_actor
 from shvis.render.skybox import Skybox
 
 

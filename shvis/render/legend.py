@@ -12,11 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 import pyvista as pv
-from vtkmodules.vtkCommonCore import vtkLookupTable
-from vtkmodules.vtkRenderingAnnotation import vtkScalarBarActor
 
 from shvis.accuracy.error import error_colors
 from shvis.lighting.tonemap import diverging
+from shvis.render._vtk import vtkLookupTable, vtkScalarBarActor
 from shvis.shading.display import DisplayState
 
 ENTRIES = 256

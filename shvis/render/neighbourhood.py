@@ -1,7 +1,7 @@
 """Several SH meshes lighting each other: each one's local environment kept up to date.
 
 A :class:`Neighbourhood` holds one :class:`~shvis.shading.neighbours.Body` per
-:class:`~shvis.render.sh_actor.SHMeshController` (built once: one Embree scene per mesh
+:class:`~shvis.render.mesh_controller.SHMeshController` (built once: one Embree scene per mesh
 in its own frame) and, on :meth:`Neighbourhood.update` -- called whenever a mesh moved or
 the far light changed -- takes every mesh's pose from its actor, ray-casts every mesh's
 cube map over the others (:func:`~shvis.shading.neighbours.local_environments`) and hands
@@ -19,7 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from shvis.lighting.local import NearLight
-from shvis.render.sh_actor import SHMeshController
+from shvis.render.mesh_controller import SHMeshController
 from shvis.shading.neighbours import (
     FACE_SIZE,
     VIEW_HEIGHT,

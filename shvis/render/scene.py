@@ -31,9 +31,11 @@ from shvis.lighting.tonemap import CameraResponse
 from shvis.mesh import load_mesh
 from shvis.mesh.generate import demo_scene
 from shvis.render.gl import gl_limits, render_checked
+from shvis.render.gpu_budget import check_gpu_fit
 from shvis.render.legend import Legend
+from shvis.render.mesh_controller import SHMeshController
 from shvis.render.offscreen import ensure_opengl, offscreen_plotter
-from shvis.render.sh_actor import SHMeshController, add_lamp_actor, add_sh_mesh, check_gpu_fit
+from shvis.render.sh_actor import add_lamp_actor, add_sh_mesh
 from shvis.render.skybox import Skybox
 from shvis.sh.euler import euler_yaw_pitch_roll
 from shvis.shading.display import DisplayState, parse_mode

@@ -10,11 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 import pyvista as pv
-from vtkmodules.vtkRenderingCore import vtkActor
-from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLPolyDataMapper
 
 from shvis.lighting import Environment
-from shvis.render.sh_actor import ResponseTexture, tonemap_uniforms
+from shvis.render._vtk import vtkActor, vtkOpenGLPolyDataMapper
+from shvis.render.program import ResponseTexture, tonemap_uniforms
 from shvis.render.shaders import render_shader, tonemap_library
 from shvis.render.textures import latlong_texture
 from shvis.render.variant import ToneVariant, tone_variant

@@ -3,11 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-from vtkmodules.util.numpy_support import numpy_to_vtk
-from vtkmodules.vtkCommonDataModel import vtkImageData
-from vtkmodules.vtkRenderingCore import vtkTexture
 
 from shvis.lighting.environment import Environment
+from shvis.render._vtk import numpy_to_vtk, vtkImageData, vtkTexture
 
 
 def float_texture(rows: np.ndarray, interpolate: bool = False, repeat: bool = False) -> vtkTexture:

@@ -12,8 +12,9 @@ from shvis.lighting.tonemap import CameraResponse, to_uint8, tonemap
 from shvis.mesh import generate as G
 from shvis.mesh import prepare_mesh
 from shvis.render.gl import GLLimits, ShaderError, render_checked
+from shvis.render.gpu_budget import check_gpu_fit, max_gpu_lmax
 from shvis.render.scene import set_view
-from shvis.render.sh_actor import SHWarning, add_sh_mesh, check_gpu_fit, max_gpu_lmax
+from shvis.render.sh_actor import SHWarning, add_sh_mesh
 from shvis.render.shaders import render_shader
 from shvis.render.skybox import Skybox
 from shvis.sh.euler import axis_rotation
