@@ -1,7 +1,11 @@
 """``shvis.bench``: speed and accuracy measurements, each writing JSON and PNG charts.
 
-Ratios that the issues set as goals are measured side by side in one run (same process,
-same inputs); nothing here is asserted by the test suite.
+One module per suite (:data:`SUITES`, ``shvis bench <suite>``); ratios are measured side by
+side in one run (same process, same inputs) and nothing here is asserted by the test
+suite. :mod:`~shvis.bench.report` builds ``docs/benchmarks.md`` from the committed JSON;
+:mod:`~shvis.bench.common` holds the timing and chart helpers, :mod:`~shvis.bench.fuzz`
+the seeded GUI fuzz driver of ``bench app --fuzz`` and :mod:`~shvis.bench.maps` the real
+HDR maps from public packages that the lighting suites and tests judge models on.
 """
 
 #: The suites in report order: each is the module ``shvis.bench.<suite>`` whose ``run`` writes
