@@ -536,7 +536,7 @@ def _plan(args: argparse.Namespace) -> int:
     else:
         print(
             f"{args.mesh}: {mesh.n_points} vertices; {env.source}: "
-            f"{len(result.split.lights)} light(s) found"
+            f"{result.found} light(s) found"
         )
         print(("chosen: " if result.met else "no candidate meets tol; best: ") + result.summary())
         best = {}

@@ -49,7 +49,7 @@ def error_curves(
 ) -> list[ErrorCurve]:
     """Error versus lmax of pure SH of ``env`` and, given ``split``, of the hybrid.
 
-    ``env`` and ``split`` are in the object frame; ``visibility`` (N, K) is that of the
+    ``env`` and ``split`` are in the object frame; ``visibility`` (N, K, 3) is that of the
     split's lights. ``lmaxes`` default to every band the bake holds.
     """
     lmaxes = (

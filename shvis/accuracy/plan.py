@@ -1,8 +1,11 @@
 """The cheapest light model that meets a target error: ``plan(mesh, env, tol)``.
 
-A model is a :class:`Candidate`: how many lights are taken out of the map
-(:func:`shvis.lighting.lights.extract_lights`, shadowed per vertex by
-:func:`shvis.bake.light_visibility.light_visibility`; 0 = pure SH), the band limit of the
+A model is a :class:`Candidate`: how many lights are taken out of the map -- any of
+0 (pure SH), 1, ... up to every light found, each count being what
+``extract_lights(env, max_lights=k)`` gives and the display shows for ``--lights k``
+(:func:`shvis.lighting.lights.extract_lights`; the k-th light holds every bright region
+left over), shadowed per vertex with the display's own shadow rays
+(:func:`shvis.bake.light_visibility.light_visibility` at its default count) -- the band limit of the
 (residual) SH, and the rays and scheme of the shadowed bake. Every candidate is judged on a
 vertex subsample against :func:`shvis.accuracy.reference.reference_irradiance` (no SH), by the
 relative error of the shadowed irradiance ``|E - E_ref|`` (mean over RGB, the reference's
@@ -41,7 +44,12 @@ from shvis.bake.settings import BakeSettings
 from shvis.bake.traced import bake_vertices
 from shvis.bake.transfer import bake
 from shvis.lighting.environment import Environment
-from shvis.lighting.lights import LightSplit, extract_lights
+from shvis.lighting.lights import (
+    BASE_SHADOW_RAYS,
+    LightSplit,
+    extract_lights,
+    shadow_ray_count,
+)
 from shvis.mesh.rays import RayScene
 from shvis.sh import n_coeffs
 from shvis.sh.rotation import rotate, rotation_blocks
@@ -52,8 +60,9 @@ FRAMES = 900
 LMAXES = (1, 2, 3, 4, 6, 8)
 RAYS = (64, 128, 256, 512, 1024)
 SCHEMES = ("fibonacci", "stratified")
-#: Shadow rays per vertex and light (spread over the light's disc).
-SHADOW_SAMPLES = 32
+#: Shadow rays of the narrowest light: the display's (``LightShadows``), so that what the
+#: plan predicts is what is shown; wider lights get more (``shadow_ray_count``).
+SHADOW_SAMPLES = BASE_SHADOW_RAYS
 
 
 @dataclass(frozen=True)
@@ -94,7 +103,8 @@ class Plan:
     mesh: pv.PolyData
     env: Environment
     tol: float
-    split: LightSplit
+    #: The split of every light count weighed, by count (0: no lights, the map itself).
+    splits: dict[int, LightSplit]
     chosen: Evaluation
     met: bool
     evaluations: list[Evaluation]
@@ -110,14 +120,24 @@ class Plan:
         return self.chosen.candidate
 
     @property
+    def split(self) -> LightSplit:
+        """The chosen model's split of the map (lights and residual)."""
+        return self.splits[self.candidate.lights]
+
+    @property
+    def found(self) -> int:
+        """Lights the map holds (the most any candidate took out)."""
+        return max(self.splits)
+
+    @property
     def lights(self):
         """The chosen model's extracted lights (world frame)."""
-        return self.split.lights[: self.candidate.lights]
+        return self.split.lights
 
     def light_coefficients(self) -> np.ndarray:
         """World-frame SH (n, 3) of the chosen model: the residual when lights are taken."""
         c = self.candidate
-        key = (c.lights > 0, c.lmax)
+        key = (c.lights, c.lmax)
         if key not in self._residual_cache:
             self._residual_cache[key] = (
                 self.split.residual_sh(c.lmax) if c.lights else self.env.project(c.lmax)
@@ -202,18 +222,27 @@ def plan(
     scene_seconds = time.perf_counter() - t0  # every real bake pays it once
     evaluations = []
     try:
-        split = extract_lights(env, max_lights=max_lights)
-        light_options = sorted({0, len(split.lights)})
+        full = extract_lights(env, max_lights=max_lights)
+        splits = {k: extract_lights(env, max_lights=k) for k in range(len(full.lights))}
+        splits[len(full.lights)] = full
         top = max(lmaxes)
-        residual_sh = {lmax: split.residual_sh(lmax) for lmax in lmaxes} if split.lights else {}
         env_sh = env.project(top)
-        direct, light_seconds, light_frame = np.zeros_like(ref), 0.0, 0.0
-        if split.lights:
-            visibility = light_visibility(
-                mesh, split.lights, SHADOW_SAMPLES, vertices=ids, scene=scene
-            )
-            direct = light_irradiance(split.lights, visibility)
-            light_frame = _light_frame_seconds(split.lights, mesh.n_points)
+        residual_sh = {
+            (k, lmax): split.residual_sh(lmax) if k else env_sh
+            for k, split in splits.items()
+            for lmax in lmaxes
+        }
+        direct = {0: np.zeros_like(ref)}
+        shadow_rays = {0: 0}
+        light_frame = {0: 0.0}
+        for k, split in splits.items():
+            if k:
+                visibility = light_visibility(
+                    mesh, split.lights, SHADOW_SAMPLES, vertices=ids, scene=scene
+                )
+                direct[k] = light_irradiance(split.lights, visibility)
+                shadow_rays[k] = sum(shadow_ray_count(x, SHADOW_SAMPLES) for x in split.lights)
+                light_frame[k] = _light_frame_seconds(split.lights, mesh.n_points)
         baked = {}  # (scheme, rays) -> (transfer, seconds)
         for scheme in schemes:
             for n_rays in rays:
@@ -224,24 +253,23 @@ def plan(
         # seconds per traced ray, from the bakes with the most rays (least overhead per ray)
         most = max(rays)
         per_ray = min(baked[s, most][1] for s in schemes) / (len(ids) * most)
-        if split.lights:
-            light_seconds = mesh.n_points * SHADOW_SAMPLES * len(split.lights) * per_ray
         frames = {lmax: _frame_seconds(lmax, mesh.n_points) for lmax in lmaxes}
         for (scheme, n_rays), (transfer, _) in baked.items():
             bake_seconds = scene_seconds + mesh.n_points * n_rays * per_ray
             for lmax in lmaxes:
                 n = n_coeffs(lmax)
-                for lights in light_options:
-                    sh = residual_sh[lmax] if lights else env_sh
-                    estimate = np.pi * transfer[:, :n] @ sh[:n] + (direct if lights else 0.0)
+                for lights in splits:
+                    sh = residual_sh[lights, lmax]
+                    estimate = np.pi * transfer[:, :n] @ sh[:n] + direct[lights]
                     rel = relative_error(estimate, reference)
+                    light_seconds = mesh.n_points * shadow_rays[lights] * per_ray
                     evaluations.append(
                         Evaluation(
                             Candidate(lights, lmax, n_rays, scheme),
                             float(rel.mean()),
                             float(np.percentile(rel, 99)),
-                            bake_seconds + (light_seconds if lights else 0.0),
-                            frames[lmax] + (light_frame if lights else 0.0),
+                            bake_seconds + light_seconds,
+                            frames[lmax] + light_frame[lights],
                         )
                     )
     finally:
@@ -256,7 +284,7 @@ def plan(
         mesh,
         env,
         tol,
-        split,
+        splits,
         chosen,
         bool(meeting),
         evaluations,
@@ -290,7 +318,7 @@ def _frame_seconds(lmax: int, n_vertices: int) -> float:
 
 def _light_frame_seconds(lights, n_vertices: int) -> float:
     """Measured per-frame CPU work of the lights' direct term, scaled to the mesh."""
-    visibility = np.ones((TIMING_ROWS, len(lights)))
+    visibility = np.ones((TIMING_ROWS, len(lights), 3))
     best = float("inf")
     for _ in range(3):
         t0 = time.perf_counter()

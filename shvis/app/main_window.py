@@ -301,6 +301,9 @@ class MainWindow(QMainWindow):
         elif choice is not None and self.model.lmax in choice.errors:
             mean, worst = choice.errors[self.model.lmax]
             text += f" | unshadowed SH irradiance error mean {mean:.2%}, max {worst:.2%}"
+        rings = self.model.ringing()
+        if rings is not None and rings.message():
+            text += f" | {rings.message()} (Mode: ringing marks them)"
         self.status_label.setText(text)
 
     # ------------------------------------------------------------------ files

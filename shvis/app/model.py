@@ -23,6 +23,7 @@ from shvis.lighting.irradiance import auto_exposure
 from shvis.lighting.lights import DirectionalLight, LightSplit, extract_lights
 from shvis.lighting.local import NearLight
 from shvis.lighting.reflection import Material
+from shvis.lighting.ringing import Ringing, ringing
 from shvis.sh import rotate
 from shvis.sh.euler import euler_yaw_pitch_roll
 from shvis.shading.display import DisplayState, mode_fits
@@ -108,6 +109,7 @@ class SceneModel:
         self.events = SceneEvents()
         self._light_cache: dict[tuple, np.ndarray] = {}
         self._split_cache: dict[tuple, LightSplit] = {}
+        self._ringing_cache: dict[tuple, Ringing] = {}
         self._references: dict[int, tuple[tuple, ReferenceIrradiance]] = {}
         self._choice: LmaxChoice | None = None
 
@@ -149,6 +151,22 @@ class SceneModel:
                 else split.residual_sh(self.lmax)
             }
         return rotate(self._light_cache[key], self.env_rotation())
+
+    def ringing(self) -> Ringing | None:
+        """Where the shown light (SH at the current lmax + lights) rings negative.
+
+        None without an environment. The share of directions does not change as the
+        light turns.
+        """
+        if self.environment is None:
+            return None
+        key = (id(self.environment), self.lmax, self.max_lights)
+        if key not in self._ringing_cache:
+            self.light()  # fills the light cache for this key
+            split = self.split()
+            lights = () if split is None else split.lights
+            self._ringing_cache = {key: ringing(self._light_cache[key], lights)}
+        return self._ringing_cache[key]
 
     def split(self) -> LightSplit | None:
         """The environment (unrotated) split into :attr:`max_lights` lights; None at 0."""

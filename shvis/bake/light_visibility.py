@@ -1,18 +1,25 @@
-"""Shadows of the lights taken out of a map: per-vertex visibility of each light's disc.
+"""Shadows of the lights taken out of a map: per-vertex visibility of each light's texels.
 
-For a :class:`~shvis.lighting.DirectionalLight` of angular radius ``r`` the *cosine
-visibility* ``C_k(v) = (1/S) sum_s V_s max(0, n . w_s)`` averages, over ``S = samples``
-shadow rays ``w_s`` spread evenly over the light's disc (a spherical-Fibonacci spiral in
-``cos`` over the cone of half-angle ``r``: equal solid angle each), whether the ray leaves
-the mesh times its cosine. So the direct irradiance of a uniform disc is ``sum_k
-irradiance_k C_k`` (:func:`light_irradiance`) -- right also where the disc straddles a
-vertex's horizon, which the point law ``max(0, n . d) V`` gets wrong by a third a degree
-above it and misses entirely just below it. Rays under the horizon (``n . w <= 0``) count 0
-untraced; a vertex whose horizon hides the whole disc (``n . d <= -sin r``) gets 0. The
+A :class:`~shvis.lighting.DirectionalLight` is the texels it came from, each with its
+share ``w^c_t`` of the light's flux in channel ``c``. Its *cosine visibility* at a vertex
+of normal ``n`` is ``C_kc(v) = sum_t w^c_t V(d_t) max(0, n . d_t)``, so the direct
+irradiance is ``sum_k irradiance_kc C_kc`` (:func:`light_irradiance`) for a light of any
+shape and colour: a sun and its glow, a window, blue sky beside a white cloud.
+
+It is estimated as the exact unshadowed value minus what the blocked shadow rays take
+away (the visibility's complement as a control variate):
+``C_kc = u_kc(n) - (1/S) sum_s r_sc (1 - V_s) max(0, n . w_s)``, with
+``u_kc(n) = sum_t w^c_t max(0, n . d_t)`` in closed form
+(:meth:`~shvis.lighting.DirectionalLight.cosine_factor`) and ``S`` rays ``w_s`` drawn from
+the light's own luminance flux, each weighing channel ``c`` by ``r_sc = w^c_t / w_t``
+(:meth:`~shvis.lighting.DirectionalLight.shadow_rays`; ``S`` follows the light's spread,
+:func:`~shvis.lighting.lights.shadow_ray_count`). A vertex no ray of which is blocked gets
+the exact unshadowed value -- no streaks of ray noise on the lit side -- and the estimate
+is clipped to ``[0, u_kc]``. Rays under the horizon (``n . w <= 0``) count 0 untraced. The
 residual environment's SH shading is added to the direct term for the hybrid picture.
 
 Ray origins are lifted by ``offset`` (fraction of the bounding-box diagonal) along the
-vertex normal, as in the transfer bake.
+vertex normal, as in the transfer bake (:func:`shvis.mesh.rays.surface_origins`).
 """
 
 from __future__ import annotations
@@ -22,45 +29,23 @@ from collections.abc import Sequence
 import numpy as np
 import pyvista as pv
 
-from shvis.lighting.lights import DirectionalLight
+from shvis.lighting.lights import BASE_SHADOW_RAYS, DirectionalLight, shadow_ray_count
 from shvis.mesh.rays import RayScene, bbox_diagonal, surface_origins
-
-GOLDEN_ANGLE = np.pi * (3.0 - np.sqrt(5.0))
-
-
-def _tangent_frame(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit tangent and bitangent of the unit vector ``d`` (3,), with ``t x b = d``."""
-    helper = np.array([1.0, 0.0, 0.0]) if abs(d[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    t = np.cross(helper, d)
-    t /= np.linalg.norm(t)
-    return t, np.cross(d, t)
-
-
-def cone_directions(direction: np.ndarray, radius: float, samples: int) -> np.ndarray:
-    """``samples`` unit directions (S, 3) spread evenly over the cone about ``direction``."""
-    k = np.arange(samples) + 0.5
-    cos_t = 1.0 - (1.0 - np.cos(radius)) * k / samples
-    sin_t = np.sqrt(np.maximum(1.0 - cos_t**2, 0.0))
-    phi = GOLDEN_ANGLE * np.arange(samples)
-    d = np.asarray(direction, float)
-    t, b = _tangent_frame(d)
-    return (
-        sin_t[:, None] * (np.cos(phi)[:, None] * t + np.sin(phi)[:, None] * b) + cos_t[:, None] * d
-    )
 
 
 def light_visibility(
     mesh: pv.PolyData,
     lights: Sequence[DirectionalLight],
-    samples: int = 16,
+    samples: int = BASE_SHADOW_RAYS,
     offset: float = 1e-4,
     vertices: np.ndarray | None = None,
     scene: RayScene | None = None,
 ) -> np.ndarray:
-    """(N, K) float: each light's cosine visibility ``C_k`` at each vertex (module docstring).
+    """(N, K, 3) float: each light's cosine visibility ``C_k`` per channel at each vertex.
 
-    With ``vertices`` only those rows, (V, K), in that order; ``scene`` reuses a built
-    Embree scene of ``mesh``.
+    ``samples`` is the ray count of the narrowest light; each light gets
+    :func:`~shvis.lighting.lights.shadow_ray_count` ``(light, samples)``. With ``vertices``
+    only those rows, (V, K, 3), in that order; ``scene`` reuses a built Embree scene of ``mesh``.
     """
     if samples < 1:
         raise ValueError(f"samples must be >= 1, got {samples}")
@@ -70,22 +55,22 @@ def light_visibility(
     ids = np.arange(len(points)) if vertices is None else np.asarray(vertices, dtype=np.int64)
     normals = normals[ids]
     origins = surface_origins(points[ids], normals, offset, bbox_diagonal(points))
-    out = np.zeros((len(ids), len(lights)))
+    out = np.zeros((len(ids), len(lights), 3))
     own_scene = scene is None
     scene = RayScene(points, faces) if own_scene else scene
     try:
         for k, light in enumerate(lights):
-            radius = max(light.radius, 0.0)
-            facing = np.flatnonzero(normals @ light.direction > -np.sin(radius))
+            exact = light.cosine_factor(normals)  # (V, 3): every ray free
+            facing = np.flatnonzero(exact.max(axis=1) > 0)
             if facing.size == 0:
                 continue
-            dirs = cone_directions(light.direction, radius, samples)
+            dirs, ratios = light.shadow_rays(shadow_ray_count(light, samples))
             cosine = np.maximum(normals[facing] @ dirs.T, 0.0)  # (F, S)
-            up = cosine > 0
-            rows, cols = np.nonzero(up)
-            free = np.zeros_like(up)
-            free[rows, cols] = ~scene.occluded(origins[facing][rows], dirs[cols])
-            out[facing, k] = (cosine * free).mean(axis=1)
+            rows, cols = np.nonzero(cosine > 0)
+            blocked = np.zeros_like(cosine)
+            blocked[rows, cols] = scene.occluded(origins[facing][rows], dirs[cols])
+            removed = (cosine * blocked) @ ratios / len(dirs)  # (F, 3): the blocked rays' share
+            out[facing, k] = np.clip(exact[facing] - removed, 0.0, exact[facing])
     finally:
         if own_scene:
             scene.close()
@@ -93,11 +78,15 @@ def light_visibility(
 
 
 def light_irradiance(lights: Sequence[DirectionalLight], visibility: np.ndarray) -> np.ndarray:
-    """Direct irradiance (N, 3) of the lights: ``sum_k E_k C_k`` (``visibility``: (N, K) C)."""
+    """Direct irradiance (N, 3) of the lights: ``sum_k E_k C_k`` per channel.
+
+    ``visibility``: (N, K, 3) cosine visibility per light and channel.
+    """
     visibility = np.asarray(visibility, dtype=np.float64)
     if not lights:
         return np.zeros((len(visibility), 3))
-    return visibility @ np.array([light.irradiance for light in lights], dtype=np.float64)
+    irradiance = np.array([light.irradiance for light in lights], dtype=np.float64)
+    return np.einsum("nkc,kc->nc", visibility, irradiance)
 
 
 class LightShadows:
@@ -108,7 +97,9 @@ class LightShadows:
     by the render path, which asks after every light or object rotation.
     """
 
-    def __init__(self, mesh: pv.PolyData, samples: int = 16, offset: float = 1e-4) -> None:
+    def __init__(
+        self, mesh: pv.PolyData, samples: int = BASE_SHADOW_RAYS, offset: float = 1e-4
+    ) -> None:
         self.mesh = mesh
         self.samples = samples
         self.offset = offset
@@ -118,11 +109,15 @@ class LightShadows:
         self.traced = 0
 
     def visibility(self, lights: Sequence[DirectionalLight]) -> np.ndarray:
-        """(N, K) cosine visibility ``C_k`` of each object-frame light at each vertex."""
-        out = np.zeros((self.mesh.n_points, len(lights)))
+        """(N, K, 3) cosine visibility ``C_k`` of each object-frame light at each vertex."""
+        out = np.zeros((self.mesh.n_points, len(lights), 3))
         cache, self.traced = {}, 0
         for k, light in enumerate(lights):
-            key = (*np.round(light.direction, 12), round(light.radius, 12))
+            key = (
+                *np.round(light.direction, 12),
+                round(light.radius, 12),
+                *np.round(light.lobes[:, :4].ravel(), 12),
+            )
             if key not in self._cache:
                 if self._scene is None:
                     self._scene = RayScene(
@@ -131,7 +126,7 @@ class LightShadows:
                     )
                 self._cache[key] = light_visibility(
                     self.mesh, [light], self.samples, self.offset, scene=self._scene
-                )[:, 0]
+                )[:, 0, :]
                 self.traced += 1
             cache[key] = out[:, k] = self._cache[key]
         self._cache = cache  # only the current lights stay cached

@@ -119,7 +119,7 @@ def measure_scene(mesh, env, sample: int = SAMPLE, quick: bool = False) -> dict:
     return {
         "vertices": mesh.n_points,
         "sample": len(ids),
-        "lights_found": len(result.split.lights),
+        "lights_found": result.found,
         "light_flux_fraction": _light_fraction(env, result.split),
         "plan_seconds": seconds,
         "chosen": rows[result.evaluations.index(result.chosen)],

@@ -1,7 +1,8 @@
 """The CPU reference actor: a mesh's CPU-computed picture drawn by plain VTK.
 
-The ``cpu_reference`` and ``error`` views (:data:`~shvis.shading.display.CPU_KINDS`) show
-per-vertex colours computed in numpy instead of the shader's: an unlit copy of the mesh
+The ``cpu_reference``, ``error`` and ``ringing`` views
+(:data:`~shvis.shading.display.CPU_KINDS`) show per-vertex colours computed in numpy
+instead of the shader's: an unlit copy of the mesh
 (same points and faces, object frame) with point data ``shvis_rgb`` (N, 3) uint8 -- or
 (N, 4) with glass parts, the fourth column the opacity the shader gives them -- drawn
 as direct RGB(A) scalars. :class:`CpuActor` follows the GPU actor's placement and
@@ -16,14 +17,17 @@ import pyvista as pv
 from shvis.accuracy.error import error_colors
 from shvis.render._vtk import vtkActor
 from shvis.shading.display import DisplayState
-from shvis.shading.shade import ObjectLight, display_colors, display_opacity
+from shvis.shading.shade import ObjectLight, display_colors, display_opacity, ringing_colors
 
 
 def reference_picture(
-    baked: pv.PolyData, lit: ObjectLight, state: DisplayState, glass: bool
+    baked: pv.PolyData, lit: ObjectLight, state: DisplayState, glass: bool, ringing: bool = False
 ) -> np.ndarray:
-    """The CPU reference's colours (N, 3) uint8 of ``state``; with ``glass`` (N, 4)."""
-    colors = display_colors(baked, lit, state)
+    """The CPU reference's colours (N, 3) uint8 of ``state``; with ``glass`` (N, 4).
+
+    ``ringing``: negative-irradiance vertices marked (the ``ringing`` view).
+    """
+    colors = (ringing_colors if ringing else display_colors)(baked, lit, state)
     if not glass:
         return colors
     alpha = display_opacity(lit, baked, state)

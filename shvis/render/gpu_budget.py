@@ -3,7 +3,8 @@
 Every count here is in the units OpenGL limits them in (:class:`~shvis.render.gl.GLLimits`):
 
 * **slots** -- float32 values per vertex: the n = (lmax+1)^2 transfer coefficients, then
-  :data:`EXTRA_SLOTS` (AO and the bent normal), one cosine visibility per extracted light,
+  :data:`EXTRA_SLOTS` (AO and the bent normal), the extracted lights' direct irradiance
+  (R, G and B: three slots with any light),
   and ``extra_slots`` more (a second keyframe's set, :data:`MIRROR_SLOTS` for mirrors);
 * **chunks** -- vec4 vertex attributes (or RGBA texels) those slots fill, four slots each
   (:func:`n_chunks_for`); two attributes more are VTK's position and normal;
@@ -44,7 +45,7 @@ MAX_LAMPS = 8
 
 
 def n_chunks_for(lmax: int, n_lights: int = 0) -> int:
-    """vec4 chunks per vertex: transfer, AO, bent normal, one cosine visibility per light.
+    """vec4 chunks per vertex: transfer, AO, bent normal, the lights' direct slots.
 
     ``n_lights`` counts every slot beyond those (the lights' and any ``extra_slots``).
     """
@@ -82,8 +83,9 @@ def check_gpu_fit(
 ) -> str:
     """The path (``"attributes"`` or ``"texture"``) lmax takes here.
 
-    ``n_lights`` extracted lights and ``extra_slots`` (a second keyframe, mirror
-    materials) add to the vertex data; ``lamps`` near lamps to the uniforms.
+    ``n_lights`` direct-term slots of the extracted lights (3, R G B, with any light) and
+    ``extra_slots`` (a second keyframe, mirror materials) add to the vertex data; ``lamps``
+    near lamps to the uniforms.
 
     Raises ``ValueError`` saying why this context cannot show it, with the estimate and
     the limit.
@@ -91,7 +93,7 @@ def check_gpu_fit(
     if path not in PATHS:
         raise ValueError(f"path must be one of {', '.join(PATHS)}, got {path!r}")
     if not 0 <= n_lights <= MAX_LIGHTS:
-        raise ValueError(f"at most {MAX_LIGHTS} extracted lights per mesh, got {n_lights}")
+        raise ValueError(f"at most {MAX_LIGHTS} direct-term slots per mesh, got {n_lights}")
     if not 0 <= lamps <= MAX_LAMPS:
         raise ValueError(f"at most {MAX_LAMPS} near lamps per mesh, got {lamps}")
     n = (lmax + 1) ** 2

@@ -13,15 +13,14 @@ constants (:mod:`shvis.render.variant`), one program per variant, kept by VTK's 
 cache. What fixes the program -- lmax, the light and lamp counts, keyframes, mirrors --
 builds a new :class:`~shvis.render.program.SHProgram` (checked first against the context,
 :mod:`shvis.render.gpu_budget`) and then applies the same state, so nothing else changes
-with it. The ``cpu_reference`` and ``error`` views swap in a
+with it. The ``cpu_reference``, ``error`` and ``ringing`` views swap in a
 :class:`~shvis.render.cpu_actor.CpuActor`.
 
 Lights taken out of the map (:class:`~shvis.lighting.DirectionalLight`, world frame) add
-their shadowed direct term (``shaders/sh_lights_impl.glsl``): one cosine-visibility slot
-per light after the bent normal, traced by Embree
-(:class:`~shvis.bake.light_visibility.LightShadows`)
-whenever a light's direction in the object frame changes, and uploaded with the vertex data.
-Their irradiance is a uniform.
+their shadowed direct term (``shaders/sh_lights_impl.glsl``): three slots after the bent
+normal hold its R, G and B irradiance per vertex (every light's ``E_kc C_kc`` summed, the
+cosine visibility traced by Embree, :class:`~shvis.bake.light_visibility.LightShadows`,
+whenever a light's direction in the object frame changes), uploaded with the vertex data.
 
 Keyframed bakes (:class:`~shvis.bake.keyframes.KeyframeBake`: a part moving on a hinge)
 upload the two keyframes around the pose as two slot sets and blend them in the shader by
@@ -57,7 +56,7 @@ from shvis.accuracy.error import error_scale_top, relative_error
 from shvis.accuracy.reference import ReferenceIrradiance
 from shvis.bake.baked import BakedMesh
 from shvis.bake.keyframes import KeyframeBake
-from shvis.bake.light_visibility import LightShadows
+from shvis.bake.light_visibility import LightShadows, light_irradiance
 from shvis.lighting.environment import Environment
 from shvis.lighting.lights import DirectionalLight
 from shvis.lighting.local import LocalLighting, NearLight, local_lighting
@@ -266,11 +265,11 @@ class SHMeshController:
         return tuple(light.rotated(self._rotation.T) for light in self._lights_world)
 
     def visibility(self) -> np.ndarray:
-        """(N, K) visible fraction of each light from each vertex, object frame as shown."""
+        """(N, K, 3) cosine visibility of each light per channel, object frame as shown."""
         if self._lights_world:
             self._visibility = self.shadows.visibility(self.local_lights())
         else:
-            self._visibility = np.zeros((self.baked.n_points, 0))
+            self._visibility = np.zeros((self.baked.n_points, 0, 3))
         return self._visibility
 
     def cpu_colors(self) -> np.ndarray:
@@ -341,9 +340,11 @@ class SHMeshController:
         new_reference = self._reference if reference is None else reference
         new_state = self.state if state is None else state
         shown = self._resolve(new_state, lmax_of(new_light.shape[0]))
-        rebuild = shown.lmax != self.lmax or len(new_lights) != self._program.layout.n_lights
+        rebuild = shown.lmax != self.lmax or _direct_slots(new_lights) != (
+            self._program.layout.n_lights
+        )
         if rebuild:
-            self._check_fit(self._layout(shown.lmax, len(new_lights)), len(self._lamps))
+            self._check_fit(self._layout(shown.lmax, new_lights), len(self._lamps))
         if shown.parsed.kind == "error":
             _check_reference(new_reference, self.baked.n_points)
         self._light_world, self._rotation = new_light, new_rotation
@@ -419,7 +420,7 @@ class SHMeshController:
             raise ValueError(f"strength must be finite, got {strength}")
         recount = len(lamps) != len(self._lamps)
         if recount:
-            self._check_fit(self._layout(self.lmax, len(self._lights_world)), len(lamps))
+            self._check_fit(self._layout(self.lmax, self._lights_world), len(lamps))
         self._lamps = lamps
         if strength is not None:
             self._lamp_strength = float(strength)
@@ -544,9 +545,11 @@ class SHMeshController:
         for actor in self.actors():
             actor.SetUserMatrix(matrix)
 
-    def _layout(self, lmax: int, n_lights: int) -> SlotLayout:
-        """The vertex slots a program for ``lmax`` and ``n_lights`` lights needs here."""
-        return SlotLayout(lmax, n_lights, self.keyframes is not None, bool(self._materials))
+    def _layout(self, lmax: int, lights: Sequence[DirectionalLight]) -> SlotLayout:
+        """The vertex slots a program for ``lmax`` and these lights needs here."""
+        return SlotLayout(
+            lmax, _direct_slots(lights), self.keyframes is not None, bool(self._materials)
+        )
 
     def _check_fit(self, layout: SlotLayout, n_lamps: int) -> str:
         """The path ``layout`` with ``n_lamps`` lamps takes (``ValueError``: it cannot)."""
@@ -562,7 +565,7 @@ class SHMeshController:
 
     def _install(self, lmax: int) -> None:
         """Build the program for ``lmax`` and swap it in for the old actor."""
-        layout = self._layout(lmax, len(self._lights_world))
+        layout = self._layout(lmax, self._lights_world)
         path = self._check_fit(layout, len(self._lamps))
         old = self.actor
         self._program = self._build(layout, path)
@@ -659,12 +662,18 @@ class SHMeshController:
         program.uniforms.SetUniformf("shvisBlend", t)
 
     def _set_light_uniforms(self, direct_on: bool) -> None:
-        """The lights' visibility (vertex data) and radiance, and whether they are shown."""
+        """The lights' direct irradiance (vertex data, RGB) and whether it is shown.
+
+        The three direct slots hold ``sum_k E_kc C_kc`` per channel ``c``
+        (:func:`~shvis.bake.light_visibility.light_irradiance`), and the shader's per-slot
+        radiance is ``1 / pi`` on that slot's own channel: however many lights there are,
+        however their colour varies over their texels, three slots carry them.
+        """
         u = self._program.uniforms
-        self._program.upload_visibility(self.visibility())
-        local = self.local_lights()
-        radiance = np.array([light.irradiance / np.pi for light in local], dtype=np.float32)
-        u.SetUniform1fv("shvisLightRadiance", 3 * len(local), radiance.ravel().tolist())
+        direct = light_irradiance(self.local_lights(), self.visibility())
+        self._program.upload_visibility(direct)
+        radiance = np.eye(DIRECT_SLOTS, dtype=np.float32) / np.pi
+        u.SetUniform1fv("shvisLightRadiance", radiance.size, radiance.ravel().tolist())
         u.SetUniformi("shvisDirectOn", int(direct_on))
 
     def _set_env_uniforms(self) -> None:
@@ -716,7 +725,8 @@ class SHMeshController:
             self.error_top = error_scale_top(errors)
             return error_picture(errors, self.error_top)
         lit, state = self.object_light(), self.shown.replace(mode="sh_ao")
-        return reference_picture(self.baked, lit, state, self.has_glass)  # cpu_colors()
+        ringing = self.shown.parsed.kind == "ringing"
+        return reference_picture(self.baked, lit, state, self.has_glass, ringing)
 
     def _show_cpu(self, on: bool) -> None:
         """The CPU actor in the program's place (``on``) or hidden; both follow visibility."""
@@ -762,3 +772,12 @@ def _bent_band_weights(lmax: int) -> np.ndarray:
     zh = clamped_cosine_zh(lmax)
     bands = np.arange(lmax + 1)
     return np.sqrt(4 * np.pi / (2 * bands + 1)) * zh / np.pi
+
+
+#: Vertex slots of the lights' direct term: its R, G and B irradiance.
+DIRECT_SLOTS = 3
+
+
+def _direct_slots(lights: Sequence[DirectionalLight]) -> int:
+    """Direct-term slots a mesh lit by ``lights`` needs: RGB with any light, else none."""
+    return DIRECT_SLOTS if lights else 0

@@ -60,7 +60,8 @@ class SlotLayout:
     """Where each float of a vertex sits in its slot row (offsets in slots).
 
     ``[0, n)`` the transfer T (n = (lmax+1)^2), ``n`` AO, ``n+1 .. n+3`` the bent normal
-    (object frame); from :attr:`first_light` one cosine visibility per extracted light;
+    (object frame); from :attr:`first_light` the lights' direct irradiance, R, G and B
+    (``n_lights`` slots: 3 with any extracted light, else 0);
     from :attr:`second_set`, with ``keyframed``, the upper keyframe's T, AO and bent
     normal; from :attr:`mirror`, with ``mirrors``, the normal (3), f0, the specular weight
     and the transmission. The row is padded with zeros to whole vec4 chunks.
@@ -343,7 +344,7 @@ class SHProgram:
             self._texture.Modified()
 
     def upload_visibility(self, visibility: np.ndarray) -> None:
-        """Write the lights' visibility (N, K) into the vertex data (only when it changed)."""
+        """Write the lights' direct slots (N, n_lights) into the vertex data (when changed)."""
         if self._shown_visibility is not None and np.array_equal(
             visibility, self._shown_visibility
         ):

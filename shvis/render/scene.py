@@ -27,6 +27,7 @@ from shvis.lighting.lights import extract_lights
 from shvis.lighting.local import SphereLight
 from shvis.lighting.reflection import Material
 from shvis.lighting.report import load_environment
+from shvis.lighting.ringing import Ringing, ringing
 from shvis.lighting.tonemap import CameraResponse
 from shvis.mesh import load_mesh
 from shvis.mesh.generate import demo_scene
@@ -96,6 +97,8 @@ class Scene:
     plotter: pv.Plotter
     mesh: SHMeshController
     skybox: Skybox | None
+    #: Where the shown light (SH + extracted lights) rings negative before clamping.
+    ringing: Ringing
 
 
 def build_scene(
@@ -157,7 +160,8 @@ def build_scene(
     if controller.shown.parsed.kind == "error":
         Legend(plotter).show(controller.shown, controller.error_top)
     set_view(plotter, baked, view)
-    return Scene(plotter, controller, sky)
+    shown_sh = light[: (controller.lmax + 1) ** 2]
+    return Scene(plotter, controller, sky, ringing(shown_sh, lights))
 
 
 def set_view(plotter: pv.Plotter, mesh: pv.PolyData, view: str) -> None:
@@ -262,6 +266,8 @@ def render_file(
         )
         if report is not None and scene.mesh.shown.parsed.kind == "error":
             report(error_summary(scene.mesh))
+        if report is not None and scene.ringing.message():
+            report(scene.ringing.message())
         return save_screenshot(scene.plotter, output)
     finally:
         plotter.close()

@@ -19,13 +19,17 @@ with ``L'`` the light in the object's frame, ``s`` the SH scale, ``rho`` the alb
                drawn as vertex colours by plain VTK: the independent check of the GPU path
 ``error``      the ``sh_ao`` model's relative error per vertex against a ray-traced
                reference (:func:`shvis.accuracy.error.relative_error`), on a colour scale
+``ringing``    the ``cpu_reference`` picture with every vertex whose irradiance is negative
+               before clamping (SH ringing, :mod:`shvis.lighting.ringing`) marked in
+               :data:`RINGING_COLOR`
 ============== =========================================================================
 
 Lights taken out of the map (:class:`~shvis.lighting.DirectionalLight`, irradiance
-``E_j``, per-vertex cosine visibility ``C_j`` over the light's disc in the object frame:
-:mod:`shvis.bake.light_visibility`) add their direct term ``s rho sum_j (E_j / pi) C_j`` to
-``sh``, ``sh_ao``, ``bent``, ``cpu_reference`` and ``error`` (never times AO: each light's
-shadow is in ``C_j``); the SH light is then the residual's. Band, coefficient and AO views
+``E_j``, per-vertex cosine visibility ``C_j`` over the light's own texels in the object
+frame: :mod:`shvis.bake.light_visibility`) add their direct term
+``s rho sum_j (E_j / pi) C_j`` to ``sh``, ``sh_ao``, ``bent``, ``cpu_reference``, ``error``
+and ``ringing`` (never times AO: each light's shadow is in ``C_j``); the SH light is then
+the residual's. Band, coefficient and AO views
 show the SH part alone.
 
 Colours then go through the tonemap (:mod:`shvis.lighting.tonemap`): exposure, operator,
@@ -55,6 +59,7 @@ class DisplayKind(StrEnum):
     COEFF = "coeff"
     CPU_REFERENCE = "cpu_reference"
     ERROR = "error"
+    RINGING = "ringing"
 
 
 class TransferKind(StrEnum):
@@ -77,7 +82,9 @@ PLAIN_MODES: tuple[str, ...] = tuple(m for m in DISPLAY_MODES if "<" not in m)
 AUTO = "auto"
 
 #: Modes drawn from CPU colours by plain VTK (the GPU actor hidden).
-CPU_KINDS = (DisplayKind.CPU_REFERENCE.value, DisplayKind.ERROR.value)
+CPU_KINDS = (DisplayKind.CPU_REFERENCE.value, DisplayKind.ERROR.value, DisplayKind.RINGING.value)
+#: The ``ringing`` mode's mark (8-bit sRGB): a colour no tonemapped light takes.
+RINGING_COLOR = (255, 0, 255)
 
 
 @dataclass(frozen=True)
@@ -102,12 +109,12 @@ class ParsedMode:
     @property
     def uses_ao(self) -> bool:
         """Whether ``AO^k`` multiplies the result."""
-        return self.kind in ("sh_ao", "bent", "cpu_reference", "error")
+        return self.kind in ("sh_ao", "bent", "cpu_reference", "error", "ringing")
 
     @property
     def with_lights(self) -> bool:
         """Whether extracted lights add their direct term (module docstring)."""
-        return self.kind in ("sh", "sh_ao", "bent", "cpu_reference", "error")
+        return self.kind in ("sh", "sh_ao", "bent", "cpu_reference", "error", "ringing")
 
 
 def parse_mode(mode: str, lmax: int) -> ParsedMode:

@@ -19,10 +19,10 @@ from shvis.bake.light_visibility import light_irradiance
 from shvis.lighting.environment import Environment
 from shvis.lighting.local import LocalLighting
 from shvis.lighting.reflection import glass_opacity, reflect, schlick
-from shvis.lighting.tonemap import diverging, to_uint8, tonemap
+from shvis.lighting.tonemap import REC709, diverging, to_uint8, tonemap
 from shvis.sh.conventions import check_coeffs, lmax_of
 from shvis.sh.zonal import clamped_cosine_zh, rotate_zonal
-from shvis.shading.display import DisplayState, auto_ao_exponent, coefficient_mask
+from shvis.shading.display import RINGING_COLOR, DisplayState, auto_ao_exponent, coefficient_mask
 
 
 class LmaxWarning(UserWarning):
@@ -164,8 +164,10 @@ def shade_display(
     if k:
         radiance *= ao[:, None] ** k
     if lights and parsed.with_lights:
-        if visibility is None or np.shape(visibility) != (mesh.n_points, len(lights)):
-            raise ValueError(f"visibility must be ({mesh.n_points}, {len(lights)}) for the lights")
+        if visibility is None or np.shape(visibility) != (mesh.n_points, len(lights), 3):
+            raise ValueError(
+                f"visibility must be ({mesh.n_points}, {len(lights)}, 3) for the lights"
+            )
         radiance = radiance + light_irradiance(lights, visibility) / np.pi
     exitant = state.sh_scale * radiance * np.asarray(state.albedo)
     if lit.mirror is not None and not parsed.signed:
@@ -218,6 +220,26 @@ def model_irradiance(
     """Irradiance (N, 3) of the ``sh_ao`` model: ``pi x`` its radiance at albedo 1, scale 1."""
     plain = state.replace(mode="sh_ao", albedo=(1.0, 1.0, 1.0), sh_scale=1.0)
     return np.pi * shade_display(mesh, light, plain)
+
+
+def negative_vertices(
+    mesh: pv.PolyData, light: np.ndarray | ObjectLight, state: DisplayState
+) -> np.ndarray:
+    """Boolean (N,): where the ``sh_ao`` model's irradiance luminance is negative unclamped.
+
+    The SH part rings below zero on the side facing away from a bright source
+    (:mod:`shvis.lighting.ringing`); the display clamps it to black.
+    """
+    return model_irradiance(mesh, light, state) @ REC709 < 0
+
+
+def ringing_colors(
+    mesh: pv.PolyData, light: np.ndarray | ObjectLight, state: DisplayState
+) -> np.ndarray:
+    """The ``ringing`` view (N, 3) uint8: the ``sh_ao`` colours, negative vertices marked."""
+    colors = display_colors(mesh, light, state.replace(mode="sh_ao"))
+    colors[negative_vertices(mesh, light, state)] = RINGING_COLOR
+    return colors
 
 
 def display_colors(

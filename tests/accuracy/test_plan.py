@@ -49,7 +49,7 @@ def test_under_a_sun_the_plan_takes_the_light_out_and_its_prediction_holds(scene
 def test_without_a_sun_nothing_is_extracted_and_pure_sh_is_chosen(scene):
     env = S.gradient().to_environment(256)
     result = plan(scene, env, tol=0.05, sample=64, rays=(64,), lmaxes=(1, 2))
-    assert not result.split.lights and result.candidate.lights == 0 and result.met
+    assert not result.found and result.candidate.lights == 0 and result.met
 
 
 def test_an_unreachable_tol_says_so_and_gives_the_most_accurate(scene):

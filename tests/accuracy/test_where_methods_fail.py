@@ -120,5 +120,5 @@ def test_a_broad_glow_stays_in_the_sh_and_the_sh_is_enough():
 
     env = (S.gradient() + S.cap((0.4, 0.8, 0.45), 25.0, 8.0)).to_environment(512)
     result = plan(G.demo_scene(8000), env, 0.02, sample=128, reference_rays=2048)
-    assert not result.split.lights
+    assert not result.found
     assert result.met and result.candidate.lights == 0

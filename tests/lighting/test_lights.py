@@ -65,7 +65,7 @@ def test_flux_is_kept_exactly():
     np.testing.assert_allclose(kept + sum(l.irradiance for l in split.lights), total, rtol=1e-6)
 
 
-def test_two_suns_sorted_by_flux_and_max_lights_keeps_the_rest_in_the_residual():
+def test_two_suns_sorted_by_flux_and_the_last_light_holds_the_rest():
     sky = (
         S.constant(SKY) + S.cap(unit((1, 1, 0)), 2.0, 5000.0) + S.cap(unit((-1, 1, 1)), 2.0, 800.0)
     )
@@ -74,8 +74,14 @@ def test_two_suns_sorted_by_flux_and_max_lights_keeps_the_rest_in_the_residual()
     assert len(both.lights) == 2
     assert angle_deg(both.lights[0].direction, (1, 1, 0)) < TEXEL_DEG
     assert angle_deg(both.lights[1].direction, (-1, 1, 1)) < TEXEL_DEG
-    one = extract_lights(env, max_lights=1)
-    assert len(one.lights) == 1 and one.residual.data.max() > 500  # the weaker sun stays
+    one = extract_lights(env, max_lights=1)  # one light: both suns' texels
+    assert len(one.lights) == 1
+    np.testing.assert_allclose(
+        one.lights[0].irradiance, both.lights[0].irradiance + both.lights[1].irradiance, rtol=1e-9
+    )
+    np.testing.assert_allclose(one.residual.data, SKY, atol=1e-6)
+    none = extract_lights(env, max_lights=0)
+    assert none.lights == () and none.residual.data.max() > 4000  # every sun stays
 
 
 def test_lights_turn_with_the_environment():
@@ -145,3 +151,78 @@ def test_median_cut_keeps_the_flux_and_finds_a_lone_sun():
     normals = np.array([[0, 1, 0], [1, 0, 0], [0, 0, -1], [0, -1, 0]], float)
     e = sum(l.irradiance_at(normals) for l in flat)[:, 0]
     np.testing.assert_allclose(e, np.pi, rtol=0.03)
+
+
+def test_a_broad_light_is_its_texels_not_its_centre():
+    """A 36-degree plateau (a courtyard's sky): unshadowed irradiance is the sum over its
+    own texels (brute force), at every normal -- the centre direction alone is far off."""
+    env = (S.constant(0.0) + S.cap(unit((0.2, 1.0, 0.1)), 36.0, (3.0, 4.0, 6.0))).to_environment(
+        256
+    )
+    (light,) = extract_lights(env).lights
+    rng = np.random.default_rng(3)
+    normals = rng.normal(size=(400, 3))
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    truth = irradiance_reference(env, normals)  # every texel of the map
+    got = light.irradiance_at(normals)
+    assert np.abs(got - truth).max() < 1e-3 * truth.max()
+    point = np.maximum(normals @ light.direction, 0)[:, None] * light.irradiance
+    assert np.abs(point - truth).max() > 0.1 * truth.max()  # one direction is not the light
+
+
+def test_shadow_rays_follow_the_light_s_flux_and_weigh_its_colours():
+    """Two caps carrying 3:1 of the luminance flux get 3:1 of the rays; each ray's channel
+    weights average to 1 over the rays (an unbiased per-channel estimate)."""
+    env = (
+        S.constant(0.0)
+        + S.cap(unit((1, 1, 0)), 3.0, (300.0, 300.0, 300.0))
+        + S.cap(unit((-1, 1, 0)), 3.0, (100.0, 100.0, 100.0))
+    ).to_environment(512)
+    (light,) = extract_lights(env, max_lights=1).lights
+    dirs, ratios = light.shadow_rays(400)
+    assert (dirs @ unit((1, 1, 0)) > 0.99).mean() == pytest.approx(0.75, abs=0.01)
+    np.testing.assert_allclose(ratios.mean(axis=0), 1.0, atol=0.01)
+
+
+def test_ray_count_follows_the_spread_not_the_region():
+    """A sun inside a wide faint glow spreads little: few rays; a plateau as wide: many."""
+    from shvis.lighting.lights import BASE_SHADOW_RAYS, shadow_ray_count
+
+    sun_in_glow = (
+        S.constant(0.01) + S.cap(unit((0, 1, 0)), 0.5, 4.0e5) + S.cap(unit((0, 1, 0)), 20.0, 0.6)
+    )
+    plateau = S.constant(0.01) + S.cap(unit((0, 1, 0)), 20.0, 50.0)
+    sun = extract_lights(sun_in_glow.to_environment(512), max_lights=1).lights[0]
+    wide = extract_lights(plateau.to_environment(512)).lights[0]
+    assert np.degrees(sun.spread) < 3 < 15 < np.degrees(wide.spread)
+    assert shadow_ray_count(sun) == BASE_SHADOW_RAYS < shadow_ray_count(wide)
+
+
+def test_a_concentrated_sun_is_split_from_its_glow():
+    """Core and glow: the disc becomes the first light, the aureole a second; a plateau
+    of even brightness stays one light."""
+    sky = (
+        S.constant(0.1)
+        + S.cap(unit((0.3, 0.9, 0.2)), 0.6, 2.0e5)
+        + S.cap(unit((0.3, 0.9, 0.2)), 8.0, 40.0)
+    )
+    split = extract_lights(sky.to_environment(1024))
+    assert len(split.lights) == 2
+    core, glow = split.lights
+    assert np.degrees(core.radius) < 1.0 < 6.0 < np.degrees(glow.radius)
+    plateau = (S.constant(0.1) + S.cap(unit((0.3, 0.9, 0.2)), 8.0, 40.0)).to_environment(1024)
+    assert len(extract_lights(plateau).lights) == 1
+
+
+def test_a_delta_sun_rings_on_the_closed_form_share_of_directions():
+    """Irradiance of a point sun at lmax 2: 1/4 + c/2 + (5/16) P2(c) < 0 for c in the roots
+    of 15 c^2 + 16 c + 3, i.e. (c2 - c1) / 2 = 29.06 % of the sphere."""
+    from shvis.lighting.ringing import ringing
+
+    env = (S.constant(0.0) + S.cap(unit((0.3, 0.8, 0.5)), 0.5, 1.0e5)).to_environment(1024)
+    c1, c2 = (-16 - np.sqrt(76)) / 30, (-16 + np.sqrt(76)) / 30
+    found = ringing(env.project(2))
+    assert found.fraction == pytest.approx((c2 - c1) / 2, abs=0.005)
+    assert found.message().startswith("29.") and "try --lights 1 or lmax 4" in found.message()
+    split = extract_lights(env)
+    assert ringing(split.residual_sh(2), split.lights).message() is None  # the sun is a light

@@ -83,9 +83,12 @@ class AccuracyPanel(PlotPanel):
         lights = len(shown)
         model = f"{lights} light(s) + SH" if lights else "pure SH"
         noise = float(reference.stderr.mean() / max(reference.irradiance.mean(), 1e-300))
+        rings = self.model.ringing()
+        self.stats["ringing"] = 0.0 if rings is None else rings.fraction
         self.summary.setText(
             f"{entry.name}: {model} lmax {self.model.lmax}: mean {mean:.2%}, p99 {p99:.2%} "
-            f"against a {reference.rays}-ray reference (noise {noise:.2%}, taken out)"
+            f"against a {reference.rays}-ray reference (noise {noise:.2%}, taken out); "
+            f"irradiance negative on {self.stats['ringing']:.1%} of directions"
         )
         self.canvas.draw_idle()
 
