@@ -493,7 +493,86 @@ def _hybrid(d: dict, rel: str) -> list[str]:
         ["shadowed transfer", "bake", "pure SH: mean / p99", "1 light + residual SH: mean / p99"],
         rows,
     )
-    return out + _charts(rel, ["hybrid_error.png"])
+    out += _hybrid_real_maps(d["real_maps"]) + _hybrid_shadowed(d["shadowed"])
+    return out + _charts(rel, ["hybrid_error.png", "hybrid_real_maps.png"])
+
+
+def _hybrid_real_maps(d: dict) -> list[str]:
+    out = [
+        "",
+        f"**Real maps.** {len(d['maps'])} public HDR maps (`shvis.bench.maps`), unshadowed "
+        f"irradiance of {d['normals']} random normals against the sum over every texel, "
+        "`|ΔE| / mean E` in luminance; the hybrid is `extract_lights` with its defaults "
+        "(each light its own texels) plus the de-rung residual's SH, as displayed.",
+        "",
+    ]
+    lmaxes = sorted(d["summary"], key=int)
+    rows = [
+        [
+            "mean over the maps",
+            *(
+                f"{pct(d['summary'][l]['pure_sh']['mean'])} / "
+                f"{pct(d['summary'][l]['hybrid']['mean'])}"
+                for l in lmaxes
+            ),
+        ],
+        [
+            "worst map",
+            *(
+                f"{pct(d['summary'][l]['pure_sh']['worst'])} / "
+                f"{pct(d['summary'][l]['hybrid']['worst'])}"
+                for l in lmaxes
+            ),
+        ],
+        [
+            "hybrid worse than pure SH by at most",
+            *(f"{d['summary'][l]['hybrid_worse_by_most'] * 100:+.2f} points" for l in lmaxes),
+        ],
+    ]
+    out += table(["", *(f"lmax {l}: pure SH / hybrid" for l in lmaxes)], rows)
+    out += ["", "<details><summary>per map</summary>", ""]
+    out += table(
+        ["map", "lights", *(f"lmax {l}: pure SH / hybrid" for l in lmaxes)],
+        [
+            [
+                m["map"],
+                str(m["lights"]),
+                *(f"{pct(m['pure_sh'][l])} / {pct(m['hybrid'][l])}" for l in lmaxes),
+            ]
+            for m in d["maps"]
+        ],
+    )
+    return [*out, "", "</details>"]
+
+
+def _hybrid_shadowed(d: dict) -> list[str]:
+    out = [
+        "",
+        f"**Shadowed, texel-sampled.** The demo scene ({d['mesh_vertices']:,} vertices, "
+        f"{d['vertices_sampled']} sampled, shadowed transfer at lmax {d['lmax']}) against "
+        f"the SH-free reference ({d['reference_rays']} rays, its noise taken out): a sun "
+        "of 0.5° in a glow of growing width, then a real sunny map.",
+        "",
+    ]
+    rows = [
+        [
+            f"{sig(r['glow_deg'])}° glow" if r["glow_deg"] else "no glow",
+            f"{r['lights']} ({', '.join(map(str, r['shadow_rays']))} rays)",
+            pct(r["pure_sh"]),
+            pct(r["hybrid"]),
+        ]
+        for r in d["glow"]
+    ]
+    m = d["real_map"]
+    rows.append(
+        [
+            f"`{m['map']}`",
+            f"{m['lights']} ({', '.join(map(str, m['shadow_rays']))} rays)",
+            pct(m["pure_sh"]),
+            pct(m["hybrid"]),
+        ]
+    )
+    return out + table(["map", "lights (shadow rays)", "pure SH", "hybrid"], rows)
 
 
 def _model(row: dict) -> str:

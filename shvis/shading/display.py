@@ -13,7 +13,7 @@ with ``L'`` the light in the object's frame, ``s`` the SH scale, ``rho`` the alb
                normal ``b``, ``T_u(b)_lm = (1/pi) sqrt(4 pi/(2l+1)) z_l Y_lm(b)``; ``"auto"``
                k is 1 (bent normals with AO, Landis 2002)
 ``ao``         ``AO`` as grey (no light, no tonemap operator: AO 1 shows as display 1)
-``band:<l>``   ``s rho`` times band l of ``T . L'`` (no AO; negative values clip to 0)
+``band:<l>``   ``s rho`` times band l of ``T . L'`` (no AO; signed: the diverging map)
 ``coeff:<i>``  ``s rho T_i L'_i`` (no AO)
 ``cpu_reference`` the ``sh_ao`` colours computed on the CPU (numpy + Python tonemap),
                drawn as vertex colours by plain VTK: the independent check of the GPU path
