@@ -67,3 +67,26 @@ def test_auto_applies_the_cheapest_model_within_tol(window, qtbot):
     assert (window.model.max_lights > 0) == (expected.lights > 0)
     baked = settings_of(window.model.selected_mesh().baked)
     assert (baked.rays, baked.scheme) == (expected.rays, expected.scheme)
+
+
+def test_the_status_bar_says_where_the_light_rings_and_the_mode_marks_it(window, qtbot):
+    """A point sun at lmax 2 rings on 29.06 % of directions (closed form); with the sun
+    taken out as a light nothing rings; the ringing mode swaps in the CPU picture."""
+    from shvis.lighting import synthetic as S
+    from shvis.shading.display import RINGING_COLOR
+
+    model = window.model
+    model.set_environment((S.constant(0.0) + S.cap((0.3, 0.8, 0.5), 0.5, 1e5)).to_environment(256))
+    model.set_lmax(2)
+    window.update_status()
+    text = window.status_label.text()
+    assert "of directions ring negative at lmax 2: try --lights 1 or lmax 4" in text
+    assert abs(float(text.split("| ")[-1].split(" %")[0]) - 29.06) < 1.0
+    model.set_display(mode="ringing")
+    ctrl = window.view.meshes[0]
+    colours = ctrl._cpu_picture()
+    assert (colours == RINGING_COLOR).all(axis=1).any()
+    model.set_display(mode="sh_ao")
+    model.set_max_lights(1)
+    window.update_status()
+    assert "ring negative" not in window.status_label.text()
