@@ -96,6 +96,7 @@ def run_workbench(
         scratch = tempfile.mkdtemp(prefix="shvis-settings-")
         settings = QSettings(str(Path(scratch) / "workbench.ini"), QSettings.IniFormat)
     window = MainWindow(model, settings=settings, batch=screenshot is not None)
+    sys.excepthook = window.unexpected_error  # PyQt5 would abort on a slot's exception
     window.set_import_options(**(import_options or {}))
     window.show()
     if response is not None and not window.open_response(response):

@@ -9,8 +9,10 @@ cache folder, never next to the user's files.
 from __future__ import annotations
 
 import sys
+import traceback
 import warnings
 from pathlib import Path
+from types import TracebackType
 
 import pyvista as pv
 from PyQt5.QtCore import QSettings, Qt, QTimer
@@ -123,6 +125,7 @@ class MainWindow(QMainWindow):
             self.addDockWidget(area, dock)
             docks[area].append(dock)
             self.panels[cls.title] = panel
+            panel.failed.connect(self.report_failure)
         self.panels[AccuracyPanel.title].trace_button.clicked.connect(
             lambda _=False: self.jobs.trace_reference()
         )
@@ -316,6 +319,29 @@ class MainWindow(QMainWindow):
             print(f"shvis: {title}: {message}", file=sys.stderr)
             return
         QMessageBox.critical(self, title, message)
+
+    def report_failure(self, message: str) -> None:
+        """A part of the window (a panel's redraw) failed: logged, kept, no dialog.
+
+        A redraw comes again with the next model event, so a dialog would come with each.
+        """
+        self.errors.append(message)
+        self.log.add("error", message)
+        self.statusBar().showMessage(message, 10000)
+        if self.batch:
+            print(f"shvis: {message}", file=sys.stderr)
+
+    def unexpected_error(self, kind: type, exc: BaseException, trace: TracebackType) -> None:
+        """``sys.excepthook`` while the window runs: a dialog and the log, not an abort.
+
+        PyQt5 aborts the process on an exception left in a slot (a model observer, a
+        button's handler) unless a hook is installed. The model's changes undo themselves
+        when an observer fails, so the window goes on with the scene it had.
+        """
+        where = traceback.extract_tb(trace)[-1] if trace is not None else None
+        at = f" ({Path(where.filename).name}:{where.lineno})" if where is not None else ""
+        self.log.add("error", "".join(traceback.format_exception(kind, exc, trace)).rstrip())
+        self.show_error("Unexpected error", f"{kind.__name__}: {exc}{at}")
 
     def warn(self, message: str) -> None:
         """A warning for the log dock and, for ten seconds, the status bar."""

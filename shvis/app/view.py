@@ -202,17 +202,20 @@ class SceneView:
 
     def on_lamp(self) -> None:
         """Light every mesh with the model's lamps and draw each as a glowing sphere."""
-        for index, ctrl in enumerate(self.meshes):
+        if len(self.meshes) != len(self.model.meshes):
+            self.on_meshes()
+        for ctrl in self.meshes:
             ctrl.set_lamps(self.model.lamps, self.model.lamp_strength, render=False)
-            if self.model.reference(index) is None:  # traced without these lamps: stale
-                ctrl.clear_reference(render=False)
+        # the references follow the lamps: stale ones go, one traced with these lamps (none
+        # after an Add, the old one again once they are off) comes back; mirrors and
+        # neighbours see the lamps where they now are
+        self._push()
         for actor in self._lamp_actors:
             self.plotter.remove_actor(actor, render=False)
         exposure = self.model.display.exposure
         self._lamp_actors = [
             add_lamp_actor(self.plotter, lamp, exposure) for lamp in self.model.lamps
         ]
-        self._update_neighbours()  # mirrors show the lamps where they now are
         self.plotter.render()
 
     @property

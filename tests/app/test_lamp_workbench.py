@@ -103,3 +103,78 @@ def test_the_dock_adds_a_window_drawn_as_its_rectangle(window):
     assert isinstance(bigger, RectLight) and np.linalg.norm(bigger.u) == pytest.approx(0.5)
     np.testing.assert_allclose(bigger.normal, lamp.normal)
     assert "window 1 x 1" in panel.list.item(0).text()
+
+
+def test_a_reference_traced_without_lamps_holds_again_when_the_lamps_go_off(window, qtbot):
+    """Trace reference, Add a lamp, untick *lamps on*: the panel charts the reference again.
+
+    The view dropped the reference from the mesh when the lamp came and never gave it back
+    when the lamp went, though the model's reference held again: the Accuracy panel's
+    redraw raised ``the error view needs a reference`` and the process died.
+    """
+    panel = window.panels["Accuracy"]
+    errors = len(window.errors)
+    panel.trace_button.click()
+    with qtbot.waitSignal(window.jobs.tracing.succeeded, timeout=120_000):
+        pass
+    window.flush_panels()
+    traced, _ = panel.stats["shown"]
+    window.lamp_panel.add_button.click()
+    window.flush_panels()
+    assert panel.stats == {}  # stale with the lamp: the panel says so
+    window.lamp_panel.on.setChecked(False)
+    window.flush_panels()
+    assert window.model.reference(0) is not None
+    assert panel.stats["shown"][0] == pytest.approx(traced)
+    assert len(window.errors) == errors
+
+
+def test_every_panel_survives_every_state_the_model_reaches(window, qtbot):
+    """Reference traced, error view, lamp added and off, lmax lowered, map turned (the
+    reference dropped), the mesh removed: every panel redraws without a failure."""
+    model = window.model
+    errors = len(window.errors)
+
+    def redraw_all() -> None:
+        for panel in window.panels.values():
+            panel.schedule_refresh()
+        window.flush_panels()
+        assert window.errors[errors:] == []
+        assert not any(panel.failure.isVisible() for panel in window.panels.values())
+
+    window.panels["Accuracy"].trace_button.click()
+    with qtbot.waitSignal(window.jobs.tracing.succeeded, timeout=120_000):
+        pass
+    model.set_display(mode="error")
+    redraw_all()
+    window.lamp_panel.add_button.click()
+    redraw_all()
+    window.lamp_panel.on.setChecked(False)
+    assert window.view.meshes[0].mode == "error"  # the reference holds again
+    redraw_all()
+    model.set_lmax(1)
+    redraw_all()
+    window.light_controls.yaw.setValue(30)
+    assert model.reference(0) is None
+    redraw_all()
+    model.remove_mesh(0)
+    redraw_all()
+
+
+def test_a_panel_that_fails_to_redraw_says_so_and_the_window_logs_it(window, monkeypatch):
+    panel = window.panels["Accuracy"]
+
+    def broken() -> None:
+        raise ValueError("a bug in a redraw")
+
+    errors = len(window.errors)
+    monkeypatch.setattr(panel, "refresh", broken)
+    panel.schedule_refresh()
+    window.flush_panels()
+    assert window.errors[errors:] == ["Accuracy: ValueError: a bug in a redraw"]
+    assert panel.failure.isVisible() and "a bug in a redraw" in panel.failure.text()
+    assert "a bug in a redraw" in window.log.text.toPlainText()
+    monkeypatch.undo()
+    panel.schedule_refresh()
+    window.flush_panels()
+    assert not panel.failure.isVisible()

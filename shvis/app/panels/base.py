@@ -6,8 +6,8 @@ from collections.abc import Callable
 
 from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg
 from matplotlib.figure import Figure
-from PyQt5.QtCore import QTimer
-from PyQt5.QtWidgets import QVBoxLayout, QWidget
+from PyQt5.QtCore import QTimer, pyqtSignal
+from PyQt5.QtWidgets import QLabel, QVBoxLayout, QWidget
 
 from shvis.app.model import SceneModel
 
@@ -18,10 +18,15 @@ class Panel(QWidget):
     Model events only *schedule* a redraw: a burst of events (dragging the environment
     rotation) costs one redraw after ``REDRAW_DELAY_MS``, and hidden panels (a tab in the
     back) redraw when they are shown, so the 3-D view keeps its frame rate.
+
+    A redraw that raises does not take the window down: the panel shows the reason in
+    place of its plot and :attr:`failed` carries it to the window's log.
     """
 
     title = "panel"
     REDRAW_DELAY_MS = 150
+    #: A redraw raised: ``"<title>: <reason>"`` (the window logs it).
+    failed = pyqtSignal(str)
 
     def __init__(self, model: SceneModel, parent: QWidget | None = None) -> None:
         super().__init__(parent)
@@ -33,6 +38,11 @@ class Panel(QWidget):
         self._timer.timeout.connect(self._redraw)
         self.setLayout(QVBoxLayout())
         self.layout().setContentsMargins(4, 4, 4, 4)
+        self.failure = QLabel("")  # why the last redraw failed; hidden while none did
+        self.failure.setWordWrap(True)
+        self.failure.setStyleSheet("color: #b00000")
+        self.failure.hide()
+        self.layout().addWidget(self.failure)
 
     def listen(self, *signals, slot: Callable[[], None] | None = None) -> None:
         """Schedule :meth:`refresh` (or call ``slot`` at once) when model ``signals`` fire."""
@@ -54,8 +64,17 @@ class Panel(QWidget):
             self._redraw()
 
     def _redraw(self) -> None:
+        """:meth:`refresh`; what it raises is shown on the panel and sent by :attr:`failed`."""
         self._dirty = False
-        self.refresh()
+        try:
+            self.refresh()
+        except Exception as exc:  # any bug in a redraw: shown, never fatal
+            reason = f"{type(exc).__name__}: {exc}"
+            self.failure.setText(f"this panel could not be drawn: {reason}")
+            self.failure.show()
+            self.failed.emit(f"{self.title}: {reason}")
+            return
+        self.failure.hide()
 
     def showEvent(self, event) -> None:
         """Catch up on redraws missed while hidden."""
