@@ -29,6 +29,7 @@ from vtkmodules.util.numpy_support import vtk_to_numpy
 from shvis.mesh.normals import MeshReport, diagnose, vertex_normals
 from shvis.mesh.orient import ORIENT_MODES, to_y_up
 from shvis.mesh.orient import orient as orient_shells
+from shvis.mesh.truncation import check_vrml_text
 from shvis.mesh.vrml import read_text, read_vrml
 from shvis.mesh.vtk_readers import read_mesh_file
 
@@ -51,7 +52,9 @@ def load_mesh(
     many); ``up="z"`` brings Z-up data into the Y-up world.
 
     Raises ``FileNotFoundError`` or ``ValueError`` naming the file for missing, unknown,
-    unreadable, empty (no faces), or non-finite input. Problems that do not stop a bake
+    unreadable, cut short (``file cut short: N of M bytes``, see
+    :mod:`shvis.mesh.truncation`), empty (no faces), or non-finite input. Problems that
+    do not stop a bake
     (degenerate triangles, zero or flipped normals, non-manifold edges) are counted in
     ``mesh.field_data["report"]`` and in a :class:`MeshWarning`. What the warning says is
     also kept, line by line, in :func:`warnings_of` -- with ``warn=False`` only there (a
@@ -91,7 +94,8 @@ def _read_vrml(path: Path) -> tuple[pv.DataSet, str | None]:
 
     Returns the geometry and, when shvis' reader took the file, the warning to give.
     """
-    read_text(path)  # empty, VRML 1.0 or no header: say so before starting anything
+    # empty, VRML 1.0, no header or cut short: say so before starting anything
+    check_vrml_text(path, read_text(path))
     try:
         return _import_with_vtk(path), None
     except _NothingImported as exc:

@@ -4,7 +4,9 @@
 prints nothing, and raises a ``ValueError`` naming the file and the first useful line.
 
 Checks VTK does not make (or words badly) come first: an empty file, a PLY without its
-``ply`` magic word, a binary STL whose size disagrees with its triangle count.
+``ply`` magic word, a binary STL whose size disagrees with its triangle count, a file cut
+short (:mod:`shvis.mesh.truncation`: VTK's PLY reader segfaults on a binary one, other
+readers return part of the mesh without a word).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pyvista as pv
 
+from shvis.mesh.truncation import check_complete
 from shvis.vtk_messages import captured_vtk_messages, useful_lines
 
 FORMAT_NAMES = {".ply": "PLY", ".obj": "OBJ", ".stl": "STL", ".vtk": "VTK", ".vtp": "VTP"}
@@ -49,11 +52,13 @@ def read_mesh_file(path: Path) -> pv.DataSet:
     """Read a PLY, OBJ, STL, VTK or VTP file with VTK, printing nothing.
 
     Raises ``ValueError`` naming ``path`` and what is wrong (empty file, not this format,
-    the reader's own message) instead of letting VTK print to stderr.
+    ``file cut short: N of M bytes``, the reader's own message) instead of letting VTK
+    print to stderr (or crash).
     """
     suffix = path.suffix.lower()
     kind = FORMAT_NAMES.get(suffix, suffix)
     check_header(path, suffix)
+    check_complete(path, path.read_bytes())
     reader = _reader_for(suffix)
     reader.SetFileName(str(path))
     with captured_vtk_messages() as messages:
@@ -83,9 +88,15 @@ def check_header(path: Path, suffix: str) -> None:
         raise ValueError(f"{path}: not a PLY file (it does not start with 'ply')")
     if suffix == ".stl" and not head.lstrip().lower().startswith(b"solid") and len(head) >= 84:
         triangles = int(np.frombuffer(head[80:84], "<u4")[0])
-        if size != 84 + 50 * triangles:
+        need = 84 + 50 * triangles
+        if size < need:
             raise ValueError(
                 f"{path}: not an ASCII STL (no 'solid' line) and a truncated or corrupt "
-                f"binary STL: its header promises {triangles} triangles "
-                f"({84 + 50 * triangles} bytes), the file has {size}"
+                f"binary STL, file cut short: {size} of {need} bytes ({triangles} triangles "
+                "promised)"
+            )
+        if size != need:
+            raise ValueError(
+                f"{path}: not an ASCII STL (no 'solid' line) and a corrupt binary STL: its "
+                f"header promises {triangles} triangles ({need} bytes), the file has {size}"
             )
