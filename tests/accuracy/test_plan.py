@@ -75,3 +75,32 @@ def test_the_cli_prints_the_choice(tmp_path):
         text=True,
     )
     assert bad.returncode == 2 and "fraction in (0, 1)" in bad.stderr
+
+
+def test_the_plan_weighs_every_light_count_and_predicts_what_the_display_shows(scene):
+    """0, 1, ... k lights are candidates, each what ``--lights k`` shows; the chosen
+    model's predicted error is the error of the display's own model (the CPU picture the
+    shader is held to: the display's shadow rays, the same residual) on the subsample."""
+    from shvis.accuracy.error import relative_error
+    from shvis.bake.light_visibility import LightShadows
+    from shvis.lighting.lights import extract_lights
+    from shvis.shading.display import DisplayState
+    from shvis.shading.shade import ObjectLight, model_irradiance
+
+    sky = S.sun_sky() + S.cap((-0.5, 0.7, 0.2), 4.0, (60.0, 50.0, 40.0))  # two lights
+    env = sky.to_environment(512)
+    result = plan(scene, env, tol=0.5, sample=64, rays=(64,), lmaxes=(2,), schemes=("fibonacci",))
+    counts = sorted({e.candidate.lights for e in result.evaluations})
+    assert counts == list(range(result.found + 1)) and result.found >= 2
+    baked = bake(scene, 2, "shadowed", 64, seed=0, scheme="fibonacci")
+    for evaluation in result.evaluations:
+        k = evaluation.candidate.lights
+        split = extract_lights(env, max_lights=k) if k else None
+        lights = split.lights if split else ()
+        sh = split.residual_sh(2) if split else env.project(2)
+        visibility = LightShadows(baked).visibility(lights) if lights else None
+        lit = ObjectLight(sh, lights, visibility)
+        shown = model_irradiance(baked, lit, DisplayState(lmax=2, ao_exponent=0.0))
+        ids = result.reference.vertices
+        measured = relative_error(shown[ids], result.reference).mean()
+        assert measured == pytest.approx(evaluation.mean_error, rel=1e-6, abs=1e-9), k

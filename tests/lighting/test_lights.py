@@ -226,3 +226,8 @@ def test_a_delta_sun_rings_on_the_closed_form_share_of_directions():
     assert found.message().startswith("29.") and "try --lights 1 or lmax 4" in found.message()
     split = extract_lights(env)
     assert ringing(split.residual_sh(2), split.lights).message() is None  # the sun is a light
+    # the lights' own irradiance counts: one facing the ringing band lifts it above zero
+    from shvis.lighting.lights import DirectionalLight
+
+    lift = DirectionalLight.disc(-unit((0.3, 0.8, 0.5)), 0.0, env.project(0)[0] * 40)
+    assert ringing(env.project(2), [lift]).fraction < found.fraction / 2
