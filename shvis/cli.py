@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, TextIO
 
 from shvis.bake.settings import MODES as BAKE_MODES
-from shvis.bake.settings import SCHEMES, BakeMode, Scheme
+from shvis.bake.settings import ESTIMATORS, SCHEMES, BakeMode, Estimator, Scheme
 from shvis.bench import SUITES
 from shvis.lighting.environment import KINDS as ENVIRONMENT_KINDS
 from shvis.lighting.environment import EnvironmentKind
@@ -320,6 +320,17 @@ def _env_convert(args: argparse.Namespace) -> None:
     )
 
 
+def _add_estimator_option(parser: argparse.ArgumentParser) -> None:
+    """``--estimator``: how a traced bake's rays become transfer, AO and bent normals."""
+    parser.add_argument(
+        "--estimator",
+        choices=ESTIMATORS,
+        default=Estimator.COMPLEMENT.value,
+        help="complement: the closed form less what the blocked rays remove (an unblocked "
+        "vertex exact, less noise); plain: the sums over the free rays (default: %(default)s)",
+    )
+
+
 # ------------------------------------------------------------------ shvis bake
 def _add_bake(subparsers: argparse._SubParsersAction) -> None:
     """``shvis bake``: bake one mesh to a ``.vtp``."""
@@ -343,6 +354,7 @@ def _add_bake(subparsers: argparse._SubParsersAction) -> None:
         default=Scheme.FIBONACCI.value,
         help="ray pattern (default: fibonacci)",
     )
+    _add_estimator_option(bake)
     bake.add_argument("--seed", type=int, default=0)
     bake.add_argument("--threads", type=int, default=None, help="default: all cores")
     bake.add_argument(
@@ -396,6 +408,7 @@ def _bake(args: argparse.Namespace) -> None:
                 rays=args.rays,
                 seed=args.seed,
                 scheme=args.scheme,
+                estimator=args.estimator,
                 threads=args.threads,
                 progress=progress,
                 client=client,
@@ -637,6 +650,7 @@ def _add_render(subparsers: argparse._SubParsersAction) -> None:
         default=Scheme.FIBONACCI.value,
         help="ray pattern (default: fibonacci)",
     )
+    _add_estimator_option(render)
     _add_rotate_env_option(render)
     render.add_argument("--exposure", type=float, default=0.0, help="stops (EV)")
     render.add_argument(
@@ -721,6 +735,7 @@ def _render(args: argparse.Namespace) -> None:
             rays=args.rays,
             bake_mode=args.bake_mode,
             scheme=args.scheme,
+            estimator=args.estimator,
             rotate_env=args.rotate_env,
             exposure=args.exposure,
             operator=args.operator,

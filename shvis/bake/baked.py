@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass, fields
 import numpy as np
 import pyvista as pv
 
-from shvis.bake.settings import BakeMode, BakeSettings
+from shvis.bake.settings import BakeMode, BakeSettings, Estimator, Scheme
 from shvis.sh.conventions import lmax_of
 
 _TRANSFER = "sh_transfer"
@@ -33,6 +33,9 @@ _BENT = "bent_normal"
 _PART = "part_id"
 _PREFIX = "bake_"
 _SOURCE_HASH = "bake_source_hash"
+#: What a bake written before a setting was stored used: the stratified pattern, the
+#: plain estimator.
+_BEFORE_STORED = {"scheme": Scheme.STRATIFIED.value, "estimator": Estimator.PLAIN.value}
 
 
 def mesh_hash(mesh: pv.PolyData) -> str:
@@ -190,8 +193,8 @@ def settings_of(mesh: pv.PolyData) -> BakeSettings | None:
     for f in fields(BakeSettings):
         key = f"{_PREFIX}{f.name}"
         if key not in fd:
-            if f.name == "scheme":  # bakes written before the scheme was stored
-                values[f.name] = "stratified"
+            if f.name in _BEFORE_STORED:  # bakes written before the field was stored
+                values[f.name] = _BEFORE_STORED[f.name]
                 continue
             return None
         try:

@@ -29,7 +29,8 @@ def cache_path(name: str, key: str, settings: BakeSettings) -> Path:
     """The cache file of a bake of mesh ``name`` (``key``: a hash naming its source)."""
     s = settings
     return cache_dir() / (
-        f"{name}-{key[:16]}-l{s.lmax}-{s.mode.replace('+', '_')}-{s.scheme}-{s.rays}-s{s.seed}.vtp"
+        f"{name}-{key[:16]}-l{s.lmax}-{s.mode.replace('+', '_')}-{s.scheme}-{s.rays}-s{s.seed}"
+        f"-{s.estimator}.vtp"
     )
 
 

@@ -1,4 +1,5 @@
-"""What determines a bake: :class:`BakeSettings`, the mode and scheme vocabularies, the limits.
+"""What determines a bake: :class:`BakeSettings`, the mode, scheme and estimator vocabularies,
+the limits.
 
 The enums here (and their value tuples) are the one list of each kind: the CLI's
 ``choices``, the GUI's combo
@@ -11,6 +12,14 @@ Bake modes (see :mod:`shvis.bake.transfer` for the estimators):
                       unshadowed SH modulated by AO at display time, ``AO^1``).
 ``"shadowed"``        visibility inside T (and AO, bent normals) from one ray pass.
 ``"interreflected"``  the shadowed pass plus diffuse bounces (Sloan et al. 2002).
+
+Estimators of a traced bake (see :mod:`shvis.bake.traced`):
+
+``"complement"``  the closed-form unshadowed result minus the plain estimate of what the
+                  blocked rays remove (the visibility's complement as a control variate):
+                  an unblocked vertex is exactly its closed form.
+``"plain"``       the visibility-weighted ray sums (bakes written before the estimator was
+                  stored are plain).
 """
 
 from __future__ import annotations
@@ -40,6 +49,13 @@ class Scheme(StrEnum):
     FIBONACCI = "fibonacci"
 
 
+class Estimator(StrEnum):
+    """How a traced bake turns its rays' visibility into transfer, AO and bent normals."""
+
+    COMPLEMENT = "complement"
+    PLAIN = "plain"
+
+
 MODES: tuple[str, ...] = tuple(m.value for m in BakeMode)
 TRACED_MODES: tuple[str, ...] = (
     BakeMode.UNSHADOWED_AO.value,
@@ -47,6 +63,7 @@ TRACED_MODES: tuple[str, ...] = (
     BakeMode.INTERREFLECTED.value,
 )
 SCHEMES: tuple[str, ...] = tuple(s.value for s in Scheme)
+ESTIMATORS: tuple[str, ...] = tuple(e.value for e in Estimator)
 
 #: Largest transfer a bake may write: ``vertices x (lmax+1)^2`` float32 values.
 MAX_TRANSFER_BYTES = 2 << 30
@@ -64,7 +81,10 @@ class BakeSettings:
     ``rays`` is the exact number of rays per vertex; ``scheme`` the pattern turned about
     each normal -- spherical Fibonacci by default: lower error than stratified at every ray
     count for the same cost (``shvis bench bake``, ``bake_speed_accuracy.png``);
-    ``offset`` is in units of the bounding-box diagonal.
+    ``offset`` is in units of the bounding-box diagonal; ``estimator`` how the rays'
+    visibility becomes the result (:class:`Estimator`) -- the complement by default: the
+    same rays, an exact unblocked vertex and less noise where a few rays are blocked
+    (``shvis bench bake``, ``bake_estimators.png``).
     """
 
     lmax: int = 4
@@ -75,6 +95,7 @@ class BakeSettings:
     offset: float = 1e-4
     bounces: int = 1
     albedo: float = 0.8
+    estimator: str = "complement"
 
     @property
     def traced(self) -> bool:
@@ -91,6 +112,10 @@ class BakeSettings:
             raise ValueError(f"mode must be one of {', '.join(MODES)}, got {self.mode!r}")
         if self.scheme not in SCHEMES:
             raise ValueError(f"scheme must be one of {', '.join(SCHEMES)}, got {self.scheme!r}")
+        if self.estimator not in ESTIMATORS:
+            raise ValueError(
+                f"estimator must be one of {', '.join(ESTIMATORS)}, got {self.estimator!r}"
+            )
         if self.traced and not 1 <= self.rays <= 1 << 20:
             raise ValueError(f"rays must be in [1, 1048576], got {self.rays}")
         if not 0 < self.offset < 0.1:

@@ -2,10 +2,23 @@
 
 Both drivers call it -- :func:`shvis.bake.transfer.bake` (this process) and
 :mod:`shvis.bake.distributed` (Dask workers, a vertex range each) -- and it imports
-neither. Estimators (``docs/conventions.md``; cosine-distributed rays, density cos/pi):
-``T_i = (1/N) sum_k V_k Y_i(w_k)``, ``AO = (1/N) sum_k V_k``, bent ~ ``sum_k V_k w_k``;
-interreflection adds ``(albedo / N) sum_hits T^b(hit)`` per bounce. Results are float32:
-transfer (V, (lmax+1)^2), AO (V,), bent normals (V, 3).
+neither. Rays are cosine-distributed (density cos/pi, ``docs/conventions.md``); with
+``V_k`` the visibility of ray ``w_k`` of ``N`` and ``n`` the vertex normal, the estimators
+(``settings.estimator``) are
+
+``"plain"``       ``T_i = (1/N) sum_k V_k Y_i(w_k)``, ``AO = (1/N) sum_k V_k``,
+                  bent ~ ``sum_k V_k w_k``;
+``"complement"``  the visibility's complement ``1 - V`` as a control variate: the exact
+                  unshadowed result minus the plain estimate of what the blocked rays
+                  remove, ``T_i = T_i^closed(n) - (1/N) sum_k (1 - V_k) Y_i(w_k)``,
+                  ``AO = 1 - (1/N) sum_k (1 - V_k)``, bent ~
+                  ``(2/3) n - (1/N) sum_k (1 - V_k) w_k`` (see :func:`_complement`).
+
+The complement is unbiased wherever the plain one is (it estimates the blocked part
+exactly so), an unblocked vertex is exactly its closed form, and its AO equals the
+plain AO (the cosine pattern integrates 1 exactly). Interreflection adds
+``(albedo / N) sum_hits T^b(hit)`` per bounce to the direct transfer of either estimator.
+Results are float32: transfer (V, (lmax+1)^2), AO (V,), bent normals (V, 3).
 """
 
 from __future__ import annotations
@@ -24,7 +37,7 @@ from threadpoolctl import threadpool_limits
 from shvis.bake.bake_arrays import BakeArrays
 from shvis.bake.closed_form import unshadowed_transfer
 from shvis.bake.ray_plan import RayPlan, hemisphere_scene
-from shvis.bake.settings import BakeSettings
+from shvis.bake.settings import BakeSettings, Estimator
 from shvis.mesh.rays import RayScene
 from shvis.sh import n_coeffs
 from shvis.sh.basis import eval_basis
@@ -106,8 +119,8 @@ def trace_transfer(
     want_hits = settings.mode == "interreflected"
     want_basis = settings.mode != "unshadowed+ao"
 
-    # the basis once, on the local pattern, then a column of ones (the count of free rays:
-    # AO) and the pattern itself (for bent normals)
+    # the basis once, on the local pattern, then a column of ones (the count of rays: AO)
+    # and the pattern itself (for bent normals)
     pattern = plan.pattern.astype(np.float64)
     columns = [np.ones((n_rays, 1)), pattern]
     if want_basis:
@@ -115,13 +128,14 @@ def trace_transfer(
     # float64 although the transfer is stored in float32: a float32 product rounds
     # differently with the chunk size (BLAS blocking), and a bake must not depend on it
     local_table = np.ascontiguousarray(np.concatenate(columns, axis=1))  # (R, n + 4)
-    # the sums of a vertex that no ray of which is blocked (most of a mesh's vertices)
-    unblocked = np.ones(n_rays) @ local_table
+    complement = settings.estimator == Estimator.COMPLEMENT
+    # plain: the sums of a vertex that no ray of which is blocked (most of a mesh's vertices)
+    unblocked = None if complement else np.ones(n_rays) @ local_table
 
     def work(start: int) -> tuple[int, _Chunk]:
         idx = plan.indices(start)
-        alpha, beta, gamma = plan.angles(idx)
-        frames = zyz_matrices(alpha, beta, gamma)  # R_v, once: rays, bent normals
+        angles = plan.angles(idx)
+        frames = zyz_matrices(*angles)  # R_v, once: rays, bent normals
         start_at, dirs = plan.turned(idx, frames)
         n = normals[idx]
         flat = dirs.reshape(-1, 3)
@@ -145,15 +159,12 @@ def trace_transfer(
         else:
             blocked = scene.occluded(origins, flat)
         blocked = blocked.reshape(len(idx), n_rays)
-        # (C, n + 4): sums in the local frame; only vertices with a blocked ray need the product
-        local = np.repeat(unblocked[None, :], len(idx), axis=0)
-        shadowed = np.flatnonzero(blocked.any(axis=1))
-        local[shadowed] = (~blocked[shadowed]).astype(np.float64) @ local_table
-        ao = local[:, -4] / n_rays  # the column of ones: the count of free rays
-        bent = np.einsum("cij,cj->ci", frames, local[:, -3:])
-        transfer = None
-        if want_basis:  # float32 as stored: half the memory of a 2M-vertex bake's parts
-            transfer = (rotate_zyz(local[:, :-4], alpha, beta, gamma) / n_rays).astype(np.float32)
+        if complement:
+            transfer, ao, bent = _complement(
+                blocked, local_table, n, frames, angles, settings.lmax, want_basis
+            )
+        else:
+            transfer, ao, bent = _plain(blocked, local_table, unblocked, frames, angles, want_basis)
         norm = np.linalg.norm(bent, axis=1)
         bent = np.where(norm[:, None] > 1e-12, bent / np.maximum(norm, 1e-300)[:, None], n)
         dead = np.linalg.norm(n, axis=1) < 0.5
@@ -188,8 +199,88 @@ def trace_transfer(
     return out.transfer, out.ao, out.bent
 
 
+Angles = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def _plain(
+    blocked: np.ndarray,
+    local_table: np.ndarray,
+    unblocked: np.ndarray,
+    frames: np.ndarray,
+    angles: Angles,
+    want_basis: bool,
+) -> tuple[np.ndarray | None, np.ndarray, np.ndarray]:
+    """The plain estimates of a chunk: the sums over its free rays.
+
+    ``blocked`` (C, N) bool; ``local_table`` (N, n + 4) float64: each pattern ray's basis
+    (if ``want_basis``), 1 and its direction, in the local frame; ``unblocked`` the table's
+    column sums (a vertex without a blocked ray); ``frames`` (C, 3, 3) and ``angles`` (ZYZ,
+    (C,) each) the vertices' frames ``R_v``. Returns transfer (C, n) float32 or None, AO
+    (C,) float64 and the unnormalised bent normals ``sum_k V_k w_k`` (C, 3), world frame.
+    """
+    n_rays = blocked.shape[1]
+    # (C, n + 4): sums in the local frame; only vertices with a blocked ray need the product
+    local = np.repeat(unblocked[None, :], len(blocked), axis=0)
+    shadowed = np.flatnonzero(blocked.any(axis=1))
+    local[shadowed] = (~blocked[shadowed]).astype(np.float64) @ local_table
+    ao = local[:, -4] / n_rays  # the column of ones: the count of free rays
+    bent = np.einsum("cij,cj->ci", frames, local[:, -3:])
+    transfer = None
+    if want_basis:  # float32 as stored: half the memory of a 2M-vertex bake's parts
+        transfer = (rotate_zyz(local[:, :-4], *angles) / n_rays).astype(np.float32)
+    return transfer, ao, bent
+
+
+def _complement(
+    blocked: np.ndarray,
+    local_table: np.ndarray,
+    normals: np.ndarray,
+    frames: np.ndarray,
+    angles: Angles,
+    lmax: int,
+    want_basis: bool,
+) -> tuple[np.ndarray | None, np.ndarray, np.ndarray]:
+    """The complement estimates of a chunk: the closed form less the blocked rays' sums.
+
+    Arguments as :func:`_plain`'s, with the chunk's ``normals`` (C, 3) float64 (unit, or
+    zero at dead vertices). With ``N`` rays of density ``cos / pi`` about ``n``:
+
+    * transfer ``T_closed(n) - (1/N) sum_blocked Y(w_k)``, ``T_closed`` from
+      :func:`~shvis.bake.closed_form.unshadowed_transfer` (float64, 0 at a zero normal);
+    * AO ``1 - (1/N) sum_blocked 1``;
+    * bent normal ``(2/3) n - (1/N) sum_blocked w_k`` (returned times ``N``, as the plain
+      sum's scale): the unoccluded cosine-weighted mean direction is exact,
+      ``(1/pi) int_H max(0, n . w) w dw = n (1/pi) int_0^{2 pi} int_0^{pi/2} cos^2 t sin t
+      dt dphi = n (1/pi) (2 pi / 3) = (2/3) n``, per unit weight (AO = 1).
+
+    Only vertices with a blocked ray take the product and the band rotation; the others
+    are their closed form exactly. Returns transfer (C, n) float32 or None, AO (C,) and
+    bent (C, 3) float64.
+    """
+    n_rays = blocked.shape[1]
+    shadowed = np.flatnonzero(blocked.any(axis=1))
+    removed = blocked[shadowed].astype(np.float64) @ local_table  # (S, n + 4), local frame
+    ao = np.ones(len(blocked))
+    ao[shadowed] -= removed[:, -4] / n_rays
+    bent = (2.0 / 3.0 * n_rays) * normals
+    bent[shadowed] -= np.einsum("cij,cj->ci", frames[shadowed], removed[:, -3:])
+    transfer = None
+    if want_basis:
+        closed = unshadowed_transfer(normals, lmax)[0]
+        turn = (a[shadowed] for a in angles)
+        closed[shadowed] -= rotate_zyz(removed[:, :-4], *turn) / n_rays
+        transfer = closed.astype(np.float32)
+    return transfer, ao, bent
+
+
 def _bounce(direct, faces, src, prim, u, v, n_rays, settings):
-    """Add ``bounces`` diffuse interreflections from the stored front-face hits."""
+    """Add ``bounces`` diffuse interreflections from the stored front-face hits.
+
+    ``T^{b+1} = T^0 + (albedo / N) sum_hits T^b(hit)``, ``T^0`` = ``direct``, the
+    estimator's own direct transfer: the gathered term is a sum over blocked rays already
+    (the plain estimate of what they bring back), so with the complement the whole is
+    ``T_closed - (1/N) sum_blocked (Y(w_k) - albedo [front] T^b(hit_k))``.
+    """
     tri = faces[prim]
     w = np.stack([1.0 - u - v, u, v], axis=1)
     current = direct

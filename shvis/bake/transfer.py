@@ -25,7 +25,11 @@ Modes:
                   the pattern: ``T(v) = D(R_v) t(v)`` with ``t(v) = (1/N) sum_k V_k Y(d_k)``
                   -- one (vertices x N) . (N x n) product per chunk, then each vertex's
                   band rotation (:func:`shvis.sh.batch_rotation.rotate_zyz`). Exact: it
-                  equals the sum over the turned rays to rounding (tested).
+                  equals the sum over the turned rays to rounding (tested). That is the
+                  ``"plain"`` estimator; the default ``"complement"`` one (``estimator``,
+                  :mod:`shvis.bake.traced`) takes the closed form above and subtracts
+                  the plain estimate of what the blocked rays remove -- the same rays, an
+                  unblocked vertex exact.
 ``"interreflected"`` the shadowed pass with first-hit queries; every occluded ray that hits
                   the front of a face brings the transfer of the hit point (barycentric
                   mix of its triangle's vertices) times ``albedo`` (Sloan et al. 2002):
@@ -63,6 +67,7 @@ def bake(
     offset: float = 1e-4,
     bounces: int = 1,
     albedo: float = 0.8,
+    estimator: str = "complement",
     threads: int | None = None,
     progress: ProgressFn | None = None,
     cancel: CancelFn | None = None,
@@ -75,7 +80,7 @@ def bake(
     ----------
     mesh : pyvista.PolyData
         Triangles with point ``Normals`` (as :func:`shvis.mesh.load_mesh` returns).
-    lmax, mode, rays, seed, scheme, offset, bounces, albedo
+    lmax, mode, rays, seed, scheme, offset, bounces, albedo, estimator
         See :class:`BakeSettings` and the module docstring.
     threads : int, optional
         Worker threads tracing vertex chunks (default: :func:`shvis.bake.traced.default_threads`).
@@ -99,7 +104,7 @@ def bake(
     pyvista.PolyData in the layout of :class:`~shvis.bake.baked.BakedMesh`: transfer
     (N, (lmax+1)^2), AO (N,) and bent normals (N, 3), float32, and the settings.
     """
-    settings = BakeSettings(lmax, mode, rays, seed, scheme, offset, bounces, albedo)
+    settings = BakeSettings(lmax, mode, rays, seed, scheme, offset, bounces, albedo, estimator)
     settings.validate(mesh.n_points)
     if "Normals" not in mesh.point_data:
         raise ValueError("mesh has no point 'Normals': load it with shvis.mesh.load_mesh")

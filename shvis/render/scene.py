@@ -197,6 +197,7 @@ def render_file(
     rays: int = 256,
     bake_mode: str = "shadowed",
     scheme: str = "fibonacci",
+    estimator: str = "complement",
     rotate_env=(0.0, 0.0, 0.0),
     exposure: float = 0.0,
     operator: str = "reinhard",
@@ -217,6 +218,8 @@ def render_file(
 ) -> Path:
     """The whole ``shvis render`` job; returns the PNG written.
 
+    ``rays``, ``bake_mode``, ``scheme``, ``estimator``: the bake's
+    (:class:`~shvis.bake.settings.BakeSettings`, ``mode`` there) when ``mesh`` is not baked.
     ``max_lights``, ``reference_rays``, ``lamps``, ``lamp_strength``, ``mirror``: see
     :func:`build_scene`; ``report`` (a callable
     taking one line) hears the ``error`` mode's mean and p99 error.
@@ -235,7 +238,9 @@ def render_file(
     plotter = offscreen_plotter(size)
     try:
         limits = gl_limits(plotter)
-        settings = BakeSettings(lmax=lmax, mode=bake_mode, rays=rays, scheme=scheme)
+        settings = BakeSettings(
+            lmax=lmax, mode=bake_mode, rays=rays, scheme=scheme, estimator=estimator
+        )
         baked = baked_mesh(
             mesh,
             settings,
