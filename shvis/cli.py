@@ -13,8 +13,8 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, TextIO
 
-from shvis.bake.settings import MODES as BAKE_MODES
 from shvis.bake.settings import ESTIMATORS, SCHEMES, BakeMode, Estimator, Scheme
+from shvis.bake.settings import MODES as BAKE_MODES
 from shvis.bench import SUITES
 from shvis.lighting.environment import KINDS as ENVIRONMENT_KINDS
 from shvis.lighting.environment import EnvironmentKind
@@ -547,10 +547,7 @@ def _plan(args: argparse.Namespace) -> int:
             )
         )
     else:
-        print(
-            f"{args.mesh}: {mesh.n_points} vertices; {env.source}: "
-            f"{result.found} light(s) found"
-        )
+        print(f"{args.mesh}: {mesh.n_points} vertices; {env.source}: {result.found} light(s) found")
         print(("chosen: " if result.met else "no candidate meets tol; best: ") + result.summary())
         best = {}
         for e in result.evaluations:

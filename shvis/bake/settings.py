@@ -1,5 +1,4 @@
-"""What determines a bake: :class:`BakeSettings`, the mode, scheme and estimator vocabularies,
-the limits.
+"""What determines a bake: :class:`BakeSettings`, its vocabularies (enums) and its limits.
 
 The enums here (and their value tuples) are the one list of each kind: the CLI's
 ``choices``, the GUI's combo

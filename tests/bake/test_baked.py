@@ -2,8 +2,9 @@
 
 Oracles: a ``.vtp`` written by the code before the layout had a type (main at 250c00b, a
 291-vertex blob baked shadowed at lmax 2, 32 rays, seed 4) and a fresh bake of the same
-mesh with the same settings, which must match it bit for bit (the bake is deterministic
-per vertex id and seed); the grep below reads the package's own source.
+mesh with the same settings -- the plain estimator, the only one then -- which must match
+it bit for bit (the bake is deterministic per vertex id and seed); the grep below reads the
+package's own source.
 """
 
 import re
@@ -23,17 +24,21 @@ PACKAGE = Path(shvis.__file__).parent
 OWNERS = {PACKAGE / "bake" / "baked.py", PACKAGE / "bake" / "cache.py"}
 #: The keys, as they would appear in source: a quoted name or an f-string prefix.
 RAW_KEY = re.compile(
-    r"""["'](sh_transfer|bent_normal|bake_(lmax|mode|rays|seed|scheme|offset|bounces|albedo|source_hash))["']"""
+    r"""["'](sh_transfer|bent_normal|bake_(lmax|mode|rays|seed|scheme|offset|bounces|albedo|estimator|source_hash))["']"""
     r"""|f["']bake_\{|\[["']ao["']\]"""
 )
 
 
 def test_a_file_written_before_the_type_existed_loads_and_equals_a_fresh_bake():
     old = BakedMesh.from_polydata(load_baked(OLD_FILE))
-    assert old.settings == BakeSettings(lmax=2, mode="shadowed", rays=32, seed=4)
+    # no bake_estimator in the file: the plain estimator, the only one when it was written
+    assert "estimator" not in old.stored_settings
+    assert old.settings == BakeSettings(lmax=2, mode="shadowed", rays=32, seed=4, estimator="plain")
     assert old.transfer.shape == (291, 9) and old.ao.shape == (291,)
     assert old.bent_normal.shape == (291, 3)
-    again = BakedMesh.from_polydata(bake(G.blob(300, seed=3), 2, "shadowed", 32, seed=4))
+    again = BakedMesh.from_polydata(
+        bake(G.blob(300, seed=3), 2, "shadowed", 32, seed=4, estimator="plain")
+    )
     assert old.source_hash == again.source_hash
     np.testing.assert_array_equal(old.transfer, again.transfer)
     np.testing.assert_array_equal(old.ao, again.ao)

@@ -8,6 +8,8 @@ import pytest
 
 from shvis.bake import BakeSettings, bake, bake_cached, load_baked, save_baked
 from shvis.bake.baked import settings_of
+from shvis.bake.cache import cache_path
+from shvis.bake.settings import ESTIMATORS
 from shvis.mesh import generate as G
 from shvis.sh import n_coeffs
 from shvis.shading.shade import LmaxWarning, shade
@@ -35,10 +37,21 @@ def test_cache_reuse_and_invalidation(small, tmp_path):
     np.testing.assert_array_equal(again["sh_transfer"], first["sh_transfer"])
     _, reused = bake_cached(small, path, lmax=2, rays=32)  # other settings
     assert not reused
+    plain, reused = bake_cached(small, path, lmax=2, rays=32, estimator="plain")
+    assert not reused and settings_of(plain).estimator == "plain"
+    _, reused = bake_cached(small, path, lmax=2, rays=32, estimator="plain")
+    assert reused
     changed = small.copy()
     changed.points[0] += 0.01  # a changed mesh
     _, reused = bake_cached(changed, path, lmax=2, rays=32)
     assert not reused
+
+
+def test_the_cache_names_the_estimator():
+    """Bakes differing only in the estimator get cache files of their own."""
+    for estimator in ESTIMATORS:
+        path = cache_path("m", "0" * 64, BakeSettings(estimator=estimator))
+        assert path.name.endswith(f"-{estimator}.vtp")
 
 
 def test_interrupted_bake_leaves_nothing(small, tmp_path):
