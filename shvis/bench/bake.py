@@ -1,7 +1,9 @@
 """``shvis bench bake``: bake speed against bare Embree, scaling, and error vs rays.
 
-Writes ``bake.json``, ``bake_rays_per_second.png``, ``bake_scaling.png`` and
-``bake_speed_accuracy.png``. Meshes are generated cavity blobs (nothing downloaded).
+Writes ``bake.json``, ``bake_rays_per_second.png``, ``bake_scaling.png``,
+``bake_speed_accuracy.png`` and ``bake_estimators.png`` (the complement and plain
+estimators, error against rays and seconds). Meshes are generated cavity blobs and the demo
+scene (nothing downloaded).
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import numpy as np
 from shvis.bake import bake
 from shvis.bake.baked import BakedMesh
 from shvis.bake.ray_plan import RayPlan, hemisphere_scene
-from shvis.bake.settings import BakeSettings
+from shvis.bake.settings import ESTIMATORS, SCHEMES, BakeSettings
 from shvis.bake.traced import default_threads
 from shvis.bench.common import (
     loglog_slope,
@@ -207,7 +209,7 @@ def bench_scaling(quick: bool) -> dict:
 
 
 def bench_accuracy(quick: bool) -> dict:
-    """Transfer and AO error vs rays per vertex, against a 16384-ray bake."""
+    """Transfer and AO error vs rays per vertex, against a 16384-ray bake (default estimator)."""
     mesh = G.blob(2_000 if quick else 5_000, seed=2)
     ref = bake(mesh, lmax=4, mode="shadowed", rays=16384, seed=99)
     t_ref = np.asarray(BakedMesh.from_polydata(ref).transfer, float)
@@ -230,7 +232,134 @@ def bench_accuracy(quick: bool) -> dict:
                 }
             )
         out[scheme] = rows
-    return {"vertices": mesh.n_points, "reference_rays": 16384, "schemes": out}
+    return {
+        "vertices": mesh.n_points,
+        "reference_rays": 16384,
+        "estimator": BakeSettings().estimator,
+        "schemes": out,
+    }
+
+
+def _estimator_meshes(quick: bool) -> dict:
+    """The estimators' meshes: the demo scene and a scanned-like object.
+
+    The demo is a blob on its ground (contact shadows: most rays blocked there); no scanned
+    mesh ships, so the scanned-like one is a cavity blob, dents all over it.
+    """
+    return {
+        "demo": G.demo_scene(3_000 if quick else 20_000),
+        "blob": G.blob(2_000 if quick else 10_000, seed=7, cavities=12),
+    }
+
+
+def _errors(baked, ref: dict[str, np.ndarray]) -> dict[str, float]:
+    """RMS transfer and AO error, and the mean bent-normal angle (degrees) against ``ref``."""
+    b = BakedMesh.from_polydata(baked)
+    live = np.linalg.norm(ref["bent"], axis=1) > 0.5
+    cos = np.einsum("ij,ij->i", np.asarray(b.bent_normal, float)[live], ref["bent"][live])
+    return {
+        "transfer_rms": float(np.sqrt(np.mean((b.transfer - ref["transfer"]) ** 2))),
+        "ao_rms": float(np.sqrt(np.mean((b.ao - ref["ao"]) ** 2))),
+        "bent_mean_degrees": float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))).mean()),
+    }
+
+
+def _plain_seconds_at(plain: list[dict], error: float) -> float | None:
+    """Seconds the plain estimator needs for a transfer RMS ``error``.
+
+    Log-log interpolation along its (seconds, error) rows; None beyond its rays (or where
+    its error does not fall with every step).
+    """
+    e = np.log([row["transfer_rms"] for row in plain])
+    t = np.log([row["seconds"] for row in plain])
+    if not np.all(np.diff(e) < 0) or not e[-1] <= np.log(error) <= e[0]:
+        return None
+    return float(np.exp(np.interp(np.log(error), e[::-1], t[::-1])))
+
+
+def _estimator_rows(
+    mesh, ref: dict[str, np.ndarray], scheme: str, rays_list: list[int], repeat: int
+) -> dict[str, list[dict]]:
+    """Per estimator, a row per rays: best seconds of ``repeat`` and :func:`_errors`.
+
+    lmax 4, shadowed, seed 1: both estimators trace the very same rays; they alternate, so a
+    slow spell of a shared machine hits both.
+    """
+    rows: dict[str, list[dict]] = {e: [] for e in ESTIMATORS}
+    for rays in rays_list:
+        seconds: dict[str, list[float]] = {e: [] for e in ESTIMATORS}
+        baked = {}
+        for _ in range(repeat):
+            for estimator in ESTIMATORS:
+                start = time.perf_counter()
+                baked[estimator] = bake(
+                    mesh, 4, "shadowed", rays, 1, scheme=scheme, estimator=estimator
+                )
+                seconds[estimator].append(time.perf_counter() - start)
+        for estimator in ESTIMATORS:
+            rows[estimator].append(
+                {"rays": rays, "seconds": min(seconds[estimator])} | _errors(baked[estimator], ref)
+            )
+    return rows
+
+
+def _compared(rows: dict[str, list[dict]], rays_list: list[int]) -> dict:
+    """Complement over plain at equal rays, and the speed-up at equal transfer error."""
+    c, p = rows["complement"], rows["plain"]
+    speedup = [_plain_seconds_at(p, row["transfer_rms"]) for row in c]
+    return {
+        "rays": rays_list,
+        "transfer_rms_ratio": [
+            a["transfer_rms"] / b["transfer_rms"] for a, b in zip(c, p, strict=True)
+        ],
+        "bent_degrees_ratio": [
+            a["bent_mean_degrees"] / b["bent_mean_degrees"] for a, b in zip(c, p, strict=True)
+        ],
+        "seconds_ratio": [a["seconds"] / b["seconds"] for a, b in zip(c, p, strict=True)],
+        "equal_accuracy_speedup": [
+            None if t is None else t / row["seconds"] for t, row in zip(speedup, c, strict=True)
+        ],
+    }
+
+
+def bench_estimators(quick: bool) -> dict:
+    """Both estimators (:class:`~shvis.bake.settings.Estimator`), both schemes, two meshes.
+
+    :func:`_estimator_rows` per (mesh, scheme); errors against a plain Fibonacci bake of
+    ``reference_rays`` (seed 99), whose own noise floors the errors at the most rays. Keys:
+    ``meshes[name]`` holds ``vertices`` and ``schemes[scheme][estimator]`` (rows of
+    ``rays``, ``seconds``, ``transfer_rms``, ``ao_rms``, ``bent_mean_degrees``);
+    ``summary[name][scheme]`` (:func:`_compared`) the complement / plain ratios at equal
+    rays (``transfer_rms_ratio``, ``bent_degrees_ratio``, ``seconds_ratio``) and
+    ``equal_accuracy_speedup``: per complement row, the plain's seconds to the same
+    transfer RMS (:func:`_plain_seconds_at`) over the complement's (None beyond the plain's
+    rays).
+    """
+    rays_list = [16, 64, 256, 1024] + ([] if quick else [4096])
+    reference_rays, repeat = (4096, 1) if quick else (16384, 3)
+    meshes, summary = {}, {}
+    for name, mesh in _estimator_meshes(quick).items():
+        r = BakedMesh.from_polydata(
+            bake(mesh, lmax=4, mode="shadowed", rays=reference_rays, seed=99, estimator="plain")
+        )
+        ref = {
+            "transfer": np.asarray(r.transfer, float),
+            "ao": np.asarray(r.ao, float),
+            "bent": np.asarray(r.bent_normal, float),
+        }
+        schemes = {
+            scheme: _estimator_rows(mesh, ref, scheme, rays_list, repeat) for scheme in SCHEMES
+        }
+        summary[name] = {scheme: _compared(rows, rays_list) for scheme, rows in schemes.items()}
+        meshes[name] = {"vertices": mesh.n_points, "schemes": schemes}
+    return {
+        "lmax": 4,
+        "seed": 1,
+        "reference_rays": reference_rays,
+        "repeat": repeat,
+        "meshes": meshes,
+        "summary": summary,
+    }
 
 
 def bench_memory() -> dict:
@@ -318,7 +447,38 @@ def _charts(results: dict, out_dir: Path) -> list[Path]:
     for ax in axes:
         ax.legend(fontsize=7)
     paths.append(save_figure(fig, out_dir / "bake_speed_accuracy.png"))
+    paths.append(estimators_chart(results["estimators"], out_dir))
     return paths
+
+
+def estimators_chart(est: dict, out_dir: Path) -> Path:
+    """``bake_estimators.png``: transfer RMS error against rays and against seconds.
+
+    One pair of panels per mesh of :func:`bench_estimators`; colour is the estimator,
+    line style the scheme.
+    """
+    fig, axes = new_figure(2 * len(est["meshes"]), width=4.6)
+    colours = dict(zip(ESTIMATORS, ("C0", "C3"), strict=True))
+    for (name, mesh), (by_rays, by_seconds) in zip(
+        est["meshes"].items(), zip(axes[::2], axes[1::2], strict=True), strict=True
+    ):
+        for scheme, per_estimator in mesh["schemes"].items():
+            style = "o-" if scheme == "fibonacci" else "s--"
+            for estimator, rows in per_estimator.items():
+                label, err = f"{estimator}, {scheme}", [row["transfer_rms"] for row in rows]
+                kw = {"color": colours[estimator], "label": label}
+                by_rays.loglog([row["rays"] for row in rows], err, style, **kw)
+                by_seconds.loglog([row["seconds"] for row in rows], err, style, **kw)
+        title = f"{name}, {mesh['vertices']:,} vertices"
+        by_rays.set(
+            xlabel="rays per vertex",
+            ylabel=f"transfer RMS vs {est['reference_rays']} plain rays",
+            title=title,
+        )
+        by_seconds.set(xlabel="bake seconds (best)", ylabel="transfer RMS", title=title)
+    for ax in axes:
+        ax.legend(fontsize=7)
+    return save_figure(fig, out_dir / "bake_estimators.png")
 
 
 def run(out_dir: Path, quick: bool = False) -> list[Path]:
@@ -328,6 +488,7 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
         "rates": bench_rates(quick),
         "scaling": bench_scaling(quick),
         "accuracy": bench_accuracy(quick),
+        "estimators": bench_estimators(quick),
         "quick": quick,
     }
     if not quick:

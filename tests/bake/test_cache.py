@@ -10,6 +10,7 @@ from shvis.bake import BakeSettings, bake, bake_cached, load_baked, save_baked
 from shvis.bake.baked import settings_of
 from shvis.bake.cache import cache_path
 from shvis.bake.settings import ESTIMATORS
+from shvis.cli import build_parser, main
 from shvis.mesh import generate as G
 from shvis.sh import n_coeffs
 from shvis.shading.shade import LmaxWarning, shade
@@ -184,3 +185,33 @@ def test_cli_bake_with_progress_and_errors(small, tmp_path):
         timeout=300,
     )
     assert res.returncode == 2 and "nope.ply: no such file" in res.stderr
+
+
+def test_cli_estimator_option(small, tmp_path):
+    """``--estimator`` on ``shvis bake`` and ``shvis render``: the enum's values, stored."""
+    parser = build_parser()
+    for command in (["bake", "m.ply"], ["render", "m.ply", "-o", "x.png"]):
+        assert parser.parse_args(command).estimator == "complement"
+        assert parser.parse_args([*command, "--estimator", "plain"]).estimator == "plain"
+        with pytest.raises(SystemExit):
+            parser.parse_args([*command, "--estimator", "clever"])
+    small.save(tmp_path / "blob.vtp")
+    out = tmp_path / "plain.vtp"
+    assert (
+        main(
+            [
+                "bake",
+                str(tmp_path / "blob.vtp"),
+                "-o",
+                str(out),
+                "--rays",
+                "8",
+                "--lmax",
+                "1",
+                "--estimator",
+                "plain",
+            ]
+        )
+        == 0
+    )
+    assert settings_of(load_baked(out)).estimator == "plain"
