@@ -252,14 +252,15 @@ def _estimator_meshes(quick: bool) -> dict:
     }
 
 
-def _errors(baked, ref: dict[str, np.ndarray]) -> dict[str, float]:
+def _errors(baked, ref: BakedMesh) -> dict[str, float]:
     """RMS transfer and AO error, and the mean bent-normal angle (degrees) against ``ref``."""
     b = BakedMesh.from_polydata(baked)
-    live = np.linalg.norm(ref["bent"], axis=1) > 0.5
-    cos = np.einsum("ij,ij->i", np.asarray(b.bent_normal, float)[live], ref["bent"][live])
+    ref_bent = np.asarray(ref.bent_normal, float)
+    live = np.linalg.norm(ref_bent, axis=1) > 0.5
+    cos = np.einsum("ij,ij->i", np.asarray(b.bent_normal, float)[live], ref_bent[live])
     return {
-        "transfer_rms": float(np.sqrt(np.mean((b.transfer - ref["transfer"]) ** 2))),
-        "ao_rms": float(np.sqrt(np.mean((b.ao - ref["ao"]) ** 2))),
+        "transfer_rms": float(np.sqrt(np.mean((b.transfer - ref.transfer.astype(float)) ** 2))),
+        "ao_rms": float(np.sqrt(np.mean((b.ao - ref.ao.astype(float)) ** 2))),
         "bent_mean_degrees": float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))).mean()),
     }
 
@@ -278,7 +279,7 @@ def _plain_seconds_at(plain: list[dict], error: float) -> float | None:
 
 
 def _estimator_rows(
-    mesh, ref: dict[str, np.ndarray], scheme: str, rays_list: list[int], repeat: int
+    mesh, ref: BakedMesh, scheme: str, rays_list: list[int], repeat: int
 ) -> dict[str, list[dict]]:
     """Per estimator, a row per rays: best seconds of ``repeat`` and :func:`_errors`.
 
@@ -339,14 +340,9 @@ def bench_estimators(quick: bool) -> dict:
     reference_rays, repeat = (4096, 1) if quick else (16384, 3)
     meshes, summary = {}, {}
     for name, mesh in _estimator_meshes(quick).items():
-        r = BakedMesh.from_polydata(
+        ref = BakedMesh.from_polydata(
             bake(mesh, lmax=4, mode="shadowed", rays=reference_rays, seed=99, estimator="plain")
         )
-        ref = {
-            "transfer": np.asarray(r.transfer, float),
-            "ao": np.asarray(r.ao, float),
-            "bent": np.asarray(r.bent_normal, float),
-        }
         schemes = {
             scheme: _estimator_rows(mesh, ref, scheme, rays_list, repeat) for scheme in SCHEMES
         }

@@ -127,13 +127,17 @@ def test_threads_and_chunks_do_not_change_the_result(monkeypatch):
 
 
 def test_rotated_local_sums_equal_the_basis_at_every_ray():
-    """T = D(R_v) t_local equals (1/N) sum_k V_k Y(w_k) over the bake's own turned rays."""
+    """T = D(R_v) t_local equals (1/N) sum_k V_k Y(w_k) over the bake's own turned rays.
+
+    Plain; the complement's is the closed form less (1/N) sum_k (1 - V_k) Y(w_k).
+    """
     from shvis.bake.ray_plan import RayPlan, hemisphere_scene
     from shvis.bake.settings import BakeSettings
 
     mesh = G.blob(2000, seed=4)
     for scheme in ("stratified", "fibonacci"):
-        baked = bake(mesh, 6, "shadowed", 128, seed=3, scheme=scheme)
+        baked = bake(mesh, 6, "shadowed", 128, seed=3, scheme=scheme, estimator="plain")
+        complement = bake(mesh, 6, "shadowed", 128, seed=3, scheme=scheme)
         plan = RayPlan.of_mesh(mesh, BakeSettings(6, "shadowed", 128, 3, scheme))
         scene = hemisphere_scene(plan.points, np.asarray(mesh.regular_faces))
         idx, origins, dirs = plan.rays(0)
@@ -149,8 +153,13 @@ def test_rotated_local_sums_equal_the_basis_at_every_ray():
         per_ray = eval_basis(flat, 6) * visible[:, None]
         expected = per_ray.reshape(len(idx), plan.n_rays, -1).mean(axis=1)
         np.testing.assert_allclose(baked["sh_transfer"][idx], expected, atol=2e-7)
-        # every ray is a unit vector of the cosine lobe about its normal
         normals = plan.normals[idx]
+        removed = (eval_basis(flat, 6) * ~visible[:, None]).reshape(len(idx), plan.n_rays, -1)
+        closed = rotate_zonal(clamped_cosine_zh(6), normals) / np.pi
+        np.testing.assert_allclose(
+            complement["sh_transfer"][idx], closed - removed.mean(axis=1), atol=2e-7
+        )
+        # every ray is a unit vector of the cosine lobe about its normal
         assert np.all(np.einsum("crk,ck->cr", dirs, normals) > -1e-6)
         np.testing.assert_allclose(np.linalg.norm(dirs, axis=2), 1.0, atol=1e-6)
 
@@ -242,9 +251,13 @@ def test_mesh_without_normals():
 
 def test_vertex_rays_are_the_bakes_own_rays():
     mesh, v = G.wall_scene()
-    baked = bake(mesh, 2, "shadowed", 256, offset=1e-6, seed=3)
-    dirs, blocked, bent = vertex_rays(baked, v)
-    assert len(dirs) == 256
-    assert np.mean(~blocked) == pytest.approx(float(baked["ao"][v]), abs=1e-6)
-    mean = (dirs[~blocked]).sum(axis=0)
-    np.testing.assert_allclose(mean / np.linalg.norm(mean), bent, atol=1e-5)
+    for estimator in ("plain", "complement"):
+        baked = bake(mesh, 2, "shadowed", 256, offset=1e-6, seed=3, estimator=estimator)
+        dirs, blocked, bent = vertex_rays(baked, v)
+        assert len(dirs) == 256
+        assert np.mean(~blocked) == pytest.approx(float(baked["ao"][v]), abs=1e-6)
+        if estimator == "plain":
+            mean = (dirs[~blocked]).sum(axis=0)
+        else:  # the unoccluded cosine-weighted mean (2/3) n, less the blocked rays' share
+            mean = 2 / 3 * 256 * mesh.point_data["Normals"][v] - dirs[blocked].sum(axis=0)
+        np.testing.assert_allclose(mean / np.linalg.norm(mean), bent, atol=1e-5)
