@@ -14,9 +14,9 @@ neither. Rays are cosine-distributed (density cos/pi, ``docs/conventions.md``); 
                   ``AO = 1 - (1/N) sum_k (1 - V_k)``, bent ~
                   ``(2/3) n - (1/N) sum_k (1 - V_k) w_k`` (see :func:`_complement`).
 
-The complement is unbiased wherever the plain one is (it estimates the blocked part
-exactly so), an unblocked vertex is exactly its closed form, and its AO equals the
-plain AO (the cosine pattern integrates 1 exactly). Interreflection adds
+The complement is unbiased wherever the plain one is (it is the plain estimator, applied
+to the blocked part only), an unblocked vertex is exactly its closed form, and its AO
+equals the plain AO (the cosine pattern integrates 1 exactly). Interreflection adds
 ``(albedo / N) sum_hits T^b(hit)`` per bounce to the direct transfer of either estimator.
 Results are float32: transfer (V, (lmax+1)^2), AO (V,), bent normals (V, 3).
 """
