@@ -81,19 +81,20 @@ def test_the_residual_of_a_hard_horizon_is_de_rung_to_non_negative_irradiance():
 
 
 def test_unextracted_lamps_are_not_blurred_by_the_ringing_rule():
-    """Lamps beyond max_lights ring in radiance, not in irradiance: no window, the
-    residual's SH is its plain projection (windowing radiance would cost accuracy)."""
+    """Lamps left in the map (none taken out) ring in radiance, not in irradiance: no
+    window, the residual's SH is its plain projection (windowing radiance would cost
+    accuracy)."""
     rng = np.random.default_rng(4)
     sky = S.constant(0.01)
     for _ in range(24):
         sky = sky + S.cap(unit(rng.normal(size=3)), 1.0, float(rng.uniform(50, 400)))
-    split = extract_lights(sky.to_environment(1024), max_lights=8)
+    split = extract_lights(sky.to_environment(1024), max_lights=0)
     raw = split.residual.project(8)
     assert reconstruction_minimum(raw) < 0  # the radiance rings
     np.testing.assert_array_equal(split.residual_sh(8), raw)
 
 
-def test_more_lamps_than_lights_keep_the_rest_in_the_residual_with_the_flux():
+def test_more_lamps_than_lights_go_to_the_last_light_with_the_flux():
     rng = np.random.default_rng(3)
     sky = S.constant(0.01)
     for _ in range(24):
@@ -107,18 +108,20 @@ def test_more_lamps_than_lights_keep_the_rest_in_the_residual_with_the_flux():
     total = (env.data.astype(float) * omega).sum(axis=(0, 1))
     kept = (split.residual.data.astype(float) * omega).sum(axis=(0, 1))
     np.testing.assert_allclose(kept + sum(x.irradiance for x in split.lights), total, rtol=1e-6)
-    assert split.residual.data.max() > 40  # the 16 weaker lamps are still in the map
-    taken = sorted(float(x.irradiance.mean()) for x in split.lights)
-    assert taken == sorted(taken)  # sorted by flux, brightest first, is checked elsewhere
+    assert split.residual.data.max() < 0.1  # the 16 weaker lamps are the last light's texels
+    last = split.lights[-1]
+    assert (last.texel_dirs @ last.direction < np.cos(np.radians(5))).mean() > 0.5  # scattered
+    brightest = [float(x.irradiance @ (0.2126, 0.7152, 0.0722)) for x in split.lights[:-1]]
+    assert brightest == sorted(brightest, reverse=True)  # the seven brightest, in order
 
 
 def test_a_broad_glow_stays_in_the_sh_and_the_sh_is_enough():
-    """A 25-degree glow 8x the sky is no sun: nothing is extracted and pure SH meets 2 %
-    (against the SH-free reference). Which lmax wins depends on measured times."""
+    """A 25-degree glow 8x the sky is no sun: it may be offered as a broad light, but pure
+    SH meets 2 % (against the SH-free reference) and, needing no shadow rays, costs less:
+    the plan takes no light."""
     from shvis.accuracy.plan import plan
     from shvis.mesh import generate as G
 
     env = (S.gradient() + S.cap((0.4, 0.8, 0.45), 25.0, 8.0)).to_environment(512)
     result = plan(G.demo_scene(8000), env, 0.02, sample=128, reference_rays=2048)
-    assert not result.found
     assert result.met and result.candidate.lights == 0
