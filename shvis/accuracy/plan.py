@@ -24,7 +24,9 @@ measured per-frame CPU work
 light's direct term). The bake time is the measured Embree scene build plus the mesh's rays
 (and each light's shadow rays) at the seconds per ray measured on the subsample's bakes.
 The cheapest candidate whose mean error is within ``tol`` wins; when none is, the most
-accurate one is returned with ``met=False``.
+accurate one is returned with ``met=False`` (:func:`choose`, which also fixes the order of
+ties: equal cost goes to the simpler model -- fewer lights, then lower lmax, then fewer
+rays -- then to the lower mean error, then to the scheme's name).
 """
 
 from __future__ import annotations
@@ -202,7 +204,8 @@ def plan(
     ``sample`` vertices (seeded, uniformly over the mesh) are baked for every (rays,
     scheme) and compared with a ``reference_rays`` Monte Carlo reference; see the module
     docstring for the error (relative to the subsample's mean irradiance, so fully
-    shadowed vertices count by their absolute error) and the cost.
+    shadowed vertices count by their absolute error) and the cost; :func:`choose` picks
+    among the evaluations (the order of ties is its).
     """
     if not 0 < tol < 1:
         raise ValueError(f"tol must be a fraction in (0, 1), e.g. 0.01, got {tol}")
@@ -274,24 +277,65 @@ def plan(
                     )
     finally:
         scene.close()
-    meeting = [e for e in evaluations if e.mean_error <= tol]
-    chosen = (
-        min(meeting, key=lambda e: (e.cost, e.mean_error))
-        if meeting
-        else min(evaluations, key=lambda e: (e.mean_error, e.cost))
-    )
+    chosen, met = choose(evaluations, tol)
     return Plan(
         mesh,
         env,
         tol,
         splits,
         chosen,
-        bool(meeting),
+        met,
         evaluations,
         reference,
         seconds=time.perf_counter() - start,
         seed=seed,
     )
+
+
+def _simpler(e: Evaluation) -> tuple[int, int, int]:
+    """The order of simplicity: fewer lights, then lower lmax, then fewer rays."""
+    c = e.candidate
+    return c.lights, c.lmax, c.rays
+
+
+def choose(evaluations: Sequence[Evaluation], tol: float) -> tuple[Evaluation, bool]:
+    """The evaluation :func:`plan` picks, and whether it meets ``tol``.
+
+    Parameters
+    ----------
+    evaluations : sequence of Evaluation
+        The candidates weighed (any order: the choice does not depend on it).
+    tol : float
+        The target mean error (a fraction); a candidate meets it when
+        ``mean_error <= tol``.
+
+    Returns
+    -------
+    chosen : Evaluation
+        The cheapest candidate that meets ``tol``; ties of equal cost go to the simpler
+        model (fewer lights, then lower lmax, then fewer rays), then to the lower mean
+        error, then to the scheme's name. When none meets ``tol``: the most accurate
+        (lowest mean error), ties going to the cheaper, then the simpler, then the name.
+    met : bool
+        Whether ``chosen`` meets ``tol``.
+
+    Raises
+    ------
+    ValueError
+        When ``evaluations`` is empty.
+    """
+    if not evaluations:
+        raise ValueError("no candidates to choose from")
+    meeting = [e for e in evaluations if e.mean_error <= tol]
+    if meeting:
+        best = min(
+            meeting, key=lambda e: (e.cost, *_simpler(e), e.mean_error, e.candidate.scheme)
+        )
+        return best, True
+    best = min(
+        evaluations, key=lambda e: (e.mean_error, e.cost, *_simpler(e), e.candidate.scheme)
+    )
+    return best, False
 
 
 #: Rows on which per-vertex work is timed before scaling to the mesh.

@@ -1,12 +1,13 @@
 """``plan``: candidates judged against the SH-free reference; the cheapest that meets tol."""
 
+import itertools
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 
-from shvis.accuracy.plan import plan
+from shvis.accuracy.plan import FRAMES, Candidate, Evaluation, choose, plan
 from shvis.accuracy.reference import reference_irradiance
 from shvis.bake import bake
 from shvis.bake.settings import BakeSettings
@@ -58,6 +59,80 @@ def test_an_unreachable_tol_says_so_and_gives_the_most_accurate(scene):
     assert not result.met
     assert result.chosen.mean_error == min(e.mean_error for e in result.evaluations)
     assert "does NOT meet" in result.summary()
+    assert (result.chosen, result.met) == choose(result.evaluations, 1e-6)  # plan uses it
+
+
+def evaluation(error, cost, lights=0, lmax=2, rays=64, scheme="fibonacci"):
+    """A hand-made evaluation of ``cost`` seconds, all of it bake time."""
+    return Evaluation(Candidate(lights, lmax, rays, scheme), error, 2 * error, cost, 0.0)
+
+
+def chosen_in_every_order(evaluations, tol):
+    """:func:`choose` over every order of ``evaluations``: one answer, returned."""
+    answers = {choose(list(order), tol) for order in itertools.permutations(evaluations)}
+    assert len(answers) == 1, answers
+    return answers.pop()
+
+
+def test_the_cheapest_candidate_that_meets_tol_wins():
+    cheap_but_poor = evaluation(0.05, 1.0)
+    cheapest_meeting = evaluation(0.009, 2.0, lmax=4)
+    exact_but_dear = evaluation(0.001, 30.0, lights=1, rays=1024)
+    on_the_line = evaluation(0.01, 5.0, lmax=6)  # mean_error == tol meets it
+    chosen, met = chosen_in_every_order(
+        [cheap_but_poor, exact_but_dear, cheapest_meeting, on_the_line], 0.01
+    )
+    assert met and chosen is cheapest_meeting
+    chosen, met = choose([cheap_but_poor, exact_but_dear, on_the_line], 0.01)
+    assert met and chosen is on_the_line
+
+
+def test_the_cost_weighs_frame_work_by_the_frames():
+    """Cost = bake seconds + FRAMES x frame seconds: a quick bake that is slow per frame
+    loses to a slower bake that is quick per frame."""
+    quick_bake = Evaluation(Candidate(1, 2, 64, "fibonacci"), 0.005, 0.01, 1.0, 3.0 / FRAMES)
+    quick_frames = Evaluation(Candidate(0, 4, 256, "fibonacci"), 0.008, 0.02, 2.5, 1.0 / FRAMES)
+    assert quick_bake.cost == pytest.approx(4.0) and quick_frames.cost == pytest.approx(3.5)
+    assert choose([quick_bake, quick_frames], 0.01) == (quick_frames, True)
+
+
+def test_equal_costs_go_to_fewer_lights_then_lower_lmax_then_fewer_rays():
+    ladder = [
+        evaluation(0.001, 3.0, lights=1, lmax=1, rays=64),  # more lights: last
+        evaluation(0.002, 3.0, lights=0, lmax=4, rays=64),  # higher lmax
+        evaluation(0.003, 3.0, lights=0, lmax=2, rays=256),  # more rays
+        evaluation(0.004, 3.0, lights=0, lmax=2, rays=128),  # the simplest
+    ]
+    for k in range(len(ladder)):
+        chosen, met = chosen_in_every_order(ladder[k:], 0.01)
+        assert met and chosen is ladder[-1], k
+    # with the simplest gone, the next simplest, and so on up the ladder
+    for k in range(1, len(ladder)):
+        chosen, _ = chosen_in_every_order(ladder[:k], 0.01)
+        assert chosen is ladder[k - 1]
+    # the same model but for the scheme: the lower error, then the scheme's name
+    fib = evaluation(0.004, 3.0, scheme="fibonacci")
+    strat = evaluation(0.003, 3.0, scheme="stratified")
+    assert chosen_in_every_order([fib, strat], 0.01)[0] is strat
+    twin = evaluation(0.004, 3.0, scheme="stratified")
+    assert chosen_in_every_order([fib, twin], 0.01)[0] is fib
+
+
+def test_when_none_meets_tol_the_most_accurate_is_given_with_met_false():
+    candidates = [
+        evaluation(0.08, 1.0),
+        evaluation(0.03, 9.0, lights=2, lmax=8, rays=1024),
+        evaluation(0.05, 2.0, lmax=4),
+    ]
+    chosen, met = chosen_in_every_order(candidates, 0.01)
+    assert not met and chosen is candidates[1]
+    # equally accurate: the cheaper, then the simpler
+    dear, cheap = evaluation(0.03, 9.0, lights=1), evaluation(0.03, 4.0, lights=2)
+    assert chosen_in_every_order([dear, cheap], 0.01) == (cheap, False)
+    simple, busy = evaluation(0.03, 4.0, lights=0), evaluation(0.03, 4.0, lights=1)
+    assert chosen_in_every_order([busy, simple], 0.01) == (simple, False)
+    with pytest.raises(ValueError, match="no candidates"):
+        choose([], 0.01)
 
 
 def test_the_cli_prints_the_choice(tmp_path):
