@@ -88,6 +88,32 @@ def test_error_bars_shrink_as_one_over_root_n_and_the_seed_fixes_the_estimate():
     assert np.any(other.irradiance != small.irradiance)
 
 
+@pytest.mark.parametrize("lamp", [False, True])
+def test_the_reported_standard_error_is_the_spread_over_independent_seeds(lamp):
+    """Absolute calibration: 64 seeds at 122 vertices of a blob with cavities under the sun
+    sky (and a near lamp): per vertex and channel, the RMS over seeds of the reported
+    standard error against the standard deviation of the 64 estimates (the oracle: the
+    estimates' own spread). Their ratio's RMS over vertices is 1 within 10 % (a ratio from
+    64 seeds alone is good to about 9 %; 366 of them average that out)."""
+    from shvis.lighting import synthetic as S
+    from shvis.lighting.local import SphereLight
+
+    mesh = G.blob(2000, seed=1)
+    env = S.sun_sky().to_environment(128)
+    lights = [SphereLight([1.6, 1.2, 0.4], 0.3, [60.0, 50.0, 40.0])] if lamp else []
+    ids = np.arange(0, mesh.n_points, 16)
+    runs = [
+        reference_irradiance(mesh, env, rays=64, seed=seed, vertices=ids, lights=lights)
+        for seed in range(64)
+    ]
+    estimates = np.stack([r.irradiance for r in runs])
+    observed = estimates.std(axis=0, ddof=1)
+    reported = np.sqrt(np.mean(np.stack([r.stderr for r in runs]) ** 2, axis=0))
+    assert observed.min() > 0  # every vertex is noisy: the ratio is defined everywhere
+    ratio = np.sqrt(np.mean((reported / observed) ** 2))
+    assert ratio == pytest.approx(1.0, abs=0.1)
+
+
 def test_with_shadows_it_agrees_with_the_every_texel_sum_on_the_demo_scene():
     """Under the sun sky, cast shadows included: MIS against one Embree ray per texel."""
     from shvis.bench.hybrid import every_texel_irradiance

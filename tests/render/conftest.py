@@ -40,8 +40,33 @@ def shot(plotter):
     return plotter.screenshot()
 
 
-def gpu_matches_cpu(plotter, ctrl, mean_max=1.0, worst_max=4):
-    """The ``sh_ao`` picture and its ``cpu_reference`` picture agree; returns the GPU one."""
+#: GPU against CPU pictures: one grey level at worst. Not zero: the CPU reference rounds each
+#: vertex's colour to 8 bits before VTK interpolates it over the triangle, the shader
+#: interpolates its float colour and rounds once per pixel -- up to half a level apart
+#: before the framebuffer's own rounding, so one level at most (llvmpipe measured 1,
+#: differing pixels about 2-9 % of the picture, mean 0.02-0.06).
+WORST_GREY_LEVELS = 1
+MEAN_GREY_LEVELS = 0.1
+
+
+def gpu_matches_cpu(plotter, ctrl, mean_max=MEAN_GREY_LEVELS, worst_max=WORST_GREY_LEVELS):
+    """The ``sh_ao`` picture and its ``cpu_reference`` picture agree; returns the GPU one.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The offscreen plotter ``ctrl`` draws in.
+    ctrl : SHMeshController
+        The mesh compared; left in ``sh_ao``.
+    mean_max, worst_max : float
+        Bounds on the mean and the largest absolute difference in grey levels (0-255),
+        over every pixel and channel.
+
+    Returns
+    -------
+    numpy.ndarray
+        The GPU picture (H, W, 3) uint8.
+    """
     ctrl.set_display(mode="sh_ao")
     gpu = shot(plotter)
     ctrl.set_display(mode="cpu_reference")

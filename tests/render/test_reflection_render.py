@@ -103,5 +103,7 @@ def test_a_clear_pane_shows_what_is_behind_it_and_gpu_equals_cpu(plotter, mirror
     # F0 = 0, t = 1: facing the eye nothing is reflected and everything passes
     assert np.abs(clear[centre] - backdrop[centre]).max() <= 3
     glass.set_reflections(env, {0: Material(f0=0.04, transmission=0.6)})
-    gpu_matches_cpu(plotter, glass, mean_max=1.5, worst_max=8)  # both blend the same
+    # both blend the same, to two grey levels: the CPU rounds the colour and the opacity to
+    # 8 bits before VTK blends, half a level each (llvmpipe measured 2, on 18 pixels)
+    gpu_matches_cpu(plotter, glass, worst_max=2)
     back.remove()

@@ -20,7 +20,7 @@ from shvis.render.skybox import Skybox
 from shvis.sh.euler import axis_rotation
 from shvis.shading.display import DisplayState
 from shvis.shading.shade import display_colors
-from tests.render.conftest import image_diff, shot
+from tests.render.conftest import MEAN_GREY_LEVELS, WORST_GREY_LEVELS, image_diff, shot
 
 SKY = S.sun_sky()
 
@@ -39,7 +39,7 @@ def test_gpu_equals_cpu_reference(plotter, baked_blobs, lmax, path):
     cpu = shot(plotter)
     mean, worst = image_diff(gpu, cpu)
     assert gpu.mean() > 10  # something is drawn
-    assert mean <= 1.0 and worst <= 4
+    assert mean <= MEAN_GREY_LEVELS and worst <= WORST_GREY_LEVELS, (mean, worst)
 
 
 def gamma_camera(gamma, k=256):
