@@ -328,13 +328,9 @@ def choose(evaluations: Sequence[Evaluation], tol: float) -> tuple[Evaluation, b
         raise ValueError("no candidates to choose from")
     meeting = [e for e in evaluations if e.mean_error <= tol]
     if meeting:
-        best = min(
-            meeting, key=lambda e: (e.cost, *_simpler(e), e.mean_error, e.candidate.scheme)
-        )
+        best = min(meeting, key=lambda e: (e.cost, *_simpler(e), e.mean_error, e.candidate.scheme))
         return best, True
-    best = min(
-        evaluations, key=lambda e: (e.mean_error, e.cost, *_simpler(e), e.candidate.scheme)
-    )
+    best = min(evaluations, key=lambda e: (e.mean_error, e.cost, *_simpler(e), e.candidate.scheme))
     return best, False
 
 

@@ -15,15 +15,11 @@ SKY = np.array([1.0, 2.0, 3.0])
 def test_the_noise_comes_out_in_quadrature_per_channel():
     """Hand numbers: reference 2 everywhere with standard error 0.3; per channel
     ``sqrt(max(0, d^2 - 0.09))`` -- 0.4 for d = 0.5, 0 for d = 0.2 (inside the noise)."""
-    ref = ReferenceIrradiance(
-        np.arange(2), np.full((2, 3), 2.0), np.full((2, 3), 0.3), rays=64
-    )
+    ref = ReferenceIrradiance(np.arange(2), np.full((2, 3), 2.0), np.full((2, 3), 0.3), rays=64)
     estimate = ref.irradiance + np.array([[0.5, 0.2, 0.0], [-0.5, -0.3, 0.3]])
     np.testing.assert_allclose(relative_error(estimate, ref), [0.4 / 3 / 2.0, 0.4 / 3 / 2.0])
     exact = ReferenceIrradiance(ref.vertices, ref.irradiance, np.zeros((2, 3)), rays=64)
-    np.testing.assert_allclose(
-        relative_error(estimate, exact), [0.7 / 3 / 2.0, 1.1 / 3 / 2.0]
-    )
+    np.testing.assert_allclose(relative_error(estimate, exact), [0.7 / 3 / 2.0, 1.1 / 3 / 2.0])
 
 
 def test_a_model_within_tol_only_once_the_reference_noise_is_taken_out():

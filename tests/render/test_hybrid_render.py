@@ -108,6 +108,32 @@ def test_the_hybrid_model_on_an_open_plane_is_the_closed_form():
     shadows.close()
 
 
+@pytest.mark.parametrize("path", ["attributes", "texture"])
+def test_the_gpu_direct_term_on_an_open_plane_is_the_closed_form(plotter, path):
+    """The picture's pixels against ``rho (pi L + E_s cos theta) / pi`` (sky L, a sun of
+    irradiance E_s at angle theta, an unoccluded plane), with a linear tonemap and a power
+    of 1: grey level ``255 x 2^EV x that``. The sun is 90 % of the light, so a direct
+    term 10 % off moves the brightest channel by about 15 grey levels."""
+    plane = prepare_mesh(pv.Plane(i_resolution=4, j_resolution=4, direction=(0, 1, 0)))
+    env = sun_and_sky()
+    split = extract_lights(env, max_lights=1)
+    (light,) = split.lights
+    baked = bake(plane, 2, "shadowed", 256)
+    albedo = np.array([0.9, 0.6, 0.3])
+    ctrl = add_sh_mesh(plotter, baked, split.residual.project(2), lights=split.lights, path=path)
+    ctrl.set_display(albedo=tuple(albedo), exposure=-2.5, operator="linear", gamma=1.0)
+    set_view(plotter, baked, "+y")
+    gpu = gpu_matches_cpu(plotter, ctrl)
+    sun = light.irradiance * SUN[1]
+    assert (sun > 5 * np.pi * 0.5).all()  # the direct term is most of the picture
+    expected = 255 * 2.0**-2.5 * albedo * (np.pi * 0.5 + sun) / np.pi
+    assert expected.max() < 240  # no clipping
+    h, w = gpu.shape[:2]
+    middle = gpu[h // 3 : 2 * h // 3, w // 3 : 2 * w // 3].reshape(-1, 3).astype(float)
+    # one grey level: the 8-bit rounding (llvmpipe: within 0.1 of the closed form)
+    np.testing.assert_allclose(middle, np.broadcast_to(expected, middle.shape), atol=1)
+
+
 def test_the_error_view_against_a_reference_of_the_model_itself_and_of_twice_it(
     plotter, hybrid_scene
 ):
