@@ -532,6 +532,7 @@ def _plan(args: argparse.Namespace) -> int:
                 "p99_error": e.p99_error,
                 "bake_seconds": e.bake_seconds,
                 "frame_seconds": e.frame_seconds,
+                "turn_seconds": e.turn_seconds,
                 "cost": e.cost,
             }
             for e in result.evaluations

@@ -63,3 +63,14 @@ def test_importing_sets_no_environment_variables(module):
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "True"
+
+
+def test_the_public_names_resolve_at_the_top_and_cost_nothing_until_used():
+    code = (
+        "import sys, shvis; assert 'pyvista' not in sys.modules; "
+        "from shvis.accuracy.plan import Plan, plan; from shvis.mesh.io import load_mesh; "
+        "assert shvis.plan is plan and shvis.Plan is Plan and shvis.load_mesh is load_mesh; "
+        "print('ok')"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "ok"

@@ -66,9 +66,7 @@ class Cost:
         return self.bake + FRAMES * self.frame + TURNS * self.turn
 
 
-def model_cost(
-    n_vertices: int, n_faces: int, lmax: int, rays: int, shadow_rays: int = 0
-) -> Cost:
+def model_cost(n_vertices: int, n_faces: int, lmax: int, rays: int, shadow_rays: int = 0) -> Cost:
     """The :class:`Cost` of a model (module docstring): counted work times the units."""
     slots = n_coeffs(lmax) + BASE_SLOTS + (DIRECT_SLOTS if shadow_rays else 0)
     shadows = n_vertices * shadow_rays * SECONDS_PER_SHADOW_RAY

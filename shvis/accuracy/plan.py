@@ -18,12 +18,14 @@ bake's rays do not depend on lmax, so one bake per (rays, scheme) at the highest
 every lower lmax by truncation, exactly; and the subsample's rays are those the whole
 mesh's bake traces at those vertices.
 
-Cost (seconds) = predicted bake time of the whole mesh + :data:`FRAMES` times the
-measured per-frame CPU work
-(turning the light: SH rotation and the per-vertex dot products, scaled to the mesh; each
-light's direct term). The bake time is the measured Embree scene build plus the mesh's rays
-(and each light's shadow rays) at the seconds per ray measured on the subsample's bakes.
-The cheapest candidate whose mean error is within ``tol`` wins; when none is, the most
+Cost (seconds) is *counted*, never timed while the plan runs
+(:func:`shvis.accuracy.cost.model_cost`): the whole mesh's bake (scene build, its rays,
+the lights' first shadow rays), :data:`~shvis.accuracy.cost.FRAMES` frames of what the
+renderer spends per vertex slot, and :data:`~shvis.accuracy.cost.TURNS` turns of the
+light (each retracing the lights' shadows; pure SH turns for free), at fixed per-unit costs
+measured by the benchmarks. So the same mesh, map, tol and seed give the same plan on any
+machine and under any load, and a looser tol never returns a costlier model. The
+cheapest candidate whose mean error is within ``tol`` wins; when none is, the most
 accurate one is returned with ``met=False`` (:func:`choose`, which also fixes the order of
 ties: equal cost goes to the simpler model -- fewer lights, then lower lmax, then fewer
 rays -- then to the lower mean error, then to the scheme's name).
@@ -38,6 +40,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import pyvista as pv
 
+from shvis.accuracy.cost import FRAMES, TURNS, model_cost
 from shvis.accuracy.error import relative_error
 from shvis.accuracy.reference import ReferenceIrradiance, reference_irradiance
 from shvis.bake.baked import BakedMesh
@@ -54,11 +57,7 @@ from shvis.lighting.lights import (
 )
 from shvis.mesh.rays import RayScene
 from shvis.sh import n_coeffs
-from shvis.sh.rotation import rotate, rotation_blocks
-from shvis.sh.sampling import random_rotation
 
-#: Frames a model is used for, weighing per-frame cost against bake time (30 s at 30 fps).
-FRAMES = 900
 LMAXES = (1, 2, 3, 4, 6, 8)
 RAYS = (64, 128, 256, 512, 1024)
 SCHEMES = ("fibonacci", "stratified")
@@ -84,18 +83,19 @@ class Candidate:
 
 @dataclass(frozen=True)
 class Evaluation:
-    """A candidate's predicted error and measured cost on the subsample."""
+    """A candidate's predicted error on the subsample and its counted cost (seconds)."""
 
     candidate: Candidate
     mean_error: float
     p99_error: float
     bake_seconds: float
     frame_seconds: float
+    turn_seconds: float = 0.0
 
     @property
     def cost(self) -> float:
-        """Bake seconds plus :data:`FRAMES` frames of per-frame work."""
-        return self.bake_seconds + FRAMES * self.frame_seconds
+        """Bake seconds + ``FRAMES`` frames + ``TURNS`` turns of the light."""
+        return self.bake_seconds + FRAMES * self.frame_seconds + TURNS * self.turn_seconds
 
 
 @dataclass
@@ -175,8 +175,9 @@ class Plan:
         verdict = "meets" if self.met else "does NOT meet (the most accurate one is given)"
         return (
             f"{e.candidate.describe()}: predicted mean error {e.mean_error:.2%}, p99 "
-            f"{e.p99_error:.2%}; bake {e.bake_seconds:.2f} s, frame work "
-            f"{e.frame_seconds * 1e3:.2f} ms; {verdict} tol {self.tol:.2%} "
+            f"{e.p99_error:.2%}; counted cost: bake {e.bake_seconds:.2f} s, frame "
+            f"{e.frame_seconds * 1e3:.2f} ms, turn {e.turn_seconds * 1e3:.0f} ms; "
+            f"{verdict} tol {self.tol:.2%} "
             f"({len(self.evaluations)} candidates on {len(self.reference.vertices)} vertices, "
             f"reference noise {self.reference_noise():.2%}, planned in {self.seconds:.1f} s)"
         )
@@ -215,14 +216,9 @@ def plan(
     reference = reference_irradiance(mesh, env, rays=reference_rays, seed=seed, vertices=ids)
     ref = reference.irradiance
 
-    t0 = time.perf_counter()
     # one robust scene for the lights' rays and the candidate bakes' alike: on hemisphere
-    # rays the two modes answer the same (``shvis bench bake`` counts the differences), and
-    # the per-ray cost measured here is then the robust one's -- right for the lights,
-    # a little high (conservative) for a bake
+    # rays the two modes answer the same (``shvis bench bake`` counts the differences)
     scene = RayScene(np.asarray(mesh.points), np.asarray(mesh.regular_faces))
-    scene.occluded(np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]))  # builds the BVH
-    scene_seconds = time.perf_counter() - t0  # every real bake pays it once
     evaluations = []
     try:
         full = extract_lights(env, max_lights=max_lights)
@@ -237,7 +233,6 @@ def plan(
         }
         direct = {0: np.zeros_like(ref)}
         shadow_rays = {0: 0}
-        light_frame = {0: 0.0}
         for k, split in splits.items():
             if k:
                 visibility = light_visibility(
@@ -245,34 +240,30 @@ def plan(
                 )
                 direct[k] = light_irradiance(split.lights, visibility)
                 shadow_rays[k] = sum(shadow_ray_count(x, SHADOW_SAMPLES) for x in split.lights)
-                light_frame[k] = _light_frame_seconds(split.lights, mesh.n_points)
-        baked = {}  # (scheme, rays) -> (transfer, seconds)
+        baked = {}  # (scheme, rays) -> transfer of the subsample
         for scheme in schemes:
             for n_rays in rays:
                 settings = BakeSettings(top, "shadowed", n_rays, seed, scheme)
-                t0 = time.perf_counter()
                 transfer, _, _ = bake_vertices(mesh, settings, ids, scene=scene)
-                baked[scheme, n_rays] = (transfer.astype(np.float64), time.perf_counter() - t0)
-        # seconds per traced ray, from the bakes with the most rays (least overhead per ray)
-        most = max(rays)
-        per_ray = min(baked[s, most][1] for s in schemes) / (len(ids) * most)
-        frames = {lmax: _frame_seconds(lmax, mesh.n_points) for lmax in lmaxes}
-        for (scheme, n_rays), (transfer, _) in baked.items():
-            bake_seconds = scene_seconds + mesh.n_points * n_rays * per_ray
+                baked[scheme, n_rays] = transfer.astype(np.float64)
+        for (scheme, n_rays), transfer in baked.items():
             for lmax in lmaxes:
                 n = n_coeffs(lmax)
                 for lights in splits:
                     sh = residual_sh[lights, lmax]
                     estimate = np.pi * transfer[:, :n] @ sh[:n] + direct[lights]
                     rel = relative_error(estimate, reference)
-                    light_seconds = mesh.n_points * shadow_rays[lights] * per_ray
+                    cost = model_cost(
+                        mesh.n_points, mesh.n_cells, lmax, n_rays, shadow_rays[lights]
+                    )
                     evaluations.append(
                         Evaluation(
                             Candidate(lights, lmax, n_rays, scheme),
                             float(rel.mean()),
                             float(np.percentile(rel, 99)),
-                            bake_seconds + light_seconds,
-                            frames[lmax] + light_frame[lights],
+                            cost.bake,
+                            cost.frame,
+                            cost.turn,
                         )
                     )
     finally:
@@ -332,36 +323,3 @@ def choose(evaluations: Sequence[Evaluation], tol: float) -> tuple[Evaluation, b
         return best, True
     best = min(evaluations, key=lambda e: (e.mean_error, e.cost, *_simpler(e), e.candidate.scheme))
     return best, False
-
-
-#: Rows on which per-vertex work is timed before scaling to the mesh.
-TIMING_ROWS = 20_000
-
-
-def _frame_seconds(lmax: int, n_vertices: int) -> float:
-    """Measured per-frame CPU work of turning the light at ``lmax``, scaled to the mesh.
-
-    The rotation blocks of a new light orientation, the rotated RGB light, and one dot
-    product per vertex (the shader's work, timed in numpy on ``TIMING_ROWS`` rows).
-    """
-    R = random_rotation(1)
-    light = np.ones((n_coeffs(lmax), 3))
-    rows = np.ones((TIMING_ROWS, n_coeffs(lmax)))
-    best = float("inf")
-    for _ in range(3):
-        t0 = time.perf_counter()
-        local = rotate(light, R, rotation_blocks(R, lmax))
-        rows @ local
-        best = min(best, time.perf_counter() - t0)
-    return best * max(n_vertices, TIMING_ROWS) / TIMING_ROWS
-
-
-def _light_frame_seconds(lights, n_vertices: int) -> float:
-    """Measured per-frame CPU work of the lights' direct term, scaled to the mesh."""
-    visibility = np.ones((TIMING_ROWS, len(lights), 3))
-    best = float("inf")
-    for _ in range(3):
-        t0 = time.perf_counter()
-        light_irradiance(lights, visibility)
-        best = min(best, time.perf_counter() - t0)
-    return best * max(n_vertices, TIMING_ROWS) / TIMING_ROWS

@@ -112,6 +112,7 @@ def measure_scene(mesh, env, sample: int = SAMPLE, quick: bool = False) -> dict:
             "p99": e.p99_error,
             "bake_seconds": e.bake_seconds,
             "frame_seconds": e.frame_seconds,
+            "turn_seconds": e.turn_seconds,
             "cost": e.cost,
         }
         for e in result.evaluations

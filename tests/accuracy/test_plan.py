@@ -7,7 +7,8 @@ import sys
 import numpy as np
 import pytest
 
-from shvis.accuracy.plan import FRAMES, Candidate, Evaluation, choose, plan
+from shvis.accuracy.cost import FRAMES
+from shvis.accuracy.plan import Candidate, Evaluation, choose, plan
 from shvis.accuracy.reference import reference_irradiance
 from shvis.bake import bake
 from shvis.bake.settings import BakeSettings
@@ -179,3 +180,39 @@ def test_the_plan_weighs_every_light_count_and_predicts_what_the_display_shows(s
         ids = result.reference.vertices
         measured = relative_error(shown[ids], result.reference).mean()
         assert measured == pytest.approx(evaluation.mean_error, rel=1e-6, abs=1e-9), k
+
+
+def test_the_same_scene_gets_the_same_plan_under_load_and_a_looser_tol_never_costs_more():
+    """Costs are counted, not timed: five ``shvis plan demo --tol 2% --json`` runs beside two
+    processes spinning on the cores return the same model; over tol 0.5-10 % the chosen
+    cost never rises as tol loosens (on the same evaluations)."""
+    import json
+    import os
+
+    burn = "import time\nt = time.time()\nwhile time.time() - t < 600: pass"
+    burners = [subprocess.Popen([sys.executable, "-c", burn]) for _ in range(2)]
+    try:
+        runs = []
+        for _ in range(5):
+            res = subprocess.run(
+                [sys.executable, "-m", "shvis.cli", "plan", "demo", "--tol", "2%", "--json"],
+                capture_output=True,
+                text=True,
+                timeout=600,
+                env={**os.environ, "OPENBLAS_NUM_THREADS": "2"},
+            )
+            assert res.returncode in (0, 1), res.stderr
+            runs.append(json.loads(res.stdout)["chosen"])
+    finally:
+        for b in burners:
+            b.kill()
+    assert all(r == runs[0] for r in runs), runs
+
+
+def test_a_looser_tol_never_returns_a_costlier_model(scene):
+    env = S.sun_sky().to_environment(256)
+    result = plan(scene, env, tol=0.02, sample=64, rays=(64, 256), lmaxes=(1, 2, 4))
+    costs = [choose(result.evaluations, tol)[0].cost for tol in np.linspace(0.005, 0.1, 40)]
+    assert all(b <= a for a, b in zip(costs, costs[1:], strict=False)), costs
+    again = plan(scene, env, tol=0.02, sample=64, rays=(64, 256), lmaxes=(1, 2, 4))
+    assert [e.cost for e in again.evaluations] == [e.cost for e in result.evaluations]
