@@ -55,6 +55,7 @@ from shvis.lighting.tonemap import CameraResponse
 from shvis.mesh import load_mesh
 from shvis.mesh.io import MESH_SUFFIXES
 from shvis.mesh.orient import ORIENT_MODES, UP_AXES
+from shvis.render.gl import render_checked
 
 MAX_RECENT = 8
 #: Size the window asks for; it takes 90 % of the screen's free area when that is less.
@@ -477,7 +478,7 @@ class MainWindow(QMainWindow):
     def save_screenshot(self, path: str | Path) -> Path:
         """The whole window (plotter and panels) as a PNG."""
         self.flush_panels()
-        self.plotter.render()
+        render_checked(self.plotter)  # a shader that did not compile raises: no image
         path = Path(path)
         with atomic_path(path) as tmp:
             if not self.grab().save(str(tmp), "PNG"):
