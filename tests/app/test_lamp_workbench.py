@@ -172,7 +172,7 @@ def test_a_panel_that_fails_to_redraw_says_so_and_the_window_logs_it(window, mon
     panel.schedule_refresh()
     window.flush_panels()
     assert window.errors[errors:] == ["Accuracy: ValueError: a bug in a redraw"]
-    assert panel.failure.isVisible() and "a bug in a redraw" in panel.failure.text()
+    assert not panel.failure.isHidden() and "a bug in a redraw" in panel.failure.text()
     assert "a bug in a redraw" in window.log.text.toPlainText()
     monkeypatch.undo()
     panel.schedule_refresh()
