@@ -786,6 +786,12 @@ def _add_bench(subparsers: argparse._SubParsersAction) -> None:
         help="fewer sizes and repeats: a smoke run, not for the README numbers",
     )
     bench.add_argument(
+        "--allow-dirty",
+        action="store_true",
+        help="measure a checkout with uncommitted changes (its JSON says +dirty: not for the "
+        "committed report)",
+    )
+    bench.add_argument(
         "--mesh",
         default=None,
         help="accuracy only: your mesh file (or 'demo') instead of the generated scenes",
@@ -804,10 +810,24 @@ def _add_bench(subparsers: argparse._SubParsersAction) -> None:
     bench.set_defaults(func=_bench)
 
 
+def _refuse_a_dirty_checkout(args: argparse.Namespace) -> None:
+    """A full run's numbers must name a commit: none from uncommitted code, unless told."""
+    from shvis.bench.common import CHECKOUT, git_commit
+
+    if args.quick or args.allow_dirty or not git_commit().endswith("+dirty"):
+        return
+    raise UserError(
+        f"{CHECKOUT} has uncommitted changes (git status): numbers measured on them name no "
+        "commit; commit first, or pass --allow-dirty for a run that is not for the report"
+    )
+
+
 def _bench(args: argparse.Namespace) -> None:
     """Run ``shvis bench``: one suite, all of them, the fuzz run or the report."""
     import importlib
 
+    if args.suite != "report":
+        _refuse_a_dirty_checkout(args)
     if args.fuzz:
         if args.suite != "app":
             raise UserError("--fuzz N belongs to `shvis bench app`")
@@ -825,9 +845,12 @@ def _bench(args: argparse.Namespace) -> None:
             print(f"wrote {path}")
         return
     if args.suite == "report":
-        from shvis.bench.report import write_report
+        from shvis.bench.report import ReportWouldLoseSuites, write_report
 
-        print(f"wrote {write_report(args.out_dir, args.report)}")
+        try:
+            print(f"wrote {write_report(args.out_dir, args.report)}")
+        except ReportWouldLoseSuites as exc:
+            raise UserError(str(exc)) from exc
         return
     suites = SUITES if args.suite == "all" else (args.suite,)
     for suite in suites:

@@ -89,9 +89,17 @@ def _cpu_model() -> str:
 OUTPUT_PATHS = ("docs/benchmarks", "docs/benchmarks.md", "bench/results")
 
 
-def _git_commit() -> str:
-    """The checkout's commit (``+dirty`` with uncommitted changes), or "unknown"."""
-    root = Path(__file__).resolve().parents[2]
+#: The checkout the benchmarks measure: the one this package is installed from.
+CHECKOUT = Path(__file__).resolve().parents[2]
+
+
+def git_commit(root: Path | None = None) -> str:
+    """The commit of the checkout at ``root`` (default :data:`CHECKOUT`).
+
+    ``+dirty`` is appended when tracked files other than :data:`OUTPUT_PATHS` have
+    uncommitted changes; "unknown" outside a git checkout.
+    """
+    root = Path(root or CHECKOUT)
     try:
         head = subprocess.run(
             ["git", "-C", str(root), "rev-parse", "HEAD"],
@@ -128,7 +136,7 @@ def machine_info() -> dict[str, Any]:
         "cpus": os.cpu_count(),
         "python": platform.python_version(),
         "libraries": versions,
-        "commit": _git_commit(),
+        "commit": git_commit(),
         "time": time.strftime("%Y-%m-%dT%H:%M:%S"),
     }
 

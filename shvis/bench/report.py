@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
@@ -879,9 +880,31 @@ def build_report(results_dir: Path, report_path: Path) -> str:
     return "\n".join(lines).rstrip() + "\n"
 
 
+class ReportWouldLoseSuites(ValueError):
+    """The new report would say "Not run." where the report it replaces has numbers."""
+
+
+def _measured_suites(report: str) -> set[str]:
+    """The suites of a report's text that have a section with numbers (not "Not run.")."""
+    sections = re.findall(r"^## .*?`shvis bench (\w+)`\n\n(.*?)$", report, re.M)
+    return {suite for suite, first in sections if first != "Not run."}
+
+
 def write_report(results_dir: Path, report_path: Path) -> Path:
-    """Write :func:`build_report` to ``report_path`` atomically; returns the path."""
+    """Write :func:`build_report` to ``report_path`` atomically; returns the path.
+
+    ``ReportWouldLoseSuites`` (nothing written) when a suite measured in the existing
+    report has no JSON in ``results_dir``: a report is never replaced by an emptier one.
+    """
     text = build_report(results_dir, report_path)
+    old = report_path.read_text(encoding="utf-8") if report_path.exists() else ""
+    lost = sorted(_measured_suites(old) - _measured_suites(text))
+    if lost:
+        raise ReportWouldLoseSuites(
+            f"{report_path} has results for {', '.join(lost)} that {results_dir} has no JSON "
+            f"for ({', '.join(s + '.json' for s in lost)}): not replaced. Give --out-dir the "
+            "folder of the suites' JSON, or run those suites into it first"
+        )
     with atomic_path(report_path) as tmp:
         tmp.write_text(text, encoding="utf-8")
     return report_path
