@@ -634,7 +634,12 @@ def _add_render(subparsers: argparse._SubParsersAction) -> None:
     render.add_argument("mesh", help="mesh file, a baked .vtp, or 'demo'")
     render.add_argument("-o", "--output", type=Path, required=True, help="PNG to write")
     render.add_argument("--env", default="sky", help="EXR/.hdr file or 'sky' (default)")
-    render.add_argument("--lmax", type=int, default=4)
+    render.add_argument(
+        "--lmax",
+        type=int,
+        default=None,
+        help="highest band shown (default: a baked .vtp's own lmax; 4 for a mesh baked here)",
+    )
     render.add_argument(
         "--mode",
         default=DisplayKind.SH_AO.value,

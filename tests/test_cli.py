@@ -84,3 +84,25 @@ def test_view_choices_are_the_render_views():
     from shvis.render.scene import VIEWS
 
     assert VIEW_CHOICES == tuple(VIEWS)
+
+
+def test_render_shows_a_bake_at_its_own_lmax(tmp_path):
+    """A bake made at lmax 2 renders without --lmax as it does with --lmax 2; 4 is refused."""
+    from shvis.mesh import generate as G
+
+    mesh = tmp_path / "blob.ply"
+    G.blob(1500, seed=3).save(mesh)
+    baked = tmp_path / "blob.baked.vtp"
+    res = run_shvis("bake", str(mesh), "-o", str(baked), "--lmax", "2", "--rays", "32")
+    assert res.returncode == 0, res.stderr
+    pictures = {}
+    for name, extra in (("own", ()), ("two", ("--lmax", "2"))):
+        out = tmp_path / f"{name}.png"
+        res = run_shvis("render", str(baked), "-o", str(out), "--size", "160x120", *extra)
+        assert res.returncode == 0, res.stderr
+        pictures[name] = np.asarray(Image.open(out), int)
+    assert np.array_equal(pictures["own"], pictures["two"])
+    res = run_shvis("render", str(baked), "-o", str(tmp_path / "four.png"), "--lmax", "4")
+    assert res.returncode == 2
+    assert "holds lmax 2, not 4" in res.stderr and str(baked) in res.stderr
+    assert not (tmp_path / "four.png").exists()

@@ -52,6 +52,8 @@ VIEWS = {
 }
 
 DEMO = "demo"
+#: Bands a mesh that is not yet baked is baked and shown at when no lmax is given.
+DEFAULT_LMAX = BakeSettings().lmax
 #: Rays per vertex of the ``error`` mode's reference (MIS: half cosine, half map).
 REFERENCE_RAYS = 256
 
@@ -192,7 +194,7 @@ def render_file(
     mesh: str,
     output: Path,
     env: str = "sky",
-    lmax: int = 4,
+    lmax: int | None = None,
     mode: str = "sh_ao",
     rays: int = 256,
     bake_mode: str = "shadowed",
@@ -218,6 +220,9 @@ def render_file(
 ) -> Path:
     """The whole ``shvis render`` job; returns the PNG written.
 
+    ``lmax``: the bands shown; ``None`` shows a baked ``.vtp`` at the lmax it holds and bakes
+    any other mesh at :data:`DEFAULT_LMAX`. A given lmax above what a bake holds is refused.
+
     ``rays``, ``bake_mode``, ``scheme``, ``estimator``: the bake's
     (:class:`~shvis.bake.settings.BakeSettings`, ``mode`` there) when ``mesh`` is not baked.
     ``max_lights``, ``reference_rays``, ``lamps``, ``lamp_strength``, ``mirror``: see
@@ -228,8 +233,9 @@ def render_file(
     view, the bake's size, and lmax against what this machine's OpenGL context can hold.
     """
     curve = CameraResponse.load(response) if response is not None else None
+    wanted = DEFAULT_LMAX if lmax is None else lmax
     state = DisplayState(
-        lmax=lmax, mode=mode, exposure=exposure, operator=operator, gamma=gamma, response=curve
+        lmax=wanted, mode=mode, exposure=exposure, operator=operator, gamma=gamma, response=curve
     )
     if view not in VIEWS:
         raise ValueError(f"unknown view {view!r}; choose one of {', '.join(VIEWS)}")
@@ -239,21 +245,24 @@ def render_file(
     try:
         limits = gl_limits(plotter)
         settings = BakeSettings(
-            lmax=lmax, mode=bake_mode, rays=rays, scheme=scheme, estimator=estimator
+            lmax=wanted, mode=bake_mode, rays=rays, scheme=scheme, estimator=estimator
         )
         baked = baked_mesh(
             mesh,
             settings,
             progress=progress,
-            check=lambda n_points: check_gpu_fit(lmax, n_points, limits, "auto"),
+            check=lambda n_points: check_gpu_fit(wanted, n_points, limits, "auto"),
             orient=orient,
             up=up,
         )
         held = BakedMesh.from_polydata(baked)
-        use = min(lmax, held.lmax)
+        use = held.lmax if lmax is None else min(lmax, held.lmax)
         check_gpu_fit(use, baked.n_points, limits, "auto")
-        if held.settings is not None and use < lmax:
-            raise ValueError(f"{mesh}: the bake holds lmax {held.lmax}, not {lmax}")
+        if held.settings is not None and use < wanted and lmax is not None:
+            raise ValueError(
+                f"{mesh}: the bake holds lmax {held.lmax}, not {lmax}; leave --lmax out to "
+                f"show it at its own lmax, or bake again at lmax {lmax}"
+            )
         parse_mode(mode, use)
         scene = build_scene(
             baked,
