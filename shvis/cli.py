@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, TextIO
 
+from shvis.accuracy.metric import METRICS, P99_SAMPLE, SAMPLE, VERTEX_FLOOR, Metric
 from shvis.bake.settings import ESTIMATORS, SCHEMES, BakeMode, Estimator, Scheme
 from shvis.bake.settings import MODES as BAKE_MODES
 from shvis.bench import SUITES
@@ -495,8 +497,28 @@ def _add_plan(subparsers: argparse._SubParsersAction) -> None:
     plan.add_argument(
         "--tol", type=_fraction, default=0.01, help="mean relative error, e.g. 1%% (default)"
     )
+    plan.add_argument(
+        "--metric",
+        choices=METRICS,
+        default=Metric.MEAN.value,
+        help="what --tol bounds: mean (|dE| / mean E, default) or vertex (|dE| / the "
+        f"vertex's own E, floored at {VERTEX_FLOOR:.0%} of the mean: shadows as seen)",
+    )
+    plan.add_argument(
+        "--p99",
+        type=_fraction,
+        default=None,
+        metavar="FRACTION",
+        help="also bound the metric's 99th percentile (its 95%% interval's top), e.g. 5%%; "
+        f"judges {P99_SAMPLE} vertices unless --sample says otherwise",
+    )
     _add_rotate_env_option(plan)
-    plan.add_argument("--sample", type=int, default=256, help="vertices judged (default: 256)")
+    plan.add_argument(
+        "--sample",
+        type=int,
+        default=None,
+        help=f"vertices judged (default: {SAMPLE}; {P99_SAMPLE} with --p99)",
+    )
     plan.add_argument("--seed", type=int, default=0)
     plan.add_argument("--json", action="store_true", help="every candidate as JSON")
     plan.add_argument(
@@ -504,6 +526,11 @@ def _add_plan(subparsers: argparse._SubParsersAction) -> None:
     )
     _add_mesh_options(plan)
     plan.set_defaults(func=_plan)
+
+
+def _finite_or_none(interval: tuple[float, float]) -> list[float | None]:
+    """A p99 interval for JSON: an unbounded end (``inf``) as null."""
+    return [x if math.isfinite(x) else None for x in interval]
 
 
 def _plan(args: argparse.Namespace) -> int:
@@ -523,13 +550,19 @@ def _plan(args: argparse.Namespace) -> int:
         else load_mesh(args.mesh, orient=args.orient, up=args.up)
     )
     env = load_environment(args.env).rotated(euler_yaw_pitch_roll(*args.rotate_env))
-    result = plan(mesh, env, args.tol, sample=args.sample, seed=args.seed)
+    result = plan(
+        mesh, env, args.tol, metric=args.metric, p99=args.p99, sample=args.sample, seed=args.seed
+    )
     if args.json:
         rows = [
             {
                 **e.candidate.__dict__,
                 "mean_error": e.mean_error,
                 "p99_error": e.p99_error,
+                "p99_interval": _finite_or_none(e.p99_interval),
+                "vertex_error": e.vertex_error,
+                "vertex_p99": e.vertex_p99,
+                "vertex_p99_interval": _finite_or_none(e.vertex_p99_interval),
                 "bake_seconds": e.bake_seconds,
                 "frame_seconds": e.frame_seconds,
                 "turn_seconds": e.turn_seconds,
@@ -542,6 +575,11 @@ def _plan(args: argparse.Namespace) -> int:
                 {
                     "chosen": rows[result.evaluations.index(result.chosen)],
                     "met": result.met,
+                    "tol": args.tol,
+                    "metric": str(result.metric),
+                    "p99": args.p99,
+                    "vertex_floor": VERTEX_FLOOR,
+                    "sample": len(result.reference.vertices),
                     "candidates": rows,
                 },
                 indent=2,
@@ -553,12 +591,15 @@ def _plan(args: argparse.Namespace) -> int:
         best = {}
         for e in result.evaluations:
             key = e.candidate.lights
-            if e.mean_error <= args.tol and (key not in best or e.cost < best[key].cost):
+            if e.meets(args.tol, args.metric, args.p99) and (
+                key not in best or e.cost < best[key].cost
+            ):
                 best[key] = e
         for lights, e in sorted(best.items()):
             print(
                 f"  cheapest with {lights} light(s): {e.candidate.describe()} -- mean "
-                f"{e.mean_error:.2%}, p99 {e.p99_error:.2%}, cost {e.cost:.2f} s"
+                f"{e.mean_error:.2%}, vertex {e.vertex_error:.2%}, {args.metric} p99 "
+                f"{e.p99(args.metric):.2%}, cost {e.cost:.2f} s"
             )
     if args.output is not None:
         bar, progress = _progress_bar("bake", mesh.n_points)

@@ -5,22 +5,26 @@ vertex with no SH (the oracle; mean and standard error per vertex),
 :mod:`~shvis.accuracy.error` measures a model against it (relative error, reference noise
 taken out), :mod:`~shvis.accuracy.curves` charts error against lmax and
 :func:`~shvis.accuracy.plan.plan` picks the cheapest model that meets a tolerance.
-Nothing here touches OpenGL or Qt.
+:mod:`~shvis.accuracy.metric` names the metrics. Nothing here touches OpenGL or Qt.
 """
 
-from shvis.accuracy.plan import Plan, plan
-from shvis.accuracy.reference import (
-    Placement,
-    ReferenceIrradiance,
-    placed_references,
-    reference_irradiance,
-)
+from __future__ import annotations
 
-__all__ = [
-    "Placement",
-    "Plan",
-    "ReferenceIrradiance",
-    "placed_references",
-    "plan",
-    "reference_irradiance",
-]
+import importlib
+
+_PUBLIC = {
+    "Placement": "shvis.accuracy.reference",
+    "Plan": "shvis.accuracy.plan",
+    "ReferenceIrradiance": "shvis.accuracy.reference",
+    "placed_references": "shvis.accuracy.reference",
+    "plan": "shvis.accuracy.plan",
+    "reference_irradiance": "shvis.accuracy.reference",
+}
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name: str):
+    """The names above, imported on first use: ``shvis.accuracy.metric`` stays light."""
+    if name in _PUBLIC:
+        return getattr(importlib.import_module(_PUBLIC[name]), name)
+    raise AttributeError(f"module 'shvis.accuracy' has no attribute {name!r}")

@@ -1,16 +1,28 @@
 """The error of a model against the ray-traced reference, and the error view's colours.
 
-Errors are relative: per vertex, the model's irradiance error (RGB averaged) over the mean
-reference irradiance of all vertices, with the reference's own noise taken out in
-quadrature (:func:`relative_error`). A fraction: 0.01 = 1 %.
+Errors are relative fractions (0.01 = 1 %), per vertex, of the model's irradiance error
+(RGB averaged) with the reference's own noise taken out in quadrature, by either
+:class:`~shvis.accuracy.metric.Metric`: ``mean`` (:func:`relative_error`, over the mean
+reference irradiance) or ``vertex`` (:func:`vertex_relative_error`, over the vertex's own,
+floored). :func:`quantile_interval` bounds a percentile of either from a subsample.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from matplotlib import colormaps
+from scipy.stats import binom
 
+from shvis.accuracy.metric import VERTEX_FLOOR, Metric
 from shvis.accuracy.reference import ReferenceIrradiance
+
+
+def _noise_free_deviation(estimate: np.ndarray, reference: ReferenceIrradiance) -> np.ndarray:
+    """Per-vertex ``sqrt(max(0, (E - E_ref)^2 - stderr^2))`` averaged over RGB (V,)."""
+    squared = (np.asarray(estimate, float) - reference.irradiance) ** 2 - reference.stderr**2
+    return np.sqrt(np.maximum(squared, 0.0)).mean(axis=1)
 
 
 def relative_error(estimate: np.ndarray, reference: ReferenceIrradiance) -> np.ndarray:
@@ -22,9 +34,53 @@ def relative_error(estimate: np.ndarray, reference: ReferenceIrradiance) -> np.n
     counts by its absolute error instead of dividing by zero). The same measure
     :func:`shvis.accuracy.plan.plan` chooses models by.
     """
-    squared = (np.asarray(estimate, float) - reference.irradiance) ** 2 - reference.stderr**2
     scale = max(float(reference.irradiance.mean()), 1e-300)
-    return np.sqrt(np.maximum(squared, 0.0)).mean(axis=1) / scale
+    return _noise_free_deviation(estimate, reference) / scale
+
+
+def vertex_relative_error(
+    estimate: np.ndarray, reference: ReferenceIrradiance, floor: float = VERTEX_FLOOR
+) -> np.ndarray:
+    """Per-vertex error (V,) of ``estimate`` (V, 3) relative to each vertex's own reference.
+
+    The deviation of :func:`relative_error` (noise taken out) divided by the vertex's
+    reference irradiance (RGB averaged), floored at ``floor`` times the mean over the
+    vertices: a vertex in shadow shows its error as the eye sees it there.
+    """
+    own = reference.irradiance.mean(axis=1)
+    scale = np.maximum(own, floor * max(float(own.mean()), 1e-300))
+    return _noise_free_deviation(estimate, reference) / np.maximum(scale, 1e-300)
+
+
+def metric_error(
+    metric: Metric | str, estimate: np.ndarray, reference: ReferenceIrradiance
+) -> np.ndarray:
+    """Per-vertex errors (V,) of ``estimate`` by ``metric``."""
+    if Metric(metric) is Metric.VERTEX:
+        return vertex_relative_error(estimate, reference)
+    return relative_error(estimate, reference)
+
+
+def quantile_interval(
+    values: np.ndarray, q: float = 0.99, level: float = 0.95
+) -> tuple[float, float]:
+    """A distribution-free ``level`` confidence interval of the ``q``-quantile of ``values``.
+
+    Order statistics: the population's q-quantile lies between the sorted sample's ranks
+    ``lo`` and ``hi`` with probability >= ``level``, the count of samples below it being
+    Binomial(n, q). ``hi`` is ``inf`` when no rank of the sample reaches that far (n too
+    small for the tail: 256 samples cannot bound a p99 from above), ``lo`` is 0 likewise.
+    """
+    x = np.sort(np.asarray(values, dtype=np.float64))
+    n = len(x)
+    if n == 0:
+        return 0.0, math.inf
+    tail = (1.0 - level) / 2.0
+    lo_rank = int(binom.ppf(tail, n, q))  # P(count <= lo_rank - 1) < tail
+    hi_rank = int(binom.ppf(1.0 - tail, n, q)) + 1
+    lo = float(x[lo_rank - 1]) if lo_rank >= 1 else 0.0
+    hi = float(x[hi_rank - 1]) if hi_rank <= n else math.inf
+    return lo, hi
 
 
 #: Tops the error colour scale may take (fractions): the first at or above the p99.

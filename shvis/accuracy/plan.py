@@ -9,8 +9,11 @@ left over), shadowed per vertex with the display's own shadow rays
 (residual) SH, and the rays and scheme of the shadowed bake. Every candidate is judged on a
 vertex subsample against :func:`shvis.accuracy.reference.reference_irradiance` (no SH), by the
 relative error of the shadowed irradiance ``|E - E_ref|`` (mean over RGB, the reference's
-own noise taken out: see :func:`shvis.accuracy.error.relative_error`) / mean ``E_ref``: its mean
-and 99th percentile over the subsample.
+own noise taken out: see :func:`shvis.accuracy.error.relative_error`) / mean ``E_ref`` (the
+``mean`` metric) and / the vertex's own ``E_ref``, floored (the ``vertex`` metric,
+:func:`~shvis.accuracy.error.vertex_relative_error`): the mean and 99th percentile of each
+over the subsample, each p99 with its 95 % interval. ``tol`` bounds one metric's mean,
+``p99`` (optional) the top of its p99's interval.
 
 Jointly, because they interact: noise grows with lmax at a fixed ray count, and a sun
 pushes pure SH's truncation error up. The bakes behind the candidates are shared: the
@@ -33,6 +36,7 @@ rays -- then to the lower mean error, then to the scheme's name).
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
@@ -41,7 +45,8 @@ import numpy as np
 import pyvista as pv
 
 from shvis.accuracy.cost import FRAMES, TURNS, model_cost
-from shvis.accuracy.error import relative_error
+from shvis.accuracy.error import quantile_interval, relative_error, vertex_relative_error
+from shvis.accuracy.metric import P99_SAMPLE, SAMPLE, Metric
 from shvis.accuracy.reference import ReferenceIrradiance, reference_irradiance
 from shvis.bake.baked import BakedMesh
 from shvis.bake.light_visibility import light_irradiance, light_visibility
@@ -83,7 +88,14 @@ class Candidate:
 
 @dataclass(frozen=True)
 class Evaluation:
-    """A candidate's predicted error on the subsample and its counted cost (seconds)."""
+    """A candidate's predicted errors on the subsample and its counted cost (seconds).
+
+    ``mean_error`` / ``p99_error``: the ``mean`` metric's mean and 99th percentile;
+    ``vertex_error`` / ``vertex_p99``: the ``vertex`` metric's
+    (:mod:`shvis.accuracy.error`); ``p99_interval`` / ``vertex_p99_interval``: 95 %
+    intervals of the two p99s (:func:`~shvis.accuracy.error.quantile_interval`; ``inf``
+    above when the subsample is too small to bound them).
+    """
 
     candidate: Candidate
     mean_error: float
@@ -91,6 +103,31 @@ class Evaluation:
     bake_seconds: float
     frame_seconds: float
     turn_seconds: float = 0.0
+    vertex_error: float = math.nan
+    vertex_p99: float = math.nan
+    p99_interval: tuple[float, float] = (0.0, math.inf)
+    vertex_p99_interval: tuple[float, float] = (0.0, math.inf)
+
+    def error(self, metric: Metric | str = Metric.MEAN) -> float:
+        """The mean error by ``metric``."""
+        return self.vertex_error if Metric(metric) is Metric.VERTEX else self.mean_error
+
+    def p99(self, metric: Metric | str = Metric.MEAN) -> float:
+        """The 99th-percentile error by ``metric``."""
+        return self.vertex_p99 if Metric(metric) is Metric.VERTEX else self.p99_error
+
+    def p99_bounds(self, metric: Metric | str = Metric.MEAN) -> tuple[float, float]:
+        """The 95 % interval of :meth:`p99` by ``metric``."""
+        return self.vertex_p99_interval if Metric(metric) is Metric.VERTEX else self.p99_interval
+
+    def meets(self, tol: float, metric: Metric | str = Metric.MEAN, p99: float | None = None):
+        """Whether the mean error is within ``tol`` and, given ``p99``, the p99 surely is.
+
+        "Surely": the top of the p99's 95 % interval is within ``p99``.
+        """
+        if not self.error(metric) <= tol:
+            return False
+        return p99 is None or self.p99_bounds(metric)[1] <= p99
 
     @property
     def cost(self) -> float:
@@ -114,6 +151,9 @@ class Plan:
     seconds: float = 0.0
     seed: int = 0
     shadow_samples: int = SHADOW_SAMPLES
+    #: The metric ``tol`` bounds, and the bound on its p99 (None: no bound).
+    metric: Metric = Metric.MEAN
+    p99: float | None = None
     _residual_cache: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -173,11 +213,15 @@ class Plan:
         """What was chosen, its predicted errors and cost, and whether ``tol`` was met."""
         e = self.chosen
         verdict = "meets" if self.met else "does NOT meet (the most accurate one is given)"
+        target = f"tol {self.tol:.2%} {self.metric}"
+        if self.p99 is not None:
+            target += f", p99 {self.p99:.2%}"
         return (
-            f"{e.candidate.describe()}: predicted mean error {e.mean_error:.2%}, p99 "
-            f"{e.p99_error:.2%}; counted cost: bake {e.bake_seconds:.2f} s, frame "
-            f"{e.frame_seconds * 1e3:.2f} ms, turn {e.turn_seconds * 1e3:.0f} ms; "
-            f"{verdict} tol {self.tol:.2%} "
+            f"{e.candidate.describe()}: predicted error mean {e.mean_error:.2%} (p99 "
+            f"{_p99_text(e, Metric.MEAN)}), vertex {e.vertex_error:.2%} (p99 "
+            f"{_p99_text(e, Metric.VERTEX)}); counted cost: bake {e.bake_seconds:.2f} s, "
+            f"frame {e.frame_seconds * 1e3:.2f} ms, turn {e.turn_seconds * 1e3:.0f} ms; "
+            f"{verdict} {target} "
             f"({len(self.evaluations)} candidates on {len(self.reference.vertices)} vertices, "
             f"reference noise {self.reference_noise():.2%}, planned in {self.seconds:.1f} s)"
         )
@@ -187,12 +231,21 @@ class Plan:
         return float(self.reference.stderr.mean() / max(self.reference.irradiance.mean(), 1e-300))
 
 
+def _p99_text(e: Evaluation, metric: Metric) -> str:
+    """``2.10 %, 95 % in 1.90-2.40 %`` (``> 1.90 %`` above when the sample cannot bound it)."""
+    lo, hi = e.p99_bounds(metric)
+    top = f"{hi:.2%}" if math.isfinite(hi) else "unbounded"
+    return f"{e.p99(metric):.2%}, 95 % in {lo:.2%}..{top}"
+
+
 def plan(
     mesh: pv.PolyData,
     env: Environment,
     tol: float = 0.01,
     *,
-    sample: int = 256,
+    metric: Metric | str = Metric.MEAN,
+    p99: float | None = None,
+    sample: int | None = None,
     reference_rays: int = 4096,
     max_lights: int = 8,
     lmaxes: Sequence[int] = LMAXES,
@@ -202,14 +255,22 @@ def plan(
 ) -> Plan:
     """The cheapest :class:`Candidate` whose predicted mean error is within ``tol``.
 
-    ``sample`` vertices (seeded, uniformly over the mesh) are baked for every (rays,
-    scheme) and compared with a ``reference_rays`` Monte Carlo reference; see the module
-    docstring for the error (relative to the subsample's mean irradiance, so fully
-    shadowed vertices count by their absolute error) and the cost; :func:`choose` picks
-    among the evaluations (the order of ties is its).
+    ``metric``: which relative error ``tol`` bounds (:class:`~shvis.accuracy.error.Metric`:
+    ``mean`` divides by the mean irradiance, ``vertex`` by the vertex's own, floored);
+    ``p99``: a bound on that metric's 99th percentile, met only when the top of its 95 %
+    interval is within it. ``sample`` vertices (seeded, uniformly over the mesh; default
+    :data:`~shvis.accuracy.metric.SAMPLE`, ``P99_SAMPLE`` with a ``p99``) are baked for
+    every (rays, scheme) and compared with a ``reference_rays`` Monte Carlo reference;
+    see the module docstring for the cost; :func:`choose` picks among the evaluations
+    (the order of ties is its).
     """
+    metric = Metric(metric)
     if not 0 < tol < 1:
         raise ValueError(f"tol must be a fraction in (0, 1), e.g. 0.01, got {tol}")
+    if p99 is not None and not 0 < p99 < 10:
+        raise ValueError(f"p99 must be a positive fraction, e.g. 0.05, got {p99}")
+    if sample is None:
+        sample = SAMPLE if p99 is None else P99_SAMPLE
     start = time.perf_counter()
     rng = np.random.default_rng(seed)
     ids = np.sort(rng.choice(mesh.n_points, min(sample, mesh.n_points), replace=False))
@@ -253,6 +314,7 @@ def plan(
                     sh = residual_sh[lights, lmax]
                     estimate = np.pi * transfer[:, :n] @ sh[:n] + direct[lights]
                     rel = relative_error(estimate, reference)
+                    own = vertex_relative_error(estimate, reference)
                     cost = model_cost(
                         mesh.n_points, mesh.n_cells, lmax, n_rays, shadow_rays[lights]
                     )
@@ -264,11 +326,15 @@ def plan(
                             cost.bake,
                             cost.frame,
                             cost.turn,
+                            vertex_error=float(own.mean()),
+                            vertex_p99=float(np.percentile(own, 99)),
+                            p99_interval=quantile_interval(rel),
+                            vertex_p99_interval=quantile_interval(own),
                         )
                     )
     finally:
         scene.close()
-    chosen, met = choose(evaluations, tol)
+    chosen, met = choose(evaluations, tol, metric, p99)
     return Plan(
         mesh,
         env,
@@ -280,6 +346,8 @@ def plan(
         reference,
         seconds=time.perf_counter() - start,
         seed=seed,
+        metric=metric,
+        p99=p99,
     )
 
 
@@ -289,7 +357,12 @@ def _simpler(e: Evaluation) -> tuple[int, int, int]:
     return c.lights, c.lmax, c.rays
 
 
-def choose(evaluations: Sequence[Evaluation], tol: float) -> tuple[Evaluation, bool]:
+def choose(
+    evaluations: Sequence[Evaluation],
+    tol: float,
+    metric: Metric | str = Metric.MEAN,
+    p99: float | None = None,
+) -> tuple[Evaluation, bool]:
     """The evaluation :func:`plan` picks, and whether it meets ``tol``.
 
     Parameters
@@ -297,8 +370,13 @@ def choose(evaluations: Sequence[Evaluation], tol: float) -> tuple[Evaluation, b
     evaluations : sequence of Evaluation
         The candidates weighed (any order: the choice does not depend on it).
     tol : float
-        The target mean error (a fraction); a candidate meets it when
-        ``mean_error <= tol``.
+        The target mean error (a fraction) by ``metric``; a candidate meets it when
+        :meth:`Evaluation.meets` (``error(metric) <= tol`` and, given ``p99``, the top of
+        that metric's p99 interval ``<= p99``). "Mean error" below is by ``metric``.
+    metric : Metric or str
+        ``mean`` or ``vertex`` (:class:`~shvis.accuracy.error.Metric`).
+    p99 : float, optional
+        A bound on the 99th percentile of ``metric``'s error.
 
     Returns
     -------
@@ -317,9 +395,14 @@ def choose(evaluations: Sequence[Evaluation], tol: float) -> tuple[Evaluation, b
     """
     if not evaluations:
         raise ValueError("no candidates to choose from")
-    meeting = [e for e in evaluations if e.mean_error <= tol]
+    metric = Metric(metric)
+    meeting = [e for e in evaluations if e.meets(tol, metric, p99)]
     if meeting:
-        best = min(meeting, key=lambda e: (e.cost, *_simpler(e), e.mean_error, e.candidate.scheme))
+        best = min(
+            meeting, key=lambda e: (e.cost, *_simpler(e), e.error(metric), e.candidate.scheme)
+        )
         return best, True
-    best = min(evaluations, key=lambda e: (e.mean_error, e.cost, *_simpler(e), e.candidate.scheme))
+    best = min(
+        evaluations, key=lambda e: (e.error(metric), e.cost, *_simpler(e), e.candidate.scheme)
+    )
     return best, False

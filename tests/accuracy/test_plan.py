@@ -136,6 +136,87 @@ def test_when_none_meets_tol_the_most_accurate_is_given_with_met_false():
         choose([], 0.01)
 
 
+def test_the_vertex_metric_and_a_p99_bound_choose_by_their_own_figures():
+    """Hand-made: the cheap model is fine on average but 20 % off in the shadows (vertex
+    metric); the dear one is good by both. tol 1 % mean picks the cheap one, 1 % vertex
+    the dear one. A p99 bound of 5 % is met only where the top of the p99's interval is
+    within it: not by a candidate whose interval is unbounded (too few vertices)."""
+    cheap = Evaluation(
+        Candidate(0, 2, 64, "fibonacci"), 0.008, 0.03, 1.0, 0.0,
+        vertex_error=0.2, vertex_p99=0.9, p99_interval=(0.02, 0.04),
+        vertex_p99_interval=(0.5, 1.2),
+    )  # fmt: skip
+    dear = Evaluation(
+        Candidate(1, 4, 256, "fibonacci"), 0.004, 0.02, 5.0, 0.0,
+        vertex_error=0.009, vertex_p99=0.04, p99_interval=(0.015, 0.03),
+        vertex_p99_interval=(0.03, 0.045),
+    )  # fmt: skip
+    unbounded = Evaluation(
+        Candidate(1, 3, 128, "fibonacci"), 0.005, 0.02, 3.0, 0.0,
+        vertex_error=0.0095, vertex_p99=0.03, p99_interval=(0.015, np.inf),
+        vertex_p99_interval=(0.02, np.inf),
+    )  # fmt: skip
+    both = [cheap, dear, unbounded]
+    assert choose(both, 0.01) == (cheap, True)
+    assert choose(both, 0.01, "vertex") == (unbounded, True)
+    assert choose(both, 0.01, "vertex", p99=0.05) == (dear, True)
+    assert choose(both, 0.01, "mean", p99=0.035) == (dear, True)  # cheap's top is 4 %
+    assert choose(both, 0.01, "vertex", p99=0.01) == (dear, False)  # none: most accurate
+
+
+def test_plan_judges_by_the_metric_asked_for_and_bounds_the_p99(scene):
+    """Under a sun the shadows make the vertex metric larger than the mean one; a plan for
+    1 % vertex error and a 5 % p99 meets both by its own predictions (or says it does not),
+    judging 1024 vertices so that the p99 can be bounded."""
+    env = S.sun_sky().to_environment(256)
+    result = plan(
+        scene, env, tol=0.05, metric="vertex", p99=0.3, rays=(64, 256), lmaxes=(2, 4),
+        schemes=("fibonacci",), reference_rays=1024,
+    )  # fmt: skip
+    assert len(result.reference.vertices) == 1024
+    e = result.chosen
+    assert all(x.vertex_error > x.mean_error for x in result.evaluations)
+    assert result.met == (e.vertex_error <= 0.05 and e.vertex_p99_interval[1] <= 0.3)
+    assert result.met, result.summary()
+    lo, hi = e.vertex_p99_interval
+    assert lo <= e.vertex_p99 <= hi
+    assert "vertex" in result.summary() and "p99 30.00%" in result.summary()
+    cheapest = min(
+        (
+            x
+            for x in result.evaluations
+            if x.vertex_error <= 0.05 and x.vertex_p99_interval[1] <= 0.3
+        ),
+        key=lambda x: x.cost,
+    )
+    assert e.cost == cheapest.cost
+
+
+def test_the_cli_takes_the_metric_and_the_p99_and_writes_both_metrics(tmp_path):
+    import json
+
+    res = subprocess.run(
+        [sys.executable, "-m", "shvis.cli", "plan", "demo", "--tol", "5%", "--metric", "vertex",
+         "--p99", "40%", "--sample", "1024", "--json"],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert res.returncode in (0, 1), res.stderr
+    out = json.loads(res.stdout)
+    assert (out["metric"], out["tol"], out["p99"], out["sample"]) == ("vertex", 0.05, 0.4, 1024)
+    chosen = out["chosen"]
+    for key in ("mean_error", "p99_error", "vertex_error", "vertex_p99"):
+        assert 0 <= chosen[key] < 10
+    lo, hi = chosen["vertex_p99_interval"]
+    assert lo <= chosen["vertex_p99"] and (hi is None or chosen["vertex_p99"] <= hi)
+    meets = chosen["vertex_error"] <= 0.05 and hi is not None and hi <= 0.4
+    assert out["met"] == meets and (res.returncode == 0) == meets
+    bad = subprocess.run(
+        [sys.executable, "-m", "shvis.cli", "plan", "demo", "--metric", "median"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert bad.returncode == 2 and "median" in bad.stderr
+
+
 def test_the_cli_prints_the_choice(tmp_path):
     res = subprocess.run(
         [sys.executable, "-m", "shvis.cli", "plan", "demo", "--tol", "3%", "--sample", "48"],
