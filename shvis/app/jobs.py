@@ -14,12 +14,13 @@ message) and :attr:`Jobs.warning`, never raised.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, replace
+from dataclasses import asdict, dataclass, replace
 
 import pyvista as pv
 from PyQt5.QtCore import QObject, pyqtSignal
 from PyQt5.QtWidgets import QWidget
 
+from shvis.accuracy.metric import Metric
 from shvis.accuracy.plan import Plan, plan
 from shvis.accuracy.reference import ReferenceIrradiance, placed_references
 from shvis.app.bake_job import BakeJob
@@ -35,8 +36,24 @@ from shvis.bake.traced import CancelFn, ProgressFn
 GUI_BAKE = BakeSettings(rays=256, scheme="fibonacci")
 #: Rays per vertex of the error view's reference (MIS; its noise is shown and taken out).
 GUI_REFERENCE_RAYS = 512
-#: Target mean error of the *Auto* button (:func:`shvis.accuracy.plan.plan`).
-AUTO_TOL = 0.01
+
+
+@dataclass(frozen=True)
+class AutoTarget:
+    """What the *Auto* button plans for (:func:`shvis.accuracy.plan.plan`'s target).
+
+    ``tol``: the mean error by ``metric`` (a fraction); ``p99``: a bound on that metric's
+    99th percentile, or None.
+    """
+
+    tol: float = 0.01
+    metric: Metric = Metric.MEAN
+    p99: float | None = None
+
+    def describe(self) -> str:
+        """E.g. ``1 % mean error`` or ``2 % vertex error, p99 10 %``."""
+        text = f"{self.tol * 100:g} % {self.metric} error"
+        return text if self.p99 is None else f"{text}, p99 {self.p99 * 100:g} %"
 
 
 class Jobs(QObject):
@@ -59,6 +76,8 @@ class Jobs(QObject):
         self.running: list[TaskJob] = []
         #: The reference trace under way, if any.
         self.tracing: TaskJob | None = None
+        #: What *Auto* plans for.
+        self.auto_target = AutoTarget()
 
     def default_bake(self) -> BakeSettings:
         """:data:`GUI_BAKE` at the live band limit."""
@@ -207,7 +226,7 @@ class Jobs(QObject):
         return job
 
     def auto_plan(self) -> TaskJob | None:
-        """Plan the cheapest model within :data:`AUTO_TOL` for the selected mesh, apply it.
+        """Plan the cheapest model within :attr:`auto_target` for the selected mesh, apply it.
 
         :func:`shvis.accuracy.plan.plan` on the mesh under the current orientation; then the
         lights are taken out, the mesh re-baked with the chosen rays and scheme, and lmax set.
@@ -219,9 +238,13 @@ class Jobs(QObject):
         mesh = entry.baked
         env = entry.placement.environment(self.model.oriented_environment())
 
+        target = self.auto_target
+
         def work(progress: ProgressFn, cancel: CancelFn) -> Plan:
             progress(0, mesh.n_points)
-            return plan(mesh, env, AUTO_TOL, max_lights=MAX_LIGHTS)
+            return plan(
+                mesh, env, target.tol, metric=target.metric, p99=target.p99, max_lights=MAX_LIGHTS
+            )
 
         def apply(result: Plan) -> None:
             self.planned.emit(result)

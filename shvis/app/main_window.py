@@ -29,11 +29,12 @@ from PyQt5.QtWidgets import (
 from pyvistaqt import QtInteractor
 
 from shvis.accuracy.plan import Plan
+from shvis.app.auto_target import AutoTargetControls
 from shvis.app.bake_job import BakeJob
 from shvis.app.dialogs import BakeSettingsDialog
 from shvis.app.display_controls import DisplayControls, LightControls
 from shvis.app.interaction import Interaction
-from shvis.app.jobs import AUTO_TOL, Jobs
+from shvis.app.jobs import AutoTarget, Jobs
 from shvis.app.lamp_panel import LampPanel
 from shvis.app.log_panel import LogPanel
 from shvis.app.mesh_list import MeshListPanel
@@ -85,6 +86,8 @@ class MainWindow(QMainWindow):
         self.setCentralWidget(self.plotter.interactor)
         self.view = SceneView(self.model, self.plotter)
         self.jobs = Jobs(self.model, self)
+        #: The notice of the last *Auto* that missed its target (non-modal), if any.
+        self.auto_notice: QMessageBox | None = None
         self.jobs.error.connect(self.show_error)
         self.jobs.warning.connect(self.warn)
         self.jobs.planned.connect(self._show_plan)
@@ -194,8 +197,16 @@ class MainWindow(QMainWindow):
             controls.refused.connect(self.show_error)
             controls.changed.connect(self._display_changed)
         self.auto_action = self._action(self.display_controls, "Auto", self.jobs.auto_plan)
+        self.auto_target = AutoTargetControls(self.jobs.auto_target, self)
+        self.auto_target.changed.connect(self._set_auto_target)
+        self.display_controls.addWidget(self.auto_target)
+        self._set_auto_target(self.jobs.auto_target)
+
+    def _set_auto_target(self, target: AutoTarget) -> None:
+        """What the next *Auto* plans for, and the button's tooltip saying it."""
+        self.jobs.auto_target = target
         self.auto_action.setToolTip(
-            f"Choose the cheapest light model within {AUTO_TOL:.0%} mean error and bake it"
+            f"Choose the cheapest light model within {target.describe()} and bake it"
         )
 
     def _build_menus(self) -> None:
@@ -287,9 +298,26 @@ class MainWindow(QMainWindow):
             self.jobs.trace_reference(missing_only=True)
 
     def _show_plan(self, result: Plan) -> None:
-        """What *Auto* chose: in full in the log, briefly in the status bar."""
-        self.log.add("info", f"Auto: {result.summary()}")
-        self.statusBar().showMessage(f"Auto: {result.candidate.describe()}", 15000)
+        """What *Auto* chose: in full in the log, briefly in the status bar.
+
+        A plan that misses its target says so in the status bar, as a log warning and in a
+        non-modal notice (:attr:`auto_notice`): the most accurate model is applied instead.
+        """
+        if result.met:
+            self.log.add("info", f"Auto: {result.summary()}")
+            self.statusBar().showMessage(f"Auto: {result.candidate.describe()}", 15000)
+            return
+        e = result.chosen
+        missed = (
+            f"Auto: no model meets {self.jobs.auto_target.describe()}; the most accurate is "
+            f"applied: {e.candidate.describe()}, predicted {e.error(result.metric):.2%} "
+            f"{result.metric} error"
+        )
+        self.log.add("warning", f"{missed}. {result.summary()}")
+        self.statusBar().showMessage(missed, 30000)
+        self.auto_notice = QMessageBox(QMessageBox.Warning, "Auto missed its target", missed)
+        self.auto_notice.setModal(False)
+        self.auto_notice.show()
 
     def update_status(self) -> None:
         """Frame time, vertices, coefficients and the current error estimate."""

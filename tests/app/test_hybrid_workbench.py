@@ -69,6 +69,39 @@ def test_auto_applies_the_cheapest_model_within_tol(window, qtbot):
     assert (baked.rays, baked.scheme) == (expected.rays, expected.scheme)
 
 
+def test_auto_plans_for_the_target_beside_it_and_says_when_it_misses(window, qtbot):
+    """The controls beside Auto set the plan's tol, metric and p99 (the plan carries them);
+    an unreachable target is said in the status bar, the log (a warning) and a non-modal
+    notice, and the most accurate model is applied."""
+    from shvis.app.jobs import AutoTarget
+
+    controls = window.auto_target
+    controls.metric.setCurrentText("vertex")
+    controls.tol.setValue(0.1)
+    controls.p99.setValue(0.0)
+    assert window.jobs.auto_target == AutoTarget(0.001, "vertex", None)
+    assert "0.1 % vertex error" in window.auto_action.toolTip()
+    job = window.jobs.auto_plan()
+    with qtbot.waitSignal(job.succeeded, timeout=180_000) as blocker:
+        pass
+    result = blocker.args[0]
+    assert (result.tol, result.metric, result.p99) == (0.001, "vertex", None)
+    assert not result.met  # 0.1 % by the vertex metric is out of reach on this blob
+    assert result.chosen.vertex_error == min(e.vertex_error for e in result.evaluations)
+    assert "no model meets 0.1 % vertex error" in window.statusBar().currentMessage()
+    assert window.auto_notice is not None and window.auto_notice.isVisible()
+    assert not window.auto_notice.isModal()
+    assert any("warning: Auto: no model meets" in line for line in window.log.messages)
+    window.auto_notice.close()
+    with qtbot.waitSignal(window.jobs.finished, timeout=120_000):
+        pass  # the re-bake with the most accurate model's rays
+    controls.p99.setValue(20.0)
+    controls.metric.setCurrentText("mean")
+    controls.tol.setValue(1.0)
+    assert window.jobs.auto_target == AutoTarget(0.01, "mean", 0.2)
+    assert "p99 20 %" in window.auto_action.toolTip()
+
+
 def test_the_status_bar_says_where_the_light_rings_and_the_mode_marks_it(window, qtbot):
     """A point sun at lmax 2 rings on 29.06 % of directions (closed form); with the sun
     taken out as a light nothing rings; the ringing mode swaps in the CPU picture."""
