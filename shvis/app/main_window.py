@@ -327,12 +327,24 @@ class MainWindow(QMainWindow):
             f"frame {self.view.frame_seconds() * 1e3:.1f} ms | {verts:,} vertices | "
             f"lmax {self.model.lmax}: {n} coefficients"
         )
+        shown = self.panels[AccuracyPanel.title].stats
         choice = self.model.band_choice() if self.model.environment is not None else None
-        if self.model.max_lights:  # the band count's figure is pure SH's: not what is shown
-            text += f" | {len(self.model.lights())} light(s) out of the map (Accuracy panel)"
+        if "shown" in shown:  # the Accuracy panel's figures: the shown model, same reference
+            mean, p99 = shown["shown"]
+            vertex, _ = shown["shown vertex"]
+            text += (
+                f" | error of what is shown: mean {mean:.2%}, p99 {p99:.2%}, per vertex "
+                f"{vertex:.2%} (Accuracy panel)"
+            )
+        elif self.model.max_lights:  # the band count's figure is pure SH's: not what is shown
+            text += f" | {len(self.model.lights())} light(s) out of the map: Trace reference"
+            text += " for their error (Accuracy panel)"
         elif choice is not None and self.model.lmax in choice.errors:
             mean, worst = choice.errors[self.model.lmax]
-            text += f" | unshadowed SH irradiance error mean {mean:.2%}, max {worst:.2%}"
+            text += (
+                f" | SH truncation alone, unshadowed: mean {mean:.2%}, max {worst:.2%} "
+                "(Trace reference for the shown model's error)"
+            )
         rings = self.model.ringing()
         if rings is not None and rings.message():
             text += f" | {rings.message()} (Mode: ringing marks them)"

@@ -52,7 +52,8 @@ from collections.abc import Sequence
 import numpy as np
 import pyvista as pv
 
-from shvis.accuracy.error import error_scale_top, relative_error
+from shvis.accuracy.error import error_scale_top, metric_error
+from shvis.accuracy.metric import Metric
 from shvis.accuracy.reference import ReferenceIrradiance
 from shvis.bake.baked import BakedMesh
 from shvis.bake.keyframes import KeyframeBake
@@ -290,14 +291,15 @@ class SHMeshController:
             self._mirror(),
         )
 
-    def errors(self) -> np.ndarray:
+    def errors(self, metric: Metric | str = Metric.MEAN) -> np.ndarray:
         """Per-vertex relative error (N,) of :meth:`model_irradiance` against the reference.
 
-        See :func:`shvis.accuracy.error.relative_error`; raises without a reference.
+        By ``metric`` (:func:`shvis.accuracy.error.metric_error`; ``mean``, the error view's,
+        by default); raises without a reference.
         """
         if self._reference is None:
             raise ValueError("the error view needs a reference: set_reference() first")
-        return relative_error(self.model_irradiance(), self._reference)
+        return metric_error(metric, self.model_irradiance(), self._reference)
 
     def clear_faces(self) -> np.ndarray:
         """Faces (F,) of glass parts (transmission > 0): what the neighbours see through."""

@@ -36,8 +36,14 @@ def test_the_error_view_traces_a_reference_and_the_accuracy_panel_charts_it(wind
     ctrl = window.view.meshes[0]
     assert ctrl.mode == "error" and window.view.legend.title == "error %"
     window.flush_panels()
-    shown_mean, _ = panel.stats["shown"]
+    shown_mean, shown_p99 = panel.stats["shown"]
     assert np.isclose(shown_mean, ctrl.errors().mean())
+    assert np.isclose(panel.stats["shown vertex"][0], ctrl.errors("vertex").mean())
+    # the status bar shows the panel's figure: one error figure, not two
+    window.update_status()
+    status = window.status_label.text()
+    assert f"error of what is shown: mean {shown_mean:.2%}, p99 {shown_p99:.2%}" in status
+    assert "truncation" not in status
     pure_best, _ = panel.stats["pure SH"]
     hybrid_best, _ = panel.stats["1 light(s) + SH"]
     assert hybrid_best < pure_best  # under a sun the hybrid wins at its best lmax
@@ -46,6 +52,8 @@ def test_the_error_view_traces_a_reference_and_the_accuracy_panel_charts_it(wind
     assert window.view.meshes[0].mode == "sh_ao"
     window.flush_panels()
     assert panel.stats == {}
+    window.update_status()
+    assert "SH truncation alone" in window.status_label.text()  # says what it is, not more
     job = window.jobs.trace_reference()
     with qtbot.waitSignal(job.succeeded, timeout=120_000):
         pass

@@ -13,6 +13,7 @@ import numpy as np
 from PyQt5.QtWidgets import QLabel, QPushButton
 
 from shvis.accuracy.curves import error_curves, error_stats
+from shvis.accuracy.metric import Metric
 from shvis.app.model import MAX_LIGHTS
 from shvis.app.panels.base import PlotPanel
 from shvis.bake.light_visibility import LightShadows
@@ -65,6 +66,9 @@ class AccuracyPanel(PlotPanel):
         shown = self.model.lights()
         errors = self._shown_errors(index)
         mean, p99 = self.stats["shown"] = error_stats(errors)
+        vertex_mean, vertex_p99 = self.stats["shown vertex"] = error_stats(
+            self._shown_errors(index, Metric.VERTEX)
+        )
         curves = error_curves(baked, env, reference, split, visibility)
         for curve in curves:
             self.stats[curve.label] = (min(curve.mean), curve.mean[-1])
@@ -87,17 +91,18 @@ class AccuracyPanel(PlotPanel):
         self.stats["ringing"] = 0.0 if rings is None else rings.fraction
         self.summary.setText(
             f"{entry.name}: {model} lmax {self.model.lmax}: mean {mean:.2%}, p99 {p99:.2%} "
+            f"(per vertex: mean {vertex_mean:.2%}, p99 {vertex_p99:.2%}) "
             f"against a {reference.rays}-ray reference (noise {noise:.2%}, taken out); "
             f"irradiance negative on {self.stats['ringing']:.1%} of directions"
         )
         self.canvas.draw_idle()
 
-    def _shown_errors(self, index: int) -> np.ndarray:
-        """The error view's numbers: the 3-D view's own model of mesh ``index``."""
+    def _shown_errors(self, index: int, metric: Metric = Metric.MEAN) -> np.ndarray:
+        """The error view's numbers: the 3-D view's own model of mesh ``index``, by ``metric``."""
         view = getattr(self.window(), "view", None)
         if view is None or index >= len(view.meshes):
             raise RuntimeError("the Accuracy panel lives in the workbench window")
-        return view.meshes[index].errors()  # the view holds the model's reference already
+        return view.meshes[index].errors(metric)  # the view holds the model's reference already
 
     def _shadows_for(self, baked) -> LightShadows:
         if self._shadows is None or self._shadows.mesh is not baked:
