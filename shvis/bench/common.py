@@ -35,9 +35,11 @@ def best_time(fn: Callable[[], Any], repeat: int = 5, number: int = 1) -> float:
     return best
 
 
-#: Libraries whose versions decide the numbers.
+#: Libraries whose versions decide the numbers (and those the README names: sphericart's
+#: failure above l = 85, pyvistaqt's teardown crash).
 LIBRARIES = (
     "numpy", "scipy", "vtk", "pyvista", "embreex", "OpenEXR", "PyQt5", "matplotlib", "distributed",
+    "sphericart", "pyvistaqt",
 )  # fmt: skip
 
 

@@ -1,6 +1,8 @@
-"""The committed benchmark report: generated from the committed JSON, quoted by the README."""
+"""The committed benchmark report: generated from the committed JSON.
 
-import re
+That the README quotes the JSON right is ``tests/test_readme_numbers.py``'s job.
+"""
+
 from pathlib import Path
 
 from shvis.bench.report import build_report, sig
@@ -8,7 +10,6 @@ from shvis.bench.report import build_report, sig
 ROOT = Path(__file__).resolve().parents[2]
 RESULTS = ROOT / "docs" / "benchmarks"
 REPORT = ROOT / "docs" / "benchmarks.md"
-NUMBER = re.compile(r"\d+(?:,\d{3})*(?:\.\d+)?(?:e[+-]\d+)?")
 
 
 def test_the_report_regenerates_byte_for_byte_from_the_committed_json():
@@ -16,22 +17,6 @@ def test_the_report_regenerates_byte_for_byte_from_the_committed_json():
         "docs/benchmarks.md is not what `shvis bench report --out-dir docs/benchmarks` "
         "makes of the committed JSON: regenerate it, do not edit it"
     )
-
-
-def benchmark_text(readme: str) -> str:
-    """The README's benchmark sections (from their heading to the next ``## ``), code out."""
-    parts = re.findall(r"^## Benchmarks.*?(?=^## (?!Benchmarks))", readme + "\n## end", re.S | re.M)
-    assert parts, "the README has no benchmark section"
-    text = "\n".join(parts)
-    return re.sub(r"`[^`]*`", "", text)  # commands and file names are not measurements
-
-
-def test_every_number_the_readme_quotes_is_in_the_report():
-    quoted = NUMBER.findall(benchmark_text((ROOT / "README.md").read_text(encoding="utf-8")))
-    assert len(quoted) > 20
-    measured = set(NUMBER.findall(REPORT.read_text(encoding="utf-8")))
-    missing = sorted(set(quoted) - measured)
-    assert not missing, f"README numbers not in docs/benchmarks.md: {missing}"
 
 
 def test_significant_figures():
