@@ -140,6 +140,9 @@ def machine_info() -> dict[str, Any]:
         "libraries": versions,
         "commit": git_commit(),
         "time": time.strftime("%Y-%m-%dT%H:%M:%S"),
+        # how busy the machine was when the run started (1, 5, 15 minutes): timings taken
+        # beside other work read slower, ratios measured side by side much less so
+        "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
     }
 
 

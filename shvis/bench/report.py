@@ -67,10 +67,12 @@ def _machine(data: dict) -> list[str]:
     m = data.get("machine", {})
     libs = ", ".join(f"{k} {v}" for k, v in sorted(m.get("libraries", {}).items()) if v)
     quick = " — **quick run, not for quoting**" if data.get("quick") else ""
+    load = m.get("load_average")
+    busy = f", load average {load[0]:.1f} at the start" if load else ""
     return [
         f"Measured {m.get('time', '?')} at commit `{m.get('commit', '?')}` on "
-        f"{m.get('cpu', '?')} ({m.get('cpus', '?')} CPUs), Python {m.get('python', '?')}; "
-        f"{libs}{quick}.",
+        f"{m.get('cpu', '?')} ({m.get('cpus', '?')} CPUs{busy}), Python "
+        f"{m.get('python', '?')}; {libs}{quick}.",
         "",
     ]
 
