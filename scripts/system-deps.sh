@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Install the Debian packages shvis needs (Xvfb for the Qt GUI, PyQt5's xcb plugin libraries,
 # Mesa's EGL/llvmpipe for offscreen VTK, npm where none is installed: the tests fetch real HDR
-# maps from npm and Debian packages into the user cache, shvis.bench.maps).
+# maps from npm and Debian packages into the user cache, shvis.bench.maps, and three.js for the
+# glTF viewer of examples/web; chromium: the browser the viewer's tests drive with Playwright).
 # As root: apt-get installs what is missing.
 # Otherwise: prints the exact apt-get line and fails.
 set -euo pipefail
@@ -11,6 +12,7 @@ PACKAGES=(
   libxcb-render-util0 libxcb-shape0 libxcb-xkb1 libxcb-randr0 libxcb-xfixes0
   libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglib2.0-0 libfontconfig1 libdbus-1-3
   libxrender1 libx11-6
+  chromium
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -803,6 +803,67 @@ def _render(args: argparse.Namespace) -> None:
     print(f"wrote {path}")
 
 
+# ------------------------------------------------------------------ shvis export
+def _albedo(text: str) -> tuple[float, float, float]:
+    """``R,G,B`` (linear, each in [0, 1]) -> three floats."""
+    parts = text.split(",")
+    try:
+        rgb = tuple(float(p) for p in parts)
+    except ValueError:
+        rgb = ()
+    if len(rgb) != 3 or not all(0.0 <= c <= 1.0 for c in rgb):
+        raise argparse.ArgumentTypeError(f"expected R,G,B linear in [0, 1], got {text!r}")
+    return rgb  # type: ignore[return-value]
+
+
+def _add_export(subparsers: argparse._SubParsersAction) -> None:
+    """``shvis export``: a baked mesh's lighting as glTF (vertex colours + SH transfer)."""
+    export = subparsers.add_parser(
+        "export",
+        help="a baked .vtp as glTF: lit vertex colours, the SH transfer, the light in extras",
+    )
+    export.add_argument("baked", type=Path, help="a baked .vtp (`shvis bake MESH -o OUT.vtp`)")
+    export.add_argument("-o", "--output", type=Path, required=True, help=".glb to write")
+    export.add_argument("--env", default="sky", help="EXR/.hdr file or 'sky' (default)")
+    export.add_argument(
+        "--lights",
+        type=int,
+        default=0,
+        metavar="N",
+        help="take up to N suns/lamps out of the map as shadowed lights (default: 0, pure SH)",
+    )
+    export.add_argument(
+        "--albedo",
+        type=_albedo,
+        default=(1.0, 1.0, 1.0),
+        metavar="R,G,B",
+        help="linear albedo the irradiance is multiplied by (default: 1,1,1)",
+    )
+    export.set_defaults(func=_export)
+
+
+def _export(args: argparse.Namespace) -> None:
+    """Run ``shvis export``."""
+    from shvis.bake.cache import load_baked
+    from shvis.export.baked_light import baked_light
+    from shvis.export.gltf import write_glb
+    from shvis.lighting.report import load_environment
+
+    if args.output.suffix.lower() != ".glb":
+        raise UserError(f"{args.output}: the glTF is written as binary .glb")
+    if args.lights < 0:
+        raise UserError(f"--lights must be >= 0, got {args.lights}")
+    mesh = load_baked(args.baked)  # errors name the file
+    env = load_environment(args.env)
+    light = baked_light(mesh, env, args.lights, args.albedo, name=args.baked.stem)
+    path = write_glb(light, args.output)
+    lights = len(light.extras["light"].get("lights", ()))
+    print(
+        f"wrote {path} ({len(light.positions)} vertices, lmax {light.extras['lmax']} in "
+        f"{light.transfer_vectors} transfer attributes, {lights} light{'s' * (lights != 1)})"
+    )
+
+
 # ------------------------------------------------------------------ shvis bench
 def _add_bench(subparsers: argparse._SubParsersAction) -> None:
     """``shvis bench``: a benchmark suite, all of them, or the report."""
@@ -917,6 +978,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_bake(subparsers)
     _add_plan(subparsers)
     _add_render(subparsers)
+    _add_export(subparsers)
     _add_bench(subparsers)
     return parser
 

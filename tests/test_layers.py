@@ -44,6 +44,8 @@ def test_headless_modules_import_no_gui_and_no_vtk(module):
         "shvis.shading.shade",
         "shvis.shading.display",
         "shvis.accuracy",
+        "shvis.export",
+        "shvis.export.gltf",
         "shvis.bench.bake",
         "shvis.app.model",
     ],
