@@ -760,6 +760,14 @@ def _add_render(subparsers: argparse._SubParsersAction) -> None:
         metavar="N",
         help="rays per vertex of the ray-traced reference of --mode error (default: 256)",
     )
+    render.add_argument(
+        "--reference-max-rays",
+        type=int,
+        default=None,
+        metavar="M",
+        help="refine the reference up to M rays per vertex where its noise is not below half "
+        "the model's error (default: not refined)",
+    )
     _add_mesh_options(render)
     render.set_defaults(func=_render)
 
@@ -793,6 +801,7 @@ def _render(args: argparse.Namespace) -> None:
             up=args.up,
             max_lights=args.lights,
             reference_rays=args.reference_rays,
+            reference_max_rays=args.reference_max_rays,
             report=print,
             lamps=(*(args.lamp or ()), *(args.rect_lamp or ())),
             lamp_strength=args.lamp_strength,

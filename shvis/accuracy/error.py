@@ -1,10 +1,14 @@
 """The error of a model against the ray-traced reference, and the error view's colours.
 
 Errors are relative fractions (0.01 = 1 %), per vertex, of the model's irradiance error
-(RGB averaged) with the reference's own noise taken out in quadrature, by either
+(RGB averaged) with the reference's own noise taken out by deconvolution
+(:func:`shvis.accuracy.noise.noise_free_magnitude`: the posterior mean of the error's
+magnitude under a prior fitted to every vertex at once), by either
 :class:`~shvis.accuracy.metric.Metric`: ``mean`` (:func:`relative_error`, over the mean
 reference irradiance) or ``vertex`` (:func:`vertex_relative_error`, over the vertex's own,
-floored). :func:`quantile_interval` bounds a percentile of either from a subsample.
+floored). :func:`quantile_interval` bounds a percentile of either from a subsample;
+:func:`below_reference_noise` says on how many vertices the reference cannot tell the error from its
+own noise, which :func:`error_colors` draws in :data:`BELOW_NOISE_COLOR`.
 """
 
 from __future__ import annotations
@@ -16,22 +20,25 @@ from matplotlib import colormaps
 from scipy.stats import binom
 
 from shvis.accuracy.metric import VERTEX_FLOOR, Metric
+from shvis.accuracy.noise import below_noise, noise_free_magnitude
 from shvis.accuracy.reference import ReferenceIrradiance
 
 
 def _noise_free_deviation(estimate: np.ndarray, reference: ReferenceIrradiance) -> np.ndarray:
-    """Per-vertex ``sqrt(max(0, (E - E_ref)^2 - stderr^2))`` averaged over RGB (V,)."""
-    squared = (np.asarray(estimate, float) - reference.irradiance) ** 2 - reference.stderr**2
-    return np.sqrt(np.maximum(squared, 0.0)).mean(axis=1)
+    """Per-vertex ``E[|E - E_true|]`` given the reference and its stderr, RGB averaged (V,)."""
+    deviation = np.asarray(estimate, float) - reference.irradiance
+    return noise_free_magnitude(deviation, reference.stderr).mean(axis=1)
 
 
 def relative_error(estimate: np.ndarray, reference: ReferenceIrradiance) -> np.ndarray:
     """Per-vertex error (V,) of ``estimate`` (V, 3) relative to the reference's mean.
 
-    ``sqrt(max(0, (E - E_ref)^2 - stderr^2))`` averaged over RGB -- the reference's own
-    noise taken out in quadrature (``E[(E - E_ref)^2] = (E - E_true)^2 + stderr^2``) --
-    divided by the mean reference irradiance over the vertices (so a fully shadowed vertex
-    counts by its absolute error instead of dividing by zero). The same measure
+    The magnitude of ``E - E_true`` behind ``E - E_ref = (E - E_true) + noise``
+    (:func:`~shvis.accuracy.noise.noise_free_magnitude`, per channel, then averaged over
+    RGB; ``|E - E_ref|`` where the stderr is 0), divided by the mean reference irradiance
+    over the vertices (so a fully shadowed vertex counts by its absolute error instead of
+    dividing by zero). Its mean over the vertices estimates the mean true error even where
+    the reference's noise is larger than the error. The same measure
     :func:`shvis.accuracy.plan.plan` chooses models by.
     """
     scale = max(float(reference.irradiance.mean()), 1e-300)
@@ -61,6 +68,15 @@ def metric_error(
     return relative_error(estimate, reference)
 
 
+def below_reference_noise(estimate: np.ndarray, reference: ReferenceIrradiance) -> np.ndarray:
+    """Vertices (V,) where the reference cannot tell ``estimate``'s error from its noise.
+
+    ``|E - E_ref|`` (RGB mean) within :data:`~shvis.accuracy.noise.NOISE_SIGMAS` standard
+    errors (:func:`~shvis.accuracy.noise.below_noise`); ``.mean()`` is their share.
+    """
+    return below_noise(np.asarray(estimate, float) - reference.irradiance, reference.stderr)
+
+
 def quantile_interval(
     values: np.ndarray, q: float = 0.99, level: float = 0.95
 ) -> tuple[float, float]:
@@ -87,6 +103,11 @@ def quantile_interval(
 ERROR_SCALE_TOPS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
 #: The colour map of the ``error`` mode (perceptually uniform, dark = small error).
 ERROR_COLORMAP = "magma"
+#: The colour of a vertex whose error is below the reference's noise (a teal no point of
+#: magma comes near: magma runs black, purple, red, orange, pale yellow).
+BELOW_NOISE_COLOR = (0.0, 0.62, 0.62)
+#: The legend's words for it.
+BELOW_NOISE_LABEL = "below the reference's noise"
 
 
 def error_scale_top(errors: np.ndarray) -> float:
@@ -95,7 +116,14 @@ def error_scale_top(errors: np.ndarray) -> float:
     return next((top for top in ERROR_SCALE_TOPS if top >= p99), ERROR_SCALE_TOPS[-1])
 
 
-def error_colors(errors: np.ndarray, top: float) -> np.ndarray:
-    """Display colours (N, 3) in [0, 1] of relative errors on ``[0, top]`` (clipped)."""
+def error_colors(errors: np.ndarray, top: float, below: np.ndarray | None = None) -> np.ndarray:
+    """Display colours (N, 3) in [0, 1] of relative errors on ``[0, top]`` (clipped).
+
+    ``below`` (N,) bool: vertices below the reference's noise, drawn in
+    :data:`BELOW_NOISE_COLOR` whatever their error.
+    """
     t = np.clip(np.asarray(errors, dtype=np.float64) / top, 0.0, 1.0)
-    return colormaps[ERROR_COLORMAP](t)[:, :3]
+    colours = colormaps[ERROR_COLORMAP](t)[:, :3]
+    if below is not None:
+        colours[np.asarray(below, dtype=bool)] = BELOW_NOISE_COLOR
+    return colours

@@ -44,12 +44,29 @@ VERTICES_PER_CHUNK = 256
 
 @dataclass(frozen=True)
 class ReferenceIrradiance:
-    """Per-vertex Monte Carlo irradiance: ``irradiance`` and ``stderr`` (V, 3) at ``vertices``."""
+    """Per-vertex Monte Carlo irradiance: ``irradiance`` and ``stderr`` (V, 3) at ``vertices``.
+
+    ``rays``: the samples every vertex has; ``vertex_rays`` (V,), when refined
+    (:func:`shvis.accuracy.refine.refine_reference`): each vertex's own count, ``>= rays``.
+    """
 
     vertices: np.ndarray
     irradiance: np.ndarray
     stderr: np.ndarray
     rays: int
+    vertex_rays: np.ndarray | None = None
+
+    def ray_counts(self) -> np.ndarray:
+        """Samples per vertex (V,) int."""
+        if self.vertex_rays is None:
+            return np.full(len(self.vertices), self.rays, dtype=np.int64)
+        return np.asarray(self.vertex_rays, dtype=np.int64)
+
+    def describe(self) -> str:
+        """``512-ray``, or ``512-4096-ray`` once refined to different counts."""
+        counts = self.ray_counts()
+        low, high = (int(counts.min()), int(counts.max())) if len(counts) else (self.rays,) * 2
+        return f"{low}-ray" if low == high else f"{low}-{high}-ray"
 
 
 @dataclass(frozen=True, eq=False)

@@ -23,6 +23,7 @@ from PyQt5.QtWidgets import QWidget
 from shvis.accuracy.metric import Metric
 from shvis.accuracy.plan import Plan, plan
 from shvis.accuracy.reference import ReferenceIrradiance, placed_references
+from shvis.accuracy.refine import refine_reference
 from shvis.app.bake_job import BakeJob
 from shvis.app.dialogs import BakeProgressDialog
 from shvis.app.model import MAX_LIGHTS, MeshEntry, SceneModel
@@ -36,6 +37,10 @@ from shvis.bake.traced import CancelFn, ProgressFn
 GUI_BAKE = BakeSettings(rays=256, scheme="fibonacci")
 #: Rays per vertex of the error view's reference (MIS; its noise is shown and taken out).
 GUI_REFERENCE_RAYS = 512
+#: The most rays a vertex's reference is refined to where its noise is not below half the
+#: shown model's error (:func:`shvis.accuracy.refine.refine_reference`: one round, noise
+#: halved there).
+GUI_REFERENCE_MAX_RAYS = 2048
 
 
 @dataclass(frozen=True)
@@ -186,6 +191,9 @@ class Jobs(QObject):
         """Ray-trace every mesh's reference irradiance at the current orientation.
 
         The error view and the Accuracy panel compare with it; the lamps, if on, are in it.
+        Then each is refined (up to :data:`GUI_REFERENCE_MAX_RAYS`) where its noise is not
+        below half the error of the model the view shows now; progress counts vertices,
+        then refinement rays, and Cancel stops either.
         With ``missing_only`` only meshes without a current reference are traced (None
         when there are none; the trace under way, if one is). A reference finished after
         the orientation changed is dropped as stale.
@@ -202,9 +210,10 @@ class Jobs(QObject):
         env, lamps = self.model.oriented_environment(), self.model.lamps
         placements = [self.model.meshes[i].placement for i in todo]
         keys = [self.model.reference_key(i) for i in todo]
+        estimates = self._shown_irradiance(todo)
 
         def work(progress: ProgressFn, cancel: CancelFn) -> list[ReferenceIrradiance]:
-            return placed_references(
+            references = placed_references(
                 placements,
                 env,
                 GUI_REFERENCE_RAYS,
@@ -212,6 +221,23 @@ class Jobs(QObject):
                 progress=progress,
                 cancel=cancel,
             )
+            if estimates is None:
+                return references
+            return [
+                refine_reference(
+                    placement.mesh,
+                    placement.environment(env),
+                    reference,
+                    estimate,
+                    GUI_REFERENCE_MAX_RAYS,
+                    lights=placement.near_lights(lamps),
+                    progress=progress,
+                    cancel=cancel,
+                )
+                for placement, reference, estimate in zip(
+                    placements, references, estimates, strict=True
+                )
+            ]
 
         def done(references: list[ReferenceIrradiance]) -> None:
             for i, key, ref in zip(todo, keys, references, strict=True):
@@ -224,6 +250,13 @@ class Jobs(QObject):
         job.succeeded.connect(done)
         self.tracing = job
         return job
+
+    def _shown_irradiance(self, todo: Sequence[int]) -> list | None:
+        """The view's model irradiance (N, 3) of each mesh in ``todo``, or None without a view."""
+        view = getattr(self._window, "view", None)
+        if view is None or any(i >= len(view.meshes) for i in todo):
+            return None
+        return [view.meshes[i].model_irradiance() for i in todo]
 
     def auto_plan(self) -> TaskJob | None:
         """Plan the cheapest model within :attr:`auto_target` for the selected mesh, apply it.

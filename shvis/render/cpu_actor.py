@@ -34,9 +34,12 @@ def reference_picture(
     return np.column_stack([colors, np.round(255 * alpha).astype(np.uint8)])
 
 
-def error_picture(errors: np.ndarray, top: float) -> np.ndarray:
-    """Relative errors (N,) on the error map up to ``top`` (a fraction), (N, 3) uint8."""
-    return np.round(255 * error_colors(errors, top)).astype(np.uint8)
+def error_picture(errors: np.ndarray, top: float, below: np.ndarray | None = None) -> np.ndarray:
+    """Relative errors (N,) on the error map up to ``top`` (a fraction), (N, 3) uint8.
+
+    ``below`` (N,) bool: vertices below the reference's noise, in their own colour.
+    """
+    return np.round(255 * error_colors(errors, top, below)).astype(np.uint8)
 
 
 class CpuActor:

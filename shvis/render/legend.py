@@ -3,7 +3,9 @@
 ``ao``: AO in [0, 1] as the grey it is drawn with. ``band:<l>`` / ``coeff:<i>``: signed
 radiance on the diverging map (:func:`shvis.lighting.tonemap.diverging`), whose ends
 stand for ``+-2^-EV`` at exposure ``EV``. ``error``: the relative error in per cent on the
-error map, up to the scale's top. Every other mode is a tonemapped picture and
+error map, up to the scale's top, and a swatch of the colour of the vertices below the
+reference's noise (the table's NaN colour, labelled
+:data:`~shvis.accuracy.error.BELOW_NOISE_LABEL`). Every other mode is a tonemapped picture and
 gets no legend. The bar's colours are made by the same function as the mesh's, so the
 two cannot disagree.
 """
@@ -13,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pyvista as pv
 
-from shvis.accuracy.error import error_colors
+from shvis.accuracy.error import BELOW_NOISE_COLOR, BELOW_NOISE_LABEL, error_colors
 from shvis.lighting.tonemap import diverging
 from shvis.render._vtk import vtkLookupTable, vtkScalarBarActor
 from shvis.shading.display import DisplayState
@@ -47,6 +49,8 @@ def legend_table(state: DisplayState, error_top: float = 0.0) -> tuple[vtkLookup
     table.SetRange(low, high)
     for i, (r, g, b) in enumerate(colours):
         table.SetTableValue(i, float(r), float(g), float(b), 1.0)
+    if parsed.kind == "error":
+        table.SetNanColor(*BELOW_NOISE_COLOR, 1.0)
     table.Build()
     return table, title
 
@@ -58,6 +62,7 @@ class Legend:
         self.plotter = plotter
         self.actor: vtkScalarBarActor | None = None
         self.title: str | None = None
+        self.nan_label: str | None = None
 
     def show(self, state: DisplayState, error_top: float = 0.0) -> None:
         """The legend ``state`` calls for (or none); ``error_top``: see :func:`legend_table`."""
@@ -76,7 +81,12 @@ class Legend:
             self.plotter.renderer.AddViewProp(self.actor)
         self.actor.SetLookupTable(table)
         self.actor.SetTitle(title)
+        below = state.parsed.kind == "error"
+        self.actor.SetDrawNanAnnotation(below)
+        self.actor.SetNanAnnotation(BELOW_NOISE_LABEL if below else "")
         self.title = title
+        #: The label of the "below the reference's noise" swatch, or None without one.
+        self.nan_label = BELOW_NOISE_LABEL if below else None
 
     def hide(self) -> None:
         """Take the scalar bar away."""
@@ -84,3 +94,4 @@ class Legend:
             self.plotter.renderer.RemoveViewProp(self.actor)
             self.actor = None
             self.title = None
+            self.nan_label = None

@@ -52,7 +52,7 @@ from collections.abc import Sequence
 import numpy as np
 import pyvista as pv
 
-from shvis.accuracy.error import error_scale_top, metric_error
+from shvis.accuracy.error import below_reference_noise, error_scale_top, metric_error
 from shvis.accuracy.metric import Metric
 from shvis.accuracy.reference import ReferenceIrradiance
 from shvis.bake.baked import BakedMesh
@@ -300,6 +300,16 @@ class SHMeshController:
         if self._reference is None:
             raise ValueError("the error view needs a reference: set_reference() first")
         return metric_error(metric, self.model_irradiance(), self._reference)
+
+    def below_noise(self) -> np.ndarray:
+        """Vertices (N,) where the reference cannot tell the shown model's error from its noise.
+
+        :func:`shvis.accuracy.error.below_reference_noise`; the error view draws them in
+        :data:`~shvis.accuracy.error.BELOW_NOISE_COLOR`. Raises without a reference.
+        """
+        if self._reference is None:
+            raise ValueError("the error view needs a reference: set_reference() first")
+        return below_reference_noise(self.model_irradiance(), self._reference)
 
     def clear_faces(self) -> np.ndarray:
         """Faces (F,) of glass parts (transmission > 0): what the neighbours see through."""
@@ -725,7 +735,7 @@ class SHMeshController:
         if self.shown.parsed.kind == "error":
             errors = self.errors()
             self.error_top = error_scale_top(errors)
-            return error_picture(errors, self.error_top)
+            return error_picture(errors, self.error_top, self.below_noise())
         lit, state = self.object_light(), self.shown.replace(mode="sh_ao")
         ringing = self.shown.parsed.kind == "ringing"
         return reference_picture(self.baked, lit, state, self.has_glass, ringing)

@@ -17,6 +17,7 @@ import numpy as np
 import pyvista as pv
 
 from shvis.accuracy.reference import reference_irradiance
+from shvis.accuracy.refine import refine_reference
 from shvis.bake import bake_cached
 from shvis.bake.baked import BakedMesh
 from shvis.bake.cache import cache_path, load_baked
@@ -114,6 +115,7 @@ def build_scene(
     plotter: pv.Plotter | None = None,
     max_lights: int = 0,
     reference_rays: int = REFERENCE_RAYS,
+    reference_max_rays: int | None = None,
     lamps: Sequence[SphereLight] = (),
     lamp_strength: float = 1.0,
     mirror: float | None = None,
@@ -124,9 +126,12 @@ def build_scene(
     ``max_lights`` > 0 takes that many lights out of the map
     (:func:`~shvis.lighting.lights.extract_lights`: shadowed direct light plus the
     residual's SH); the ``error`` mode compares with a ``reference_rays`` ray-traced
-    reference. ``lamps``: near sphere lights (world units), distance-weighted at
-    ``lamp_strength`` and drawn as glowing spheres; ``mirror``: a Fresnel mirror layer of
-    that F0 on every part (:mod:`shvis.lighting.reflection`). ``display``:
+    reference, refined up to ``reference_max_rays`` per vertex where its noise is not
+    below half the shown model's error (:func:`~shvis.accuracy.refine.refine_reference`;
+    None or no more than ``reference_rays``: not refined). ``lamps``: near sphere lights
+    (world units), distance-weighted at ``lamp_strength`` and drawn as glowing spheres;
+    ``mirror``: a Fresnel mirror layer of that F0 on every part
+    (:mod:`shvis.lighting.reflection`). ``display``:
     :class:`~shvis.shading.display.DisplayState` fields (mode, exposure, ...).
     """
     if view not in VIEWS:
@@ -156,6 +161,11 @@ def build_scene(
     if mirror is not None:
         parts = np.unique(BakedMesh.from_polydata(baked).part_ids)
         controller.set_reflections(env, {int(p): Material(mirror) for p in parts}, render=False)
+    if reference is not None and (reference_max_rays or 0) > reference_rays:
+        refined = refine_reference(
+            baked, env, reference, controller.model_irradiance(), reference_max_rays, lights=lamps
+        )
+        controller.set_reference(refined, render=False)
     for lamp in lamps:
         add_lamp_actor(plotter, lamp, controller.shown.exposure)
     sky = Skybox(plotter, env, controller.state) if skybox else None
@@ -213,6 +223,7 @@ def render_file(
     up: str = "y",
     max_lights: int = 0,
     reference_rays: int = REFERENCE_RAYS,
+    reference_max_rays: int | None = None,
     report=None,
     lamps: Sequence[SphereLight] = (),
     lamp_strength: float = 1.0,
@@ -225,7 +236,8 @@ def render_file(
 
     ``rays``, ``bake_mode``, ``scheme``, ``estimator``: the bake's
     (:class:`~shvis.bake.settings.BakeSettings`, ``mode`` there) when ``mesh`` is not baked.
-    ``max_lights``, ``reference_rays``, ``lamps``, ``lamp_strength``, ``mirror``: see
+    ``max_lights``, ``reference_rays``, ``reference_max_rays``, ``lamps``,
+    ``lamp_strength``, ``mirror``: see
     :func:`build_scene`; ``report`` (a callable
     taking one line) hears the ``error`` mode's mean and p99 error.
 
@@ -273,6 +285,7 @@ def render_file(
             plotter=plotter,
             max_lights=max_lights,
             reference_rays=reference_rays,
+            reference_max_rays=reference_max_rays,
             lamps=lamps,
             lamp_strength=lamp_strength,
             mirror=mirror,
@@ -288,7 +301,7 @@ def render_file(
 
 
 def error_summary(controller: SHMeshController) -> str:
-    """One line: the shown model's mean / p99 relative error and the reference's noise."""
+    """One line: the shown model's mean / p99 error, the reference's noise, the share below it."""
     errors = controller.errors()
     ref = controller.reference
     noise = float(ref.stderr.mean() / max(ref.irradiance.mean(), 1e-300))
@@ -297,5 +310,6 @@ def error_summary(controller: SHMeshController) -> str:
     return (
         f"error of {model} lmax {controller.lmax} ({controller.bake_mode} bake): mean "
         f"{errors.mean():.2%}, p99 {np.percentile(errors, 99):.2%} of the mean irradiance, "
-        f"against a {ref.rays}-ray reference (its noise {noise:.2%}, taken out)"
+        f"against a {ref.describe()} reference (its noise {noise:.2%}, taken out); "
+        f"{controller.below_noise().mean():.1%} of vertices below the reference's noise"
     )

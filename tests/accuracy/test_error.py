@@ -1,4 +1,4 @@
-"""The error metrics with real error bars (the reference's noise taken out in quadrature),
+"""The error metrics with real error bars (the reference's noise taken out),
 the ``vertex`` metric against hand numbers, and the p99 interval's coverage by simulation."""
 
 import numpy as np
@@ -18,14 +18,12 @@ from shvis.mesh import prepare_mesh
 SKY = np.array([1.0, 2.0, 3.0])
 
 
-def test_the_noise_comes_out_in_quadrature_per_channel():
-    """Hand numbers: reference 2 everywhere with standard error 0.3; per channel
-    ``sqrt(max(0, d^2 - 0.09))`` -- 0.4 for d = 0.5, 0 for d = 0.2 (inside the noise)."""
-    ref = ReferenceIrradiance(np.arange(2), np.full((2, 3), 2.0), np.full((2, 3), 0.3), rays=64)
+def test_without_noise_the_error_is_the_deviation_per_channel():
+    """Hand numbers: an exact reference (stderr 0) of 2 everywhere; the error is ``|d|`` per
+    channel averaged over RGB, over the mean reference irradiance."""
+    ref = ReferenceIrradiance(np.arange(2), np.full((2, 3), 2.0), np.zeros((2, 3)), rays=64)
     estimate = ref.irradiance + np.array([[0.5, 0.2, 0.0], [-0.5, -0.3, 0.3]])
-    np.testing.assert_allclose(relative_error(estimate, ref), [0.4 / 3 / 2.0, 0.4 / 3 / 2.0])
-    exact = ReferenceIrradiance(ref.vertices, ref.irradiance, np.zeros((2, 3)), rays=64)
-    np.testing.assert_allclose(relative_error(estimate, exact), [0.7 / 3 / 2.0, 1.1 / 3 / 2.0])
+    np.testing.assert_allclose(relative_error(estimate, ref), [0.7 / 3 / 2.0, 1.1 / 3 / 2.0])
 
 
 def test_a_model_within_tol_only_once_the_reference_noise_is_taken_out():

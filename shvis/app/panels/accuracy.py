@@ -89,20 +89,26 @@ class AccuracyPanel(PlotPanel):
         noise = float(reference.stderr.mean() / max(reference.irradiance.mean(), 1e-300))
         rings = self.model.ringing()
         self.stats["ringing"] = 0.0 if rings is None else rings.fraction
+        self.stats["below noise"] = float(self._view_mesh(index).below_noise().mean())
         self.summary.setText(
             f"{entry.name}: {model} lmax {self.model.lmax}: mean {mean:.2%}, p99 {p99:.2%} "
             f"(per vertex: mean {vertex_mean:.2%}, p99 {vertex_p99:.2%}) "
-            f"against a {reference.rays}-ray reference (noise {noise:.2%}, taken out); "
+            f"against a {reference.describe()} reference (noise {noise:.2%}, taken out); "
+            f"{self.stats['below noise']:.1%} of vertices below the reference's noise; "
             f"irradiance negative on {self.stats['ringing']:.1%} of directions"
         )
         self.canvas.draw_idle()
 
     def _shown_errors(self, index: int, metric: Metric = Metric.MEAN) -> np.ndarray:
         """The error view's numbers: the 3-D view's own model of mesh ``index``, by ``metric``."""
+        return self._view_mesh(index).errors(metric)  # it holds the model's reference already
+
+    def _view_mesh(self, index: int):
+        """The 3-D view's controller of mesh ``index``."""
         view = getattr(self.window(), "view", None)
         if view is None or index >= len(view.meshes):
             raise RuntimeError("the Accuracy panel lives in the workbench window")
-        return view.meshes[index].errors(metric)  # the view holds the model's reference already
+        return view.meshes[index]
 
     def _shadows_for(self, baked) -> LightShadows:
         if self._shadows is None or self._shadows.mesh is not baked:
