@@ -3,8 +3,10 @@
 :func:`~shvis.accuracy.reference.reference_irradiance` traces shadowed irradiance per
 vertex with no SH (the oracle; mean and standard error per vertex),
 :mod:`~shvis.accuracy.error` measures a model against it (relative error, reference noise
-taken out), :mod:`~shvis.accuracy.curves` charts error against lmax and
-:func:`~shvis.accuracy.plan.plan` picks the cheapest model that meets a tolerance.
+taken out by :mod:`~shvis.accuracy.noise`; :func:`~shvis.accuracy.refine.refine_reference`
+traces more rays where the noise hides the error), :mod:`~shvis.accuracy.curves` charts
+error against lmax and :func:`~shvis.accuracy.plan.plan` picks the cheapest model that
+meets a tolerance.
 :mod:`~shvis.accuracy.metric` names the metrics. Nothing here touches OpenGL or Qt.
 """
 
@@ -19,6 +21,7 @@ _PUBLIC = {
     "placed_references": "shvis.accuracy.reference",
     "plan": "shvis.accuracy.plan",
     "reference_irradiance": "shvis.accuracy.reference",
+    "refine_reference": "shvis.accuracy.refine",
 }
 __all__ = sorted(_PUBLIC)
 

@@ -28,7 +28,7 @@ NOISE_SIGMAS = 2.0
 #: Quantile bins of the standard error, each with its own prior (fewer for small samples).
 PRIOR_BINS = 6
 #: Elements per bin at least before another bin is opened.
-BIN_MIN_ELEMENTS = 512
+BIN_MIN_ELEMENTS = 256
 #: Grid points of the prior on ``|e|`` (0 to the bin's largest ``|d|``, evenly spaced).
 PRIOR_GRID = 64
 #: EM steps fitting each prior.
