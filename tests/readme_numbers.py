@@ -727,6 +727,7 @@ MACHINE: tuple[Machine, ...] = (
 
 T_LIGHTS = "tests/lighting/test_lights.py"
 T_NEIGHBOURS = "tests/shading/test_neighbours.py"
+T_NOISE = "tests/accuracy/test_noise.py"
 
 EXEMPT: tuple[Exempt, ...] = (
     Exempt("threshold 10× the median luminance", "setting"),
@@ -807,4 +808,11 @@ EXEMPT: tuple[Exempt, ...] = (
     Exempt("a visible pause per step on 200k-vertex meshes", "setting"),
     Exempt("preparing a 10M-vertex *file*", "setting"),
     Exempt("needs ~10 GB, several times the mesh", "unrecorded"),
+    Exempt(
+        "within 1.3× of a 16k-ray truth",
+        "test-bound",
+        f"{T_NOISE}::test_the_mean_error_below_the_noise_is_within_1_3x_of_a_high_ray_truth",
+    ),
+    Exempt("one binary glTF 2.0 file", "name"),
+    Exempt("served from 127.0.0.1", "setting"),
 )
