@@ -63,6 +63,8 @@ MAX_RECENT = 8
 PREFERRED_SIZE = (1500, 950)
 #: Narrower than this (a 1280 x 720 screen), the bottom panels share one tabbed dock.
 COMPACT_WIDTH = 1400
+#: Milliseconds between looks at the shadows traced in the background after a turn.
+REFINE_MS = 30
 
 
 class MainWindow(QMainWindow):
@@ -290,6 +292,9 @@ class MainWindow(QMainWindow):
         self.timer = QTimer(self)
         self.timer.timeout.connect(self.update_status)
         self.timer.start(500)
+        self.refine_timer = QTimer(self)  # the shadows traced in the background after a turn
+        self.refine_timer.timeout.connect(self.view.refine)
+        self.refine_timer.start(REFINE_MS)
 
     # ------------------------------------------------------------------ state -> widgets
     def _display_changed(self) -> None:
@@ -518,6 +523,7 @@ class MainWindow(QMainWindow):
     def save_screenshot(self, path: str | Path) -> Path:
         """The whole window (plotter and panels) as a PNG."""
         self.flush_panels()
+        self.view.finish_refinement()  # the picture as it ends up, not a turn's estimate
         render_checked(self.plotter)  # a shader that did not compile raises: no image
         path = Path(path)
         with atomic_path(path) as tmp:

@@ -175,6 +175,7 @@ class SceneView:
                         pose=entry.pose,
                         lamps=self.model.lamps,
                         lamp_strength=self.model.lamp_strength,
+                        progressive=True,  # a turn returns at once; refine() brings the rest
                     )
                     ctrl.set_rotation(entry.rotation, render=False)
                     ctrl.set_translation(entry.translation, render=False)
@@ -281,6 +282,32 @@ class SceneView:
             self._glyphs.SetUserMatrix(actor.GetUserMatrix())
             self._glyphs.SetPosition(actor.GetPosition())
             self._glyphs.SetOrientation(actor.GetOrientation())
+
+    def refine(self) -> bool:
+        """Show the lights' shadows traced in the background since the last call.
+
+        After a turn each mesh shows its shadows' estimate at once
+        (:class:`~shvis.bake.progressive_shadows.ProgressiveShadows`); the window calls this
+        on a timer, and the view renders when some mesh took in traced vertices.
+        """
+        changed = False
+        for ctrl in self.meshes:
+            changed |= ctrl.refine(render=False)
+        if changed:
+            self.plotter.render()
+        return changed
+
+    @property
+    def refining(self) -> bool:
+        """Whether some mesh still shows estimated shadows for the current turn."""
+        return any(ctrl.refining for ctrl in self.meshes)
+
+    def finish_refinement(self) -> None:
+        """Wait for every mesh's shadows to be fully traced, and show them."""
+        if self.refining:
+            for ctrl in self.meshes:
+                ctrl.finish_refinement(render=False)
+            self.plotter.render()
 
     def frame_seconds(self) -> float:
         """Time of the last render, from VTK's renderer."""

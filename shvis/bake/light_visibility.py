@@ -25,6 +25,7 @@ vertex normal, as in the transfer bake (:func:`shvis.mesh.rays.surface_origins`)
 from __future__ import annotations
 
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pyvista as pv
@@ -47,34 +48,83 @@ def light_visibility(
     :func:`~shvis.lighting.lights.shadow_ray_count` ``(light, samples)``. With ``vertices``
     only those rows, (V, K, 3), in that order; ``scene`` reuses a built Embree scene of ``mesh``.
     """
-    if samples < 1:
-        raise ValueError(f"samples must be >= 1, got {samples}")
-    points = np.asarray(mesh.points, dtype=np.float64)
-    normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
-    faces = np.asarray(mesh.regular_faces, dtype=np.int64)
-    ids = np.arange(len(points)) if vertices is None else np.asarray(vertices, dtype=np.int64)
-    normals = normals[ids]
-    origins = surface_origins(points[ids], normals, offset, bbox_diagonal(points))
-    out = np.zeros((len(ids), len(lights), 3))
-    own_scene = scene is None
-    scene = RayScene(points, faces) if own_scene else scene
+    tracer = ShadowTracer(mesh, samples, offset, scene=scene)
     try:
+        ids = np.arange(mesh.n_points) if vertices is None else np.asarray(vertices, np.int64)
+        return tracer.trace(lights, ids)
+    finally:
+        tracer.close()
+
+
+class ShadowTracer:
+    """The estimator of the module docstring for one mesh, its rays' origins kept.
+
+    Built once per mesh (points, normals, origins and the Embree scene), then
+    :meth:`trace` gives any lights' visibility at any vertices; a vertex's value depends on
+    nothing else (not on which others are traced with it, nor on ``threads``), so tracing
+    in chunks gives the same numbers as one call, bit for bit. ``threads``: Embree queries
+    of one call split over that many threads (embreex releases the GIL while tracing).
+    """
+
+    def __init__(
+        self,
+        mesh: pv.PolyData,
+        samples: int = BASE_SHADOW_RAYS,
+        offset: float = 1e-4,
+        threads: int = 1,
+        scene: RayScene | None = None,
+    ) -> None:
+        if samples < 1:
+            raise ValueError(f"samples must be >= 1, got {samples}")
+        if threads < 1:
+            raise ValueError(f"threads must be >= 1, got {threads}")
+        points = np.asarray(mesh.points, dtype=np.float64)
+        self.samples = samples
+        self.normals = np.asarray(mesh.point_data["Normals"], dtype=np.float64)
+        self.origins = surface_origins(points, self.normals, offset, bbox_diagonal(points))
+        self._own_scene = scene is None
+        if scene is None:
+            scene = RayScene(points, np.asarray(mesh.regular_faces, dtype=np.int64))
+        self.scene = scene
+        self._pool = ThreadPoolExecutor(threads) if threads > 1 else None
+        self._threads = threads
+
+    def trace(self, lights: Sequence[DirectionalLight], ids: np.ndarray) -> np.ndarray:
+        """(V, K, 3) cosine visibility of ``lights`` (object frame) at vertices ``ids``."""
+        ids = np.asarray(ids, dtype=np.int64)
+        normals, origins = self.normals[ids], self.origins[ids]
+        out = np.zeros((len(ids), len(lights), 3))
         for k, light in enumerate(lights):
             exact = light.cosine_factor(normals)  # (V, 3): every ray free
             facing = np.flatnonzero(exact.max(axis=1) > 0)
             if facing.size == 0:
                 continue
-            dirs, ratios = light.shadow_rays(shadow_ray_count(light, samples))
-            cosine = np.maximum(normals[facing] @ dirs.T, 0.0)  # (F, S)
+            dirs, ratios = light.shadow_rays(shadow_ray_count(light, self.samples))
+            cosine = np.maximum(np.einsum("fi,si->fs", normals[facing], dirs), 0.0)  # (F, S)
             rows, cols = np.nonzero(cosine > 0)
             blocked = np.zeros_like(cosine)
-            blocked[rows, cols] = scene.occluded(origins[facing][rows], dirs[cols])
-            removed = (cosine * blocked) @ ratios / len(dirs)  # (F, 3): the blocked rays' share
+            blocked[rows, cols] = self._occluded(origins[facing][rows], dirs[cols])
+            # the blocked rays' share (F, 3); einsum, not BLAS: the same sum for every row
+            removed = np.einsum("fs,sc->fc", cosine * blocked, ratios) / len(dirs)
             out[facing, k] = np.clip(exact[facing] - removed, 0.0, exact[facing])
-    finally:
-        if own_scene:
-            scene.close()
-    return out
+        return out
+
+    def _occluded(self, origins: np.ndarray, dirs: np.ndarray) -> np.ndarray:
+        """Embree's answer per ray, the rays split over the threads."""
+        if self._pool is None or len(origins) < 2 * self._threads:
+            return self.scene.occluded(origins, dirs)
+        cuts = np.linspace(0, len(origins), self._threads + 1).astype(int)
+        parts = [slice(a, b) for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+        answers = self._pool.map(lambda s: self.scene.occluded(origins[s], dirs[s]), parts)
+        return np.concatenate(list(answers))
+
+    def close(self) -> None:
+        """Release the threads and the Embree scene (unless it was handed in)."""
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
+        if self._own_scene:
+            self.scene.close()
 
 
 def light_irradiance(lights: Sequence[DirectionalLight], visibility: np.ndarray) -> np.ndarray:
@@ -83,18 +133,17 @@ def light_irradiance(lights: Sequence[DirectionalLight], visibility: np.ndarray)
     ``visibility``: (N, K, 3) cosine visibility per light and channel.
     """
     visibility = np.asarray(visibility, dtype=np.float64)
-    if not lights:
-        return np.zeros((len(visibility), 3))
-    irradiance = np.array([light.irradiance for light in lights], dtype=np.float64)
-    return np.einsum("nkc,kc->nc", visibility, irradiance)
+    out = np.zeros((len(visibility), 3))
+    for k, light in enumerate(lights):
+        out += visibility[:, k] * np.asarray(light.irradiance, dtype=np.float64)
+    return out
 
 
 class LightShadows:
     """Per-vertex visibility of lights for one mesh, traced again only when needed.
 
     The mesh's Embree scene is built once; :meth:`visibility` traces each light whose
-    object-frame direction or radius changed since the last call and reuses the rest. Used
-    by the render path, which asks after every light or object rotation.
+    object-frame direction or radius changed since the last call and reuses the rest.
     """
 
     def __init__(
@@ -103,7 +152,7 @@ class LightShadows:
         self.mesh = mesh
         self.samples = samples
         self.offset = offset
-        self._scene: RayScene | None = None
+        self._tracer: ShadowTracer | None = None
         self._cache: dict[tuple, np.ndarray] = {}
         #: Lights traced by the last :meth:`visibility` call (0: every light was cached).
         self.traced = 0
@@ -113,20 +162,11 @@ class LightShadows:
         out = np.zeros((self.mesh.n_points, len(lights), 3))
         cache, self.traced = {}, 0
         for k, light in enumerate(lights):
-            key = (
-                *np.round(light.direction, 12),
-                round(light.radius, 12),
-                *np.round(light.lobes[:, :4].ravel(), 12),
-            )
+            key = light_key(light)
             if key not in self._cache:
-                if self._scene is None:
-                    self._scene = RayScene(
-                        np.asarray(self.mesh.points, dtype=np.float64),
-                        np.asarray(self.mesh.regular_faces, dtype=np.int64),
-                    )
-                self._cache[key] = light_visibility(
-                    self.mesh, [light], self.samples, self.offset, scene=self._scene
-                )[:, 0, :]
+                if self._tracer is None:
+                    self._tracer = ShadowTracer(self.mesh, self.samples, self.offset)
+                self._cache[key] = self._tracer.trace([light], np.arange(self.mesh.n_points))[:, 0]
                 self.traced += 1
             cache[key] = out[:, k] = self._cache[key]
         self._cache = cache  # only the current lights stay cached
@@ -134,6 +174,15 @@ class LightShadows:
 
     def close(self) -> None:
         """Release the Embree scene."""
-        if self._scene is not None:
-            self._scene.close()
-            self._scene = None
+        if self._tracer is not None:
+            self._tracer.close()
+            self._tracer = None
+
+
+def light_key(light: DirectionalLight) -> tuple:
+    """What a light's shadows depend on, rounded: its direction, radius and lobes."""
+    return (
+        *np.round(light.direction, 12),
+        round(light.radius, 12),
+        *np.round(light.lobes[:, :4].ravel(), 12),
+    )

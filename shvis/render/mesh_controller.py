@@ -19,8 +19,12 @@ with it. The ``cpu_reference``, ``error`` and ``ringing`` views swap in a
 Lights taken out of the map (:class:`~shvis.lighting.DirectionalLight`, world frame) add
 their shadowed direct term (``shaders/sh_lights_impl.glsl``): three slots after the bent
 normal hold its R, G and B irradiance per vertex (every light's ``E_kc C_kc`` summed, the
-cosine visibility traced by Embree, :class:`~shvis.bake.light_visibility.LightShadows`,
-whenever a light's direction in the object frame changes), uploaded with the vertex data.
+cosine visibility traced by Embree whenever a light's direction in the object frame
+changes), uploaded with the vertex data. With ``progressive=True`` (the workbench) a turn
+shows at once :class:`~shvis.bake.progressive_shadows.ProgressiveShadows`' estimate and the
+exact shadows come in from a background trace, chunk by chunk, through
+:meth:`SHMeshController.refine` (called on a timer; :meth:`~SHMeshController.finish_refinement`
+waits for them); otherwise every turn is traced at once.
 
 Keyframed bakes (:class:`~shvis.bake.keyframes.KeyframeBake`: a part moving on a hinge)
 upload the two keyframes around the pose as two slot sets and blend them in the shader by
@@ -57,7 +61,8 @@ from shvis.accuracy.metric import Metric
 from shvis.accuracy.reference import ReferenceIrradiance
 from shvis.bake.baked import BakedMesh
 from shvis.bake.keyframes import KeyframeBake
-from shvis.bake.light_visibility import LightShadows, light_irradiance
+from shvis.bake.light_visibility import light_irradiance
+from shvis.bake.progressive_shadows import ProgressiveShadows
 from shvis.lighting.environment import Environment
 from shvis.lighting.lights import DirectionalLight
 from shvis.lighting.local import LocalLighting, NearLight, local_lighting
@@ -97,8 +102,10 @@ class SHMeshController:
         pose: float = 0.0,
         lamps: Sequence[NearLight] = (),
         lamp_strength: float = 1.0,
+        progressive: bool = False,
     ) -> None:
         self.keyframes = keyframes
+        self._progressive = bool(progressive)
         self._lamps, self._lamp_strength = _check_lamps(lamps), float(lamp_strength)
         self._mirror_env: Environment | None = None
         self._materials: dict[int, Material] = {}
@@ -115,8 +122,7 @@ class SHMeshController:
         self._visible = True
         self._rotation = np.eye(3)
         self._lights_world = _check_lights(lights)
-        self.shadows = LightShadows(baked)
-        self._visibility = np.zeros((baked.n_points, 0))
+        self.shadows = self._new_shadows()
         self._reference = reference
         self.error_top = 0.0  # top of the error mode's colour scale (fraction)
         self.limits = gl_limits(plotter)
@@ -265,28 +271,58 @@ class SHMeshController:
         """The lights in the object frame: each direction turned by ``R_obj^T``."""
         return tuple(light.rotated(self._rotation.T) for light in self._lights_world)
 
-    def visibility(self) -> np.ndarray:
-        """(N, K, 3) cosine visibility of each light per channel, object frame as shown."""
-        if self._lights_world:
-            self._visibility = self.shadows.visibility(self.local_lights())
-        else:
-            self._visibility = np.zeros((self.baked.n_points, 0, 3))
-        return self._visibility
+    def visibility(self, exact: bool = False) -> np.ndarray:
+        """(N, K, 3) cosine visibility of each light per channel, object frame, as shown.
+
+        With ``progressive`` shadows, after a turn and until :attr:`refining` ends, what is
+        shown is :class:`~shvis.bake.progressive_shadows.ProgressiveShadows`' estimate;
+        ``exact`` waits for the full trace (and shows it from the next :meth:`refine`).
+        """
+        shown = self.shadows.show(self.local_lights())
+        return self.shadows.finish() if exact else shown
+
+    @property
+    def refining(self) -> bool:
+        """Whether the lights' shadows are still being traced for the current turn."""
+        return not self.shadows.converged
+
+    def refine(self, render: bool = True) -> bool:
+        """Show the shadows traced in the background since the last call; True if any.
+
+        The workbench calls this on a timer while :attr:`refining`; a caller that needs the
+        final picture now calls :meth:`finish_refinement`.
+        """
+        if not self.shadows.poll():
+            return False
+        self._show_shadows(render)
+        return True
+
+    def finish_refinement(self, render: bool = True) -> None:
+        """Wait for the background trace of the shadows and show it (exact)."""
+        if self.refining:
+            self.shadows.finish()
+            self._show_shadows(render)
 
     def cpu_colors(self) -> np.ndarray:
         """Per-vertex ``sh_ao`` colours (N, 3) uint8 of the CPU reference, current inputs."""
         return display_colors(self.baked, self.object_light(), self.shown.replace(mode="sh_ao"))
 
     def model_irradiance(self) -> np.ndarray:
-        """Irradiance (N, 3) of the shown model (``sh_ao``: SH, AO rule, lights), CPU."""
-        return model_irradiance(self.baked, self.object_light(), self.shown)
+        """Irradiance (N, 3) of the shown model (``sh_ao``: SH, AO rule, lights), CPU.
 
-    def object_light(self) -> ObjectLight:
-        """All that lights this mesh, in its object frame, as shown (for the CPU path)."""
+        The model's own: the lights' shadows fully traced (waiting for a refinement).
+        """
+        return model_irradiance(self.baked, self.object_light(exact=True), self.shown)
+
+    def object_light(self, exact: bool = False) -> ObjectLight:
+        """All that lights this mesh, in its object frame (for the CPU path).
+
+        The shadows as shown, or with ``exact`` fully traced (:meth:`visibility`).
+        """
         return ObjectLight(
             self.local_light(),
             self.local_lights(),
-            self.visibility(),
+            self.visibility(exact),
             self.local_lightings(),
             self._mirror(),
         )
@@ -445,7 +481,7 @@ class SHMeshController:
             self._cpu.set_points(points)
         if self._lights_world:  # the geometry moved: the lights' shadows with it
             self.shadows.close()
-            self.shadows = LightShadows(self.baked)
+            self.shadows = self._new_shadows()
         self._reference = None  # the reference was traced for another pose
         if self.shown.parsed.kind == "error":
             self.state, self.shown = (
@@ -525,6 +561,18 @@ class SHMeshController:
         self.shadows.close()
 
     # ------------------------------------------------------------------ internals
+    def _new_shadows(self) -> ProgressiveShadows:
+        """The lights' shadows of the shown bake, ordered and first guessed by its AO."""
+        return ProgressiveShadows(self.baked, self.bake.ao, background=self._progressive)
+
+    def _show_shadows(self, render: bool) -> None:
+        """The shown shadows into the direct slots (and the CPU picture, when shown)."""
+        if self._program.layout.n_lights:
+            self._set_light_uniforms(self.shown.parsed.with_lights)
+        self._show_cpu(self.shown.parsed.kind in CPU_KINDS)
+        if render:
+            self.plotter.render()
+
     def _resolve(self, state: DisplayState, light_lmax: int | None = None) -> DisplayState:
         light_lmax = self.light_lmax if light_lmax is None else light_lmax
         limit = min(self.baked_lmax, light_lmax)
