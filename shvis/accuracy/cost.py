@@ -16,8 +16,11 @@ vertices and ``F`` faces, costs (seconds)
 * frame: ``N (SECONDS_PER_VERTEX + slots SECONDS_PER_SLOT)``, ``slots = (lmax+1)^2 + 4``
   (transfer, AO, bent normal) ``+ 3`` with lights (their RGB direct term) -- what the
   renderer spends per vertex, from ``shvis bench render``;
-* turn (the light turned in the object frame): ``N shadow_rays SECONDS_PER_SHADOW_RAY``,
-  the lights' visibility traced again (pure SH turns for free: a rotation of ``L``);
+* turn (the light turned in the object frame): ``N (SECONDS_PER_TURN_VERTEX + shadow_rays
+  SECONDS_PER_SHADOW_RAY)`` with lights -- the estimate the turn shows at once and uploads
+  (:mod:`shvis.bake.progressive_shadows`, on the UI thread), then the lights' visibility
+  traced again in the background: off the UI thread, but every ray still traced, so
+  counted as before; pure SH turns for free (a rotation of ``L``);
 
 and in all ``bake + FRAMES frame + TURNS turn`` (:func:`model_cost`).
 """
@@ -42,6 +45,10 @@ SECONDS_PER_VERTEX = 2.9e-7
 #: Per-frame seconds per vertex and float slot: 0.4165 ms per slot at 199,811 vertices
 #: (render.json ``lmax_slope_200k``: sh_l2, sh_l4, sh_l6 at 63.3, 67.8, 80.0 ms).
 SECONDS_PER_SLOT = 2.08e-9
+#: Seconds per vertex of a turn's shown estimate with lights (the estimate, the direct
+#: term and its upload, on the UI thread): about 24 ms at 199,811 vertices with one light
+#: and nothing tracing beside it (``shvis bench turn``'s parts, a loaded machine).
+SECONDS_PER_TURN_VERTEX = 1.2e-7
 #: Frames a model is shown for (30 s at 30 fps).
 FRAMES = 900
 #: Times the light is turned in the object frame while it is shown.
@@ -73,5 +80,5 @@ def model_cost(n_vertices: int, n_faces: int, lmax: int, rays: int, shadow_rays:
     return Cost(
         bake=n_faces * SECONDS_PER_FACE + n_vertices * rays * SECONDS_PER_RAY + shadows,
         frame=n_vertices * (SECONDS_PER_VERTEX + slots * SECONDS_PER_SLOT),
-        turn=shadows,
+        turn=shadows + (n_vertices * SECONDS_PER_TURN_VERTEX if shadow_rays else 0.0),
     )

@@ -133,8 +133,10 @@ def light_irradiance(lights: Sequence[DirectionalLight], visibility: np.ndarray)
     ``visibility``: (N, K, 3) cosine visibility per light and channel.
     """
     visibility = np.asarray(visibility, dtype=np.float64)
-    out = np.zeros((len(visibility), 3))
-    for k, light in enumerate(lights):
+    if not lights:
+        return np.zeros((len(visibility), 3))
+    out = visibility[:, 0] * np.asarray(lights[0].irradiance, dtype=np.float64)
+    for k, light in enumerate(lights[1:], start=1):
         out += visibility[:, k] * np.asarray(light.irradiance, dtype=np.float64)
     return out
 

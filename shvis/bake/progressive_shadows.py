@@ -32,7 +32,6 @@ brightness or size) is traced at once, in full, as is everything with ``backgrou
 
 from __future__ import annotations
 
-import os
 import threading
 from collections.abc import Sequence
 
@@ -44,9 +43,10 @@ from shvis.lighting.lights import BASE_SHADOW_RAYS, DirectionalLight
 
 #: Chunks of vertices one cycle of the background trace is cut into.
 CHUNKS = 16
-#: Threads the Embree queries of a trace are split over (the machine's cores, at most 2:
-#: the UI thread renders beside them).
-TRACE_THREADS = max(1, min(2, os.cpu_count() or 1))
+#: Threads the background trace's Embree queries run on: one -- the UI thread turns and
+#: renders on the other core of a 2-core machine (two tracing threads made a turn slower
+#: than the 30 ms it is meant to take there, and converged no sooner under load).
+TRACE_THREADS = 1
 
 
 class ProgressiveShadows:

@@ -12,5 +12,5 @@ HDR maps from public packages that the lighting suites and tests judge models on
 #: ``<suite>.json`` and its charts (``shvis bench <suite>``; :mod:`shvis.bench.report`).
 SUITES: tuple[str, ...] = (
     "sh", "env", "bake", "render", "app", "hybrid", "accuracy", "scale", "memory", "keyframes",
-    "dynamic",
+    "dynamic", "turn",
 )  # fmt: skip

@@ -2,7 +2,7 @@
 
 Every number in the report is read from a suite's JSON (``sh.json``, ``env.json``,
 ``bake.json``, ``render.json``, ``app.json``, ``hybrid.json``, ``accuracy.json``,
-``scale.json``, ``memory.json``, ``keyframes.json``, ``dynamic.json``); nothing
+``scale.json``, ``memory.json``, ``keyframes.json``, ``dynamic.json``, ``turn.json``); nothing
 is measured here, so the same JSON always gives the same bytes. Charts are linked from the
 results folder, relative to the report. The thesis' own timings (sashimi, 2004) are the
 only constants.
@@ -843,6 +843,39 @@ def _neighbours(nb: dict) -> list[str]:
     return out
 
 
+def _turn(d: dict, rel: str) -> list[str]:
+    out = ["## Turning a hybrid mesh — `shvis bench turn`", "", *_machine(d)]
+    out += [
+        f"A blob of {d['vertices']:,} vertices under the sun sky, {d['lights']} light taken "
+        f"out ({d['shadow_rays']} shadow rays per vertex) and the residual as SH; per turn, "
+        "on the calling thread, render excluded (min / median / max). The progressive "
+        f"cases are a drag of {d['drag_steps']} steps of {d['step_deg']:g}°, the background "
+        "trace refining between the steps.",
+        "",
+    ]
+    prog = d["progressive"]
+    out += table(
+        ["turn", "pure SH", "hybrid, traced at once", "hybrid, progressive"],
+        [
+            ["object (`set_rotation`)", stats(d["pure_sh"]["object"], ms),
+             stats(d["traced_at_once"]["object"], ms), stats(prog["object"]["turn"], ms)],
+            ["map (yaw, pitch)", stats(d["pure_sh"]["environment"], ms), "—",
+             stats(prog["environment"]["turn"], ms)],
+        ],
+    )  # fmt: skip
+    for which, p in prog.items():
+        curve = p["after_turn"]
+        late = [c for c in curve if c["seconds"] <= 0.5]
+        at_half = late[-1] if late else curve[0]
+        out += [
+            f"After the last {which} turn: {curve[0]['max_grey']} grey levels off the full "
+            f"trace at once (mean {sig(curve[0]['mean_grey'])}), {at_half['max_grey']} at "
+            f"{ms(at_half['seconds'])}, exact after {ms(p['converged_seconds'])}.",
+            "",
+        ]
+    return out + _charts(rel, ["turn.png"])
+
+
 _SECTIONS: dict[str, Callable[[dict, str], list[str]]] = {
     "sh": _sh,
     "env": _env,
@@ -855,6 +888,7 @@ _SECTIONS: dict[str, Callable[[dict, str], list[str]]] = {
     "memory": _memory,
     "keyframes": _keyframes,
     "dynamic": _dynamic,
+    "turn": _turn,
 }
 
 
