@@ -20,9 +20,10 @@ thread, a chunk of vertices at a time:
   :class:`~shvis.bake.light_visibility.ShadowTracer`, whose numbers do not depend on the
   chunks;
 * a new turn moves the target: the worker finishes the chunk it is tracing (which still
-  refreshes those vertices' ratios) and goes on round the cycle of chunks from where it
-  stands, now for the new lights. During a long drag every vertex's ratio is refreshed in
-  turn; when the turning stops, one cycle later every vertex is exact.
+  refreshes those vertices' ratios) and starts the cycle of chunks again from the first,
+  now for the new lights. During a drag the first chunks -- where the shadows are, below
+  -- are refreshed again and again; when the turning stops, one cycle later every vertex
+  is exact.
 
 The chunks follow the bake's AO: the vertices some bake ray found blocked (AO < 1) first,
 then the rest, each in vertex order -- the shadows are near what the bake saw occluded, so
@@ -130,7 +131,7 @@ class ProgressiveShadows:
             return self._trace_now(lights, key)
         with self._cond:
             self._generation += 1
-            self._target, self._left = lights, len(self._chunks)
+            self._target, self._left, self._cursor = lights, len(self._chunks), 0
             self._cond.notify_all()
         self._lights, self._key = lights, key
         self._exact[:] = False
@@ -217,7 +218,7 @@ class ProgressiveShadows:
             self._thread.start()
 
     def _work(self) -> None:
-        """The background loop: one chunk at a time, round the cycle, for the latest lights."""
+        """The background loop: one chunk at a time, in order, for the latest lights."""
         while True:
             with self._cond:
                 while not self._stop and self._left == 0:
@@ -225,7 +226,7 @@ class ProgressiveShadows:
                 if self._stop:
                     return
                 generation, lights, index = self._generation, self._target, self._cursor
-                self._cursor = (index + 1) % len(self._chunks)
+                self._cursor += 1
                 self._left -= 1
             ids = self._chunks[index]
             try:
