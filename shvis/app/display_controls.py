@@ -17,9 +17,10 @@ pitch). The window places them and adds its own actions (*Auto*) after the contr
 from __future__ import annotations
 
 from PyQt5.QtCore import Qt, pyqtSignal
-from PyQt5.QtWidgets import QComboBox, QDoubleSpinBox, QLabel, QSlider, QSpinBox, QToolBar, QWidget
+from PyQt5.QtWidgets import QComboBox, QLabel, QSlider, QToolBar, QWidget
 
 from shvis.app.model import MAX_LIGHTS, SceneModel
+from shvis.app.spin_boxes import RangeDoubleSpinBox, RangeSpinBox
 from shvis.lighting.tonemap import OPERATORS, SRGB
 from shvis.shading.display import AUTO, PLAIN_MODES
 
@@ -50,6 +51,9 @@ class ModelToolBar(QToolBar):
             self.addWidget(QLabel(f" {label} "))
             self.addWidget(widget)
         self.controls = tuple(widget for _, widget in labelled)
+        for widget in self.controls:  # a number typed out of range: said, not clamped
+            if isinstance(widget, (RangeSpinBox, RangeDoubleSpinBox)):
+                widget.refused.connect(lambda message: self.refused.emit("Display", message))
         for name in EVENTS:
             getattr(self.model.events, name).connect(self.show_model)
         self.show_model()
@@ -92,16 +96,11 @@ class DisplayControls(ModelToolBar):
     def __init__(self, model: SceneModel, parent: QWidget | None = None) -> None:
         super().__init__("Display", model, parent)
         self.setObjectName("DisplayToolbar")
-        self.lmax_box = QSpinBox()
+        self.lmax_box = RangeSpinBox("lmax", 0, model.max_lmax, model.display.lmax)
         self.lmax_box.valueChanged.connect(lambda v: self.apply(lmax=v))
-        self.exposure_box = QDoubleSpinBox()
-        self.exposure_box.setRange(-20, 20)
-        self.exposure_box.setSingleStep(0.5)
-        self.exposure_box.setDecimals(2)
+        self.exposure_box = RangeDoubleSpinBox("EV", -20.0, 20.0, model.display.exposure, 0.5)
         self.exposure_box.valueChanged.connect(lambda v: self.apply(exposure=v))
-        self.gamma_box = QDoubleSpinBox()
-        self.gamma_box.setRange(GAMMA_SRGB_VALUE, 4.0)
-        self.gamma_box.setSingleStep(0.1)
+        self.gamma_box = RangeDoubleSpinBox("gamma", GAMMA_SRGB_VALUE, 4.0, GAMMA_SRGB_VALUE, 0.1)
         self.gamma_box.setSpecialValueText("sRGB")
         self.gamma_box.valueChanged.connect(
             lambda v: self.apply(gamma=SRGB if v <= GAMMA_SRGB_VALUE else v)
@@ -116,8 +115,7 @@ class DisplayControls(ModelToolBar):
             lambda: self.apply(mode=self.mode_box.currentText())
         )
         self.mode_box.setMinimumContentsLength(8)
-        self.lights_box = QSpinBox()
-        self.lights_box.setRange(0, MAX_LIGHTS)
+        self.lights_box = RangeSpinBox("lights", 0, MAX_LIGHTS, model.max_lights)
         self.lights_box.setSpecialValueText("none")
         self.lights_box.setToolTip("Suns and lamps taken out of the map as shadowed lights")
         self.lights_box.valueChanged.connect(self.model.set_max_lights)
@@ -155,12 +153,9 @@ class LightControls(ModelToolBar):
     def __init__(self, model: SceneModel, parent: QWidget | None = None) -> None:
         super().__init__("Light", model, parent)
         self.setObjectName("LightToolbar")
-        self.scale_box = QDoubleSpinBox()
-        self.scale_box.setRange(0.0, 100.0)
-        self.scale_box.setSingleStep(0.1)
+        self.scale_box = RangeDoubleSpinBox("SH scale", 0.0, 100.0, model.display.sh_scale, 0.1)
         self.scale_box.valueChanged.connect(lambda v: self.apply(sh_scale=v))
-        self.ao_box = QDoubleSpinBox()
-        self.ao_box.setRange(AO_AUTO_VALUE, 8.0)
+        self.ao_box = RangeDoubleSpinBox("AO^k", AO_AUTO_VALUE, 8.0, AO_AUTO_VALUE, 0.1)
         self.ao_box.setSpecialValueText("auto")
         self.ao_box.valueChanged.connect(
             lambda v: self.apply(ao_exponent=AUTO if v <= AO_AUTO_VALUE else v)

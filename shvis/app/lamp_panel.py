@@ -7,7 +7,8 @@ which *Move object* mode drags. *Add* puts a new sphere lamp beside the last lam
 window* a square :class:`~shvis.lighting.local.RectLight` there facing down (a ceiling
 soft box; *radius* is then its half-size), *Remove* takes the chosen one out; the boxes
 edit the lamp chosen in the list (a window keeps its orientation). *lamps on* switches them
-all (the list is kept while off). Positions are in world units. Changes go through
+all (the list is kept while off). Positions are in world units; a number typed out of a
+box's range is refused with a message (:attr:`LampPanel.refused`), never clamped. Changes go through
 :meth:`shvis.app.model.SceneModel.set_lamps`; the dock follows the model's ``lamp`` event
 (a lamp dragged in the view, or set from the API).
 """
@@ -15,9 +16,9 @@ all (the list is kept while off). Positions are in world units. Changes go throu
 from __future__ import annotations
 
 import numpy as np
+from PyQt5.QtCore import pyqtSignal
 from PyQt5.QtWidgets import (
     QCheckBox,
-    QDoubleSpinBox,
     QFormLayout,
     QHBoxLayout,
     QListWidget,
@@ -26,18 +27,23 @@ from PyQt5.QtWidgets import (
 )
 
 from shvis.app.model import SceneModel
+from shvis.app.spin_boxes import RangeDoubleSpinBox
 from shvis.lighting.local import NearLight, RectLight, SphereLight
 
 #: Where a new lamp goes: beside the scene's meshes, up and to the right.
 START = (1.6, 1.4, 0.6)
 #: How far each added lamp sits from the one before it (world units).
 STEP = (-1.0, 0.0, 0.8)
+#: How far from the origin a lamp may be placed, per axis (world units).
+POSITION_LIMIT = 1e4
 
 
 class LampPanel(QWidget):
     """Lamps on/off, the list of lamps, the chosen one's x y z, radius, radiance; strength."""
 
     title = "Lamp"
+    #: A typed value refused: a title and the message saying the allowed range.
+    refused = pyqtSignal(str, str)
 
     def __init__(self, model: SceneModel, parent=None) -> None:
         super().__init__(parent)
@@ -58,21 +64,18 @@ class LampPanel(QWidget):
         row.addWidget(self.add_window_button)
         row.addWidget(self.remove_button)
         form.addRow(row)
-        self.boxes: dict[str, QDoubleSpinBox] = {}
+        self.boxes: dict[str, RangeDoubleSpinBox] = {}
         for name, low, high, step, value in (
-            ("x", -100.0, 100.0, 0.1, START[0]),
-            ("y", -100.0, 100.0, 0.1, START[1]),
-            ("z", -100.0, 100.0, 0.1, START[2]),
-            ("radius", 0.01, 50.0, 0.05, 0.25),
-            ("radiance", 0.0, 1e6, 10.0, 200.0),
+            ("x", -POSITION_LIMIT, POSITION_LIMIT, 0.1, START[0]),
+            ("y", -POSITION_LIMIT, POSITION_LIMIT, 0.1, START[1]),
+            ("z", -POSITION_LIMIT, POSITION_LIMIT, 0.1, START[2]),
+            ("radius", 1e-4, POSITION_LIMIT, 0.05, 0.25),
+            ("radiance", 0.0, 1e9, 10.0, 200.0),
             ("strength", 0.0, 4.0, 0.25, 1.0),
         ):
-            box = QDoubleSpinBox()
-            box.setRange(low, high)
-            box.setSingleStep(step)
-            box.setDecimals(2)
-            box.setValue(value)
+            box = RangeDoubleSpinBox(f"lamp {name}", low, high, value, step)
             box.valueChanged.connect(lambda _=0.0: self.apply())
+            box.refused.connect(lambda message: self.refused.emit("Lamp", message))
             form.addRow(name, box)
             self.boxes[name] = box
         self.boxes["strength"].setToolTip("0: the lamps as seen from each mesh's centre only")

@@ -137,8 +137,10 @@ class MainWindow(QMainWindow):
             self.tabifyDockWidget(docks[right][0], dock)
         docks[right][0].raise_()
         self.mesh_list = MeshListPanel(self.model, self.frame_selected, self.bake_dialog, self)
+        self.mesh_list.refused.connect(self.show_error)
         self.log = LogPanel(self)
         self.lamp_panel = LampPanel(self.model, self)
+        self.lamp_panel.refused.connect(self.show_error)
         left = self._dock(self.mesh_list, Qt.LeftDockWidgetArea)
         self.tabifyDockWidget(left, self._dock(self.log, Qt.LeftDockWidgetArea))
         self.tabifyDockWidget(left, self._dock(self.lamp_panel, Qt.LeftDockWidgetArea))
@@ -485,7 +487,9 @@ class MainWindow(QMainWindow):
         if entry is None:
             self.show_error("Bake", "no mesh selected: open one first")
             return None
-        dialog = BakeSettingsDialog(self.jobs.default_bake(), parent=self)
+        dialog = BakeSettingsDialog(
+            self.jobs.default_bake(), parent=self, n_vertices=entry.baked.n_points
+        )
         if dialog.exec_() != BakeSettingsDialog.Accepted:
             return None
         return self.jobs.start_bake(

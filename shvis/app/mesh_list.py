@@ -14,10 +14,9 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from PyQt5.QtCore import Qt
+from PyQt5.QtCore import Qt, pyqtSignal
 from PyQt5.QtWidgets import (
     QComboBox,
-    QDoubleSpinBox,
     QHBoxLayout,
     QLabel,
     QListWidget,
@@ -29,6 +28,7 @@ from PyQt5.QtWidgets import (
 )
 
 from shvis.app.model import MeshEntry, SceneModel
+from shvis.app.spin_boxes import RangeDoubleSpinBox
 from shvis.bake.baked import BakedMesh
 from shvis.lighting.reflection import Material
 
@@ -55,6 +55,8 @@ class MeshListPanel(QWidget):
     """List of meshes with visibility checkboxes and Frame / Re-bake / Remove buttons."""
 
     title = "Meshes"
+    #: A typed value refused: a title and the message saying the allowed range.
+    refused = pyqtSignal(str, str)
 
     def __init__(
         self,
@@ -87,22 +89,20 @@ class MeshListPanel(QWidget):
         pose_row = QHBoxLayout()
         pose_row.addWidget(self.pose_label)
         pose_row.addWidget(self.pose, 1)
-        self.mirror = QDoubleSpinBox()
-        self.mirror.setRange(-0.01, 1.0)
-        self.mirror.setSingleStep(0.05)
+        self.mirror = RangeDoubleSpinBox("F0", -0.01, 1.0, -0.01, 0.05)
         self.mirror.setSpecialValueText("diffuse")
         self.mirror.setToolTip(
             "Mirror layer of the whole mesh: Fresnel F0 (0.04 clear coat, 0.9 chrome)"
         )
         self.mirror.valueChanged.connect(self._material_changed)
-        self.glass = QDoubleSpinBox()
-        self.glass.setRange(0.0, 1.0)
-        self.glass.setSingleStep(0.1)
+        self.glass = RangeDoubleSpinBox("glass", 0.0, 1.0, 0.0, 0.1)
         self.glass.setToolTip(
             "Glass: the share of unreflected light that passes through (0 opaque, 0.9 a "
             "window); needs a mirror F0"
         )
         self.glass.valueChanged.connect(self._material_changed)
+        for box in (self.mirror, self.glass):
+            box.refused.connect(lambda message: self.refused.emit("Material", message))
         self.part = QComboBox()
         self.part.setToolTip("The part (part_id) the mirror and glass boxes set")
         self.part.activated.connect(lambda _=0: self._sync_materials())

@@ -64,6 +64,9 @@ TRACED_MODES: tuple[str, ...] = (
 SCHEMES: tuple[str, ...] = tuple(s.value for s in Scheme)
 ESTIMATORS: tuple[str, ...] = tuple(e.value for e in Estimator)
 
+#: Most rays per vertex a traced bake casts.
+MAX_RAYS = 1 << 20
+
 #: Largest transfer a bake may write: ``vertices x (lmax+1)^2`` float32 values.
 MAX_TRANSFER_BYTES = 2 << 30
 
@@ -115,8 +118,8 @@ class BakeSettings:
             raise ValueError(
                 f"estimator must be one of {', '.join(ESTIMATORS)}, got {self.estimator!r}"
             )
-        if self.traced and not 1 <= self.rays <= 1 << 20:
-            raise ValueError(f"rays must be in [1, 1048576], got {self.rays}")
+        if self.traced and not 1 <= self.rays <= MAX_RAYS:
+            raise ValueError(f"rays must be in [1, {MAX_RAYS}], got {self.rays}")
         if not 0 < self.offset < 0.1:
             raise ValueError(
                 f"offset must be in (0, 0.1) of the bounding-box diagonal, got {self.offset}"

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-from PyQt5.QtWidgets import QComboBox, QHBoxLayout, QLabel, QSpinBox, QWidget
+from PyQt5.QtWidgets import QComboBox, QHBoxLayout, QLabel, QWidget
 
 from shvis.app.panels.base import PlotPanel
+from shvis.app.spin_boxes import RangeSpinBox
 from shvis.sh.sampling import SPHERE_SCHEMES, sample_sphere
 
 
@@ -34,9 +35,8 @@ class SamplesPanel(PlotPanel):
         self.scheme = QComboBox()
         self.scheme.addItems([s for s in SPHERE_SCHEMES])
         self.scheme.setCurrentText("stratified")
-        self.count = QSpinBox()
-        self.count.setRange(16, 16384)
-        self.count.setValue(256)
+        self.count = RangeSpinBox("sample count", 16, 16384, 256)
+        self.count.refused.connect(lambda message: self.failed.emit(f"{self.title}: {message}"))
         self.stat = QLabel()
         for w in (self.scheme, self.count, self.stat):
             row.layout().addWidget(w)
