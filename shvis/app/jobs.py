@@ -136,6 +136,9 @@ class Jobs(QObject):
             )
         )
         job.failed.connect(lambda _: self.finished.emit())
+        job.cancelled.connect(
+            lambda: self.warning.emit(f"bake of {name} cancelled: nothing written, scene unchanged")
+        )
         job.cancelled.connect(self.finished.emit)
         self._show(job, dialog)
         return job
@@ -147,6 +150,7 @@ class Jobs(QObject):
         job = TaskJob(work, name, self._window)
         dialog = BakeProgressDialog(job, name, self._window, verb=verb)
         job.failed.connect(lambda msg: self.error.emit(verb.split()[0], msg))
+        job.cancelled.connect(lambda: self.warning.emit(f"{verb} {name} cancelled"))
         for signal in (job.succeeded, job.failed, job.cancelled):
             signal.connect(lambda *_: self.finished.emit())
         self._show(job, dialog)

@@ -80,8 +80,12 @@ def run_workbench(
     from shvis.shading.display import DisplayState
 
     model = SceneModel(display=DisplayState(lmax=DEMO_BAKE["lmax"] if demo else 4))
+    import warnings
+
     try:
-        model.set_environment(load_environment(env or "sky"))
+        with warnings.catch_warnings(record=True) as env_warnings:  # for the Log, below
+            warnings.simplefilter("always")
+            model.set_environment(load_environment(env or "sky"))
     except (ValueError, OSError) as exc:
         print(f"shvis: cannot open environment: {exc}", file=sys.stderr)
         return 2
@@ -97,6 +101,9 @@ def run_workbench(
         settings = QSettings(str(Path(scratch) / "workbench.ini"), QSettings.IniFormat)
     window = MainWindow(model, settings=settings, batch=screenshot is not None)
     sys.excepthook = window.unexpected_error  # PyQt5 would abort on a slot's exception
+    for w in env_warnings:  # the terminal and the Log dock
+        print(f"shvis: warning: {w.message}", file=sys.stderr)
+        window.warn(str(w.message))
     window.set_import_options(**(import_options or {}))
     window.show()
     if response is not None and not window.open_response(response):

@@ -47,6 +47,7 @@ from shvis.app.panels.samples import SamplesPanel
 from shvis.app.panels.sparsity import SparsityPanel
 from shvis.app.panels.spectrum import SpectrumPanel
 from shvis.app.view import SceneView
+from shvis.app.warning_relay import WarningRelay
 from shvis.bake.cache import load_baked
 from shvis.bake.settings import BakeSettings
 from shvis.io_utils import atomic_path
@@ -96,6 +97,10 @@ class MainWindow(QMainWindow):
         self._build_toolbars()
         self._build_menus()
         self._build_status()
+        #: Python warnings raised while the window runs (any thread) go to the Log.
+        self.warning_relay = WarningRelay(self)
+        self.warning_relay.warned.connect(self.warn)
+        self.warning_relay.install()
         self.interaction = Interaction(self.model, self.view)
         self._restore()
 
@@ -482,18 +487,29 @@ class MainWindow(QMainWindow):
             return None  # a plain .vtp mesh: bake it
 
     def bake_dialog(self) -> BakeJob | None:
-        """Re-bake the selected mesh with chosen settings; Cancel keeps the old result."""
-        entry = self.model.selected_mesh()
-        if entry is None:
-            self.show_error("Bake", "no mesh selected: open one first")
+        """Re-bake the selected mesh with chosen settings; Cancel keeps the old result.
+
+        With nothing selected the only mesh open is baked; among several, none is guessed.
+        """
+        index = self.model.selected
+        if index is None and len(self.model.meshes) == 1:
+            index = 0
+        if index is None:
+            self.show_error(
+                "Bake",
+                "no mesh selected: select one in the mesh list"
+                if self.model.meshes
+                else "no mesh open: open one first (File > Open mesh...)",
+            )
             return None
+        entry = self.model.meshes[index]
         dialog = BakeSettingsDialog(
             self.jobs.default_bake(), parent=self, n_vertices=entry.baked.n_points
         )
         if dialog.exec_() != BakeSettingsDialog.Accepted:
             return None
         return self.jobs.start_bake(
-            entry.baked, entry.name, dialog.settings(), entry.source, replace=self.model.selected
+            entry.baked, entry.name, dialog.settings(), entry.source, replace=index
         )
 
     def screenshot_dialog(self) -> None:
@@ -575,6 +591,7 @@ class MainWindow(QMainWindow):
         self.settings.setValue("window_geometry", self.saveGeometry())
         self.jobs.stop()
         self.timer.stop()
+        self.warning_relay.uninstall()
         for dock in self.findChildren(QDockWidget):
             widget: QWidget = dock.widget()
             widget.close()

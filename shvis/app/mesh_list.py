@@ -147,7 +147,12 @@ class MeshListPanel(QWidget):
         finally:
             self.list.blockSignals(False)
         entry = self.model.selected_mesh()
-        self.info.setText(describe(entry) if entry is not None else "no mesh: open one")
+        if entry is not None:
+            self.info.setText(describe(entry))
+        elif self.model.meshes:
+            self.info.setText("no mesh selected: select one in the list")
+        else:
+            self.info.setText("no mesh: open one")
         for button in self.buttons.values():
             button.setEnabled(entry is not None)
         self._sync_pose()

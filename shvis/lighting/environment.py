@@ -114,7 +114,11 @@ class Environment:
         else:
             if arr.ndim != 3 or arr.shape[2] != 3:
                 raise ValueError(f"{source}: need an (H, W, 3) RGB image, got {arr.shape}")
-            layout = layout or detect_layout(arr.shape[0], arr.shape[1])
+            if layout is None:
+                try:
+                    layout = detect_layout(arr.shape[0], arr.shape[1])
+                except ValueError as exc:  # say which file
+                    raise ValueError(f"{source}: {exc}") from None
             if layout not in LAYOUTS:
                 raise ValueError(
                     f"{source}: unknown layout {layout!r}; choose one of "

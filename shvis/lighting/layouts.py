@@ -44,9 +44,9 @@ def detect_layout(height: int, width: int) -> str:
     if width == 2 * height:
         return "latlong"
     raise ValueError(
-        f"cannot tell the layout of a {width} x {height} image: expected lat-long (2:1), "
-        "a horizontal cross (4:3), a vertical cross (3:4) or a strip of six faces (1:6, 6:1); "
-        "pass layout= to say which"
+        f"cannot tell the layout of a {width} x {height} image: not an environment map "
+        "(one is lat-long 2:1, a horizontal cross 4:3, a vertical cross 3:4 or a strip of six "
+        "faces 1:6 or 6:1); resample it to one of these (a 2:1 lat-long, say) to light with it"
     )
 
 
