@@ -59,6 +59,9 @@ def run_workbench(
 ) -> int:
     """Open the window; with ``screenshot``, save it once everything is baked and exit.
 
+    Exit status 2 when something could not be opened or baked (then no screenshot is
+    written: the message is on stderr).
+
     ``lid``: the keyframe demo (a box with a hinged lid, posed by the *pose* slider);
     ``dynamic``: the demo scene with a chrome ball and a lamp, lighting each other;
     ``response``: an HDR Shop camera response curve (``.m``) to tonemap with;
@@ -119,8 +122,11 @@ def run_workbench(
 
     def finish() -> None:
         app.processEvents()
-        path = window.save_screenshot(screenshot)
-        print(f"wrote a screenshot of the workbench to {path.resolve()}")
+        if window.errors or status["code"]:  # said on stderr already; no picture of it
+            print(f"shvis: no screenshot written to {screenshot}", file=sys.stderr)
+        else:
+            path = window.save_screenshot(screenshot)
+            print(f"wrote a screenshot of the workbench to {path.resolve()}")
         window.close()
         app.quit()
 

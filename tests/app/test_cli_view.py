@@ -54,6 +54,7 @@ def test_view_with_a_bad_mesh_reports_and_fails(tmp_path):
     )
     assert res.returncode == 2
     assert "Cannot open mesh" in res.stderr and "bad.obj" in res.stderr
+    assert not (tmp_path / "w.png").exists()  # no picture of an empty workbench
     res = view(
         "--env",
         str(tmp_path / "missing.exr"),
