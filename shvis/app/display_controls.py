@@ -97,16 +97,20 @@ class DisplayControls(ModelToolBar):
         super().__init__("Display", model, parent)
         self.setObjectName("DisplayToolbar")
         self.lmax_box = RangeSpinBox("lmax", 0, model.max_lmax, model.display.lmax)
+        self.lmax_box.setToolTip("Bands used for shading, up to the lowest lmax baked")
         self.lmax_box.valueChanged.connect(lambda v: self.apply(lmax=v))
         self.exposure_box = RangeDoubleSpinBox("EV", -20.0, 20.0, model.display.exposure, 0.5)
+        self.exposure_box.setToolTip("Exposure in stops: colours times 2^EV before the tonemap")
         self.exposure_box.valueChanged.connect(lambda v: self.apply(exposure=v))
         self.gamma_box = RangeDoubleSpinBox("gamma", GAMMA_SRGB_VALUE, 4.0, GAMMA_SRGB_VALUE, 0.1)
         self.gamma_box.setSpecialValueText("sRGB")
+        self.gamma_box.setToolTip("Output encoding: sRGB (at 0) or x^(1/gamma)")
         self.gamma_box.valueChanged.connect(
             lambda v: self.apply(gamma=SRGB if v <= GAMMA_SRGB_VALUE else v)
         )
         self.operator_box = QComboBox()
         self.operator_box.addItems(OPERATORS)
+        self.operator_box.setToolTip("Tonemap operator: linear, Reinhard x/(1+x) or filmic")
         self.operator_box.currentTextChanged.connect(lambda t: self.apply(operator=t))
         self.mode_box = QComboBox()
         self.mode_box.setEditable(True)
@@ -115,6 +119,10 @@ class DisplayControls(ModelToolBar):
             lambda: self.apply(mode=self.mode_box.currentText())
         )
         self.mode_box.setMinimumContentsLength(8)
+        self.mode_box.setToolTip(
+            "Display mode (View > Display mode: Alt+1 ... for "
+            f"{', '.join(PLAIN_MODES)}); band:l and coeff:i may be typed"
+        )
         self.lights_box = RangeSpinBox("lights", 0, MAX_LIGHTS, model.max_lights)
         self.lights_box.setSpecialValueText("none")
         self.lights_box.setToolTip("Suns and lamps taken out of the map as shadowed lights")
@@ -154,9 +162,13 @@ class LightControls(ModelToolBar):
         super().__init__("Light", model, parent)
         self.setObjectName("LightToolbar")
         self.scale_box = RangeDoubleSpinBox("SH scale", 0.0, 100.0, model.display.sh_scale, 0.1)
+        self.scale_box.setToolTip("SH scale s: the lit colour is s times albedo times T.L")
         self.scale_box.valueChanged.connect(lambda v: self.apply(sh_scale=v))
         self.ao_box = RangeDoubleSpinBox("AO^k", AO_AUTO_VALUE, 8.0, AO_AUTO_VALUE, 0.1)
         self.ao_box.setSpecialValueText("auto")
+        self.ao_box.setToolTip(
+            "AO exponent k of sh_ao and bent (auto: 1 for unshadowed+ao bakes, 0 otherwise)"
+        )
         self.ao_box.valueChanged.connect(
             lambda v: self.apply(ao_exponent=AUTO if v <= AO_AUTO_VALUE else v)
         )
@@ -164,6 +176,8 @@ class LightControls(ModelToolBar):
         self.yaw.setRange(-180, 180)
         self.pitch = QSlider(Qt.Horizontal)
         self.pitch.setRange(-90, 90)
+        self.yaw.setToolTip("Environment yaw, degrees (Rotate env mode drags it too)")
+        self.pitch.setToolTip("Environment pitch, degrees (Rotate env mode drags it too)")
         for slider in (self.yaw, self.pitch):
             slider.setFixedWidth(90)
             slider.valueChanged.connect(

@@ -64,6 +64,10 @@ class LampPanel(QWidget):
         row.addWidget(self.add_window_button)
         row.addWidget(self.remove_button)
         form.addRow(row)
+        self.on.setToolTip("Switch every lamp on or off (the list is kept)")
+        self.add_button.setToolTip("A new sphere lamp beside the last one")
+        self.add_window_button.setToolTip("A new square window lamp facing down (a soft box)")
+        self.remove_button.setToolTip("Take the chosen lamp out")
         self.boxes: dict[str, RangeDoubleSpinBox] = {}
         for name, low, high, step, value in (
             ("x", -POSITION_LIMIT, POSITION_LIMIT, 0.1, START[0]),

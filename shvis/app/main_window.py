@@ -58,12 +58,21 @@ from shvis.mesh import load_mesh
 from shvis.mesh.io import MESH_SUFFIXES
 from shvis.mesh.orient import ORIENT_MODES, UP_AXES
 from shvis.render.gl import render_checked
+from shvis.shading.display import PLAIN_MODES
 
 MAX_RECENT = 8
 #: Size the window asks for; it takes 90 % of the screen's free area when that is less.
 PREFERRED_SIZE = (1500, 950)
 #: Narrower than this (a 1280 x 720 screen), the bottom panels share one tabbed dock.
 COMPACT_WIDTH = 1400
+#: The mouse modes: toolbar text, shortcut, tooltip.
+MOUSE_MODES = {
+    "camera": ("Camera", "Alt+C", "drag to orbit, click to pick a mesh and a vertex"),
+    "environment": ("Rotate env", "Alt+E", "drag to turn the environment (yaw, pitch)"),
+    "object": ("Move object", "Alt+O", "left drag turns, middle drag moves the selected mesh"),
+}
+#: The plain display modes get Alt+1, Alt+2, ... in this order (View > Display mode).
+DISPLAY_MODE_KEYS = tuple(f"Alt+{k + 1}" for k in range(len(PLAIN_MODES)))
 
 
 class MainWindow(QMainWindow):
@@ -175,18 +184,22 @@ class MainWindow(QMainWindow):
         """Files and mouse modes, then the model's display toolbars (and *Auto*)."""
         files = self.addToolBar("Files")
         files.setObjectName("FilesToolbar")
-        self._action(files, "Open mesh", self.open_mesh_dialog)
-        self._action(files, "Open env", self.open_env_dialog).setToolTip("Open environment")
-        self._action(files, "Bake...", self.bake_dialog)
+        self._action(files, "Open mesh", self.open_mesh_dialog).setToolTip(
+            "Open a mesh file (Ctrl+O): read and baked in the background"
+        )
+        self._action(files, "Open env", self.open_env_dialog).setToolTip(
+            "Open an environment map, EXR or .hdr (Ctrl+E)"
+        )
+        self._action(files, "Bake...", self.bake_dialog).setToolTip(
+            "Bake the selected mesh again with chosen settings (Ctrl+B)"
+        )
         files.addSeparator()
         group = QActionGroup(self)
         self.mode_actions = {}
-        for mode, text in (
-            ("camera", "Camera"),
-            ("environment", "Rotate env"),
-            ("object", "Move object"),
-        ):
+        for mode, (text, key, tip) in MOUSE_MODES.items():
             action = QAction(text, self, checkable=True)
+            action.setShortcut(key)
+            action.setToolTip(f"{text} mode ({key}): {tip}")
             action.triggered.connect(lambda _=False, m=mode: self.interaction.set_mode(m))
             group.addAction(action)
             files.addAction(action)
@@ -245,6 +258,13 @@ class MainWindow(QMainWindow):
         )
         self.neighbours_action.setCheckable(True)
         self.neighbours_action.setChecked(self.model.neighbours)
+        modes_menu = view_menu.addMenu("Display &mode")
+        self.display_mode_actions = {}
+        for mode, key in zip(PLAIN_MODES, DISPLAY_MODE_KEYS, strict=True):
+            action = self._action(
+                modes_menu, mode, lambda m=mode: self.display_controls.apply(mode=m), key
+            )
+            self.display_mode_actions[mode] = action
         view_menu.addSeparator()
         for dock in self.findChildren(QDockWidget):
             view_menu.addAction(dock.toggleViewAction())

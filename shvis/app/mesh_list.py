@@ -73,12 +73,13 @@ class MeshListPanel(QWidget):
         self.info.setTextInteractionFlags(Qt.TextSelectableByMouse)
         buttons = QHBoxLayout()
         self.buttons = {}
-        for text, slot in (
-            ("Frame", frame),
-            ("Re-bake...", rebake),
-            ("Remove", self.remove_selected),
+        for text, slot, tip in (
+            ("Frame", frame, "The selected mesh fills the view (Ctrl+F)"),
+            ("Re-bake...", rebake, "Bake the selected mesh again with chosen settings (Ctrl+B)"),
+            ("Remove", self.remove_selected, "Take the selected mesh out of the scene"),
         ):
             button = QPushButton(text)
+            button.setToolTip(tip)
             button.clicked.connect(lambda _=False, s=slot: s())
             buttons.addWidget(button)
             self.buttons[text] = button

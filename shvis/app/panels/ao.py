@@ -20,6 +20,8 @@ class AOPanel(PlotPanel):
         row.setLayout(QHBoxLayout())
         self.ao_only = QCheckBox("AO only")
         self.bent = QCheckBox("bent normals")
+        self.ao_only.setToolTip("Show the AO itself (display mode ao): 1 unoccluded, 0 shut in")
+        self.bent.setToolTip("Draw the selected mesh's bent normals as glyphs")
         row.layout().addWidget(self.ao_only)
         row.layout().addWidget(self.bent)
         self.layout().addWidget(row)

@@ -22,6 +22,7 @@ class BenchmarksPanel(Panel):
         super().__init__(model, parent)
         self.results = results
         reload = QPushButton("reload charts")
+        reload.setToolTip(f"Read the charts in {RESULTS} again (shvis bench writes them)")
         reload.clicked.connect(self.refresh)
         self.layout().addWidget(reload)
         self.scroll = QScrollArea()
