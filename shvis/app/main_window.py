@@ -58,6 +58,7 @@ from shvis.mesh import load_mesh
 from shvis.mesh.io import MESH_SUFFIXES
 from shvis.mesh.orient import ORIENT_MODES, UP_AXES
 from shvis.render.gl import render_checked
+from shvis.render.scene import save_screenshot
 from shvis.shading.display import PLAIN_MODES
 
 MAX_RECENT = 8
@@ -240,6 +241,7 @@ class MainWindow(QMainWindow):
         self.recent_menu = file_menu.addMenu("Recent files")
         self._build_import_menu(file_menu.addMenu("Mesh &import"))
         self._action(file_menu, "Save window &screenshot...", self.screenshot_dialog)
+        self._action(file_menu, "Save &view screenshot...", self.view_screenshot_dialog)
         file_menu.addSeparator()
         self._action(file_menu, "&Quit", self.close, "Ctrl+Q")
         bake_menu = self.menuBar().addMenu("&Bake")
@@ -538,6 +540,14 @@ class MainWindow(QMainWindow):
         if path:
             self.save_screenshot(path)
 
+    def view_screenshot_dialog(self) -> None:
+        """Ask for a PNG path and save the 3-D view alone there."""
+        path, _ = QFileDialog.getSaveFileName(
+            self, "Save view screenshot", "shvis-view.png", "PNG (*.png)"
+        )
+        if path:
+            self.save_view_screenshot(path)
+
     def reset_camera(self) -> None:
         """Every mesh in view, from where the camera looks now (Home)."""
         self.plotter.reset_camera()
@@ -564,6 +574,10 @@ class MainWindow(QMainWindow):
             if not self.grab().save(str(tmp), "PNG"):
                 raise OSError(f"{path}: could not write the screenshot")
         return path
+
+    def save_view_screenshot(self, path: str | Path) -> Path:
+        """The 3-D view alone (no panels), at the view's size, as a PNG written atomically."""
+        return save_screenshot(self.plotter, path)
 
     # ------------------------------------------------------------------ drag and drop
     def dragEnterEvent(self, event) -> None:
