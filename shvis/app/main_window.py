@@ -64,7 +64,8 @@ from shvis.shading.display import PLAIN_MODES
 MAX_RECENT = 8
 #: Size the window asks for; it takes 90 % of the screen's free area when that is less.
 PREFERRED_SIZE = (1500, 950)
-#: Narrower than this (a 1280 x 720 screen), the bottom panels share one tabbed dock.
+#: Narrower than this (a 1280 x 720 screen), every panel is a tab of the right column: in
+#: a bottom row of their own their plots would get under 100 px of height.
 COMPACT_WIDTH = 1400
 #: The mouse modes: toolbar text, shortcut, tooltip.
 MOUSE_MODES = {
@@ -125,7 +126,9 @@ class MainWindow(QMainWindow):
         self.resize(width, height)
 
     def _build_panels(self) -> None:
-        right, bottom = Qt.RightDockWidgetArea, Qt.BottomDockWidgetArea
+        compact = self.width() < COMPACT_WIDTH  # a small screen: the view keeps its room
+        right = Qt.RightDockWidgetArea
+        bottom = right if compact else Qt.BottomDockWidgetArea
         layout = [
             (LobesPanel, right),
             (AccuracyPanel, right),
@@ -135,7 +138,7 @@ class MainWindow(QMainWindow):
             (AOPanel, bottom),
             (SamplesPanel, bottom),
         ]
-        docks = {right: [], bottom: []}
+        docks = {Qt.RightDockWidgetArea: [], Qt.BottomDockWidgetArea: []}
         for cls, area in layout:
             panel = cls(self.model, self)
             dock = QDockWidget(cls.title, self)
@@ -160,19 +163,17 @@ class MainWindow(QMainWindow):
         self.tabifyDockWidget(left, self._dock(self.log, Qt.LeftDockWidgetArea))
         self.tabifyDockWidget(left, self._dock(self.lamp_panel, Qt.LeftDockWidgetArea))
         left.raise_()
-        first, *others = docks[bottom]
-        compact = self.width() < COMPACT_WIDTH  # a small screen: the view keeps its room
-        for dock in others:
-            if compact:
-                self.tabifyDockWidget(docks[bottom][0], dock)
-            else:
-                self.splitDockWidget(first, dock, Qt.Horizontal)
-                first = dock
-        docks[bottom][0].raise_()
-        # the view gets about half the width and two thirds of the height
         w, h = self.width(), self.height()
         self.resizeDocks([left, docks[right][0]], [w // 5, w // 4], Qt.Horizontal)
-        self.resizeDocks([docks[bottom][0]], [int(h * (0.3 if compact else 0.36))], Qt.Vertical)
+        if compact:
+            return
+        first, *others = docks[bottom]
+        for dock in others:
+            self.splitDockWidget(first, dock, Qt.Horizontal)
+            first = dock
+        docks[bottom][0].raise_()
+        # the view gets about half the width and two thirds of the height
+        self.resizeDocks([docks[bottom][0]], [int(h * 0.36)], Qt.Vertical)
 
     def _dock(self, widget: QWidget, area) -> QDockWidget:
         dock = QDockWidget(widget.title, self)

@@ -22,6 +22,7 @@ class SparsityPanel(PlotPanel):
     def __init__(self, model, parent=None) -> None:
         super().__init__(model, parent)
         self.label = QLabel()
+        self.label.setWordWrap(True)  # a narrow column on a small screen
         self.layout().addWidget(self.label)
         self.listen("light", "selection")
         self.refresh()
