@@ -100,6 +100,10 @@ class DisplayControls(ModelToolBar):
         self.lmax_box.setToolTip("Bands used for shading, up to the lowest lmax baked")
         self.lmax_box.valueChanged.connect(lambda v: self.apply(lmax=v))
         self.exposure_box = RangeDoubleSpinBox("EV", -20.0, 20.0, model.display.exposure, 0.5)
+        self.exposure_box.setMinimumWidth(  # the metered EV has two decimals: -2.52
+            self.exposure_box.sizeHint().width()
+            + self.exposure_box.fontMetrics().horizontalAdvance(".00")
+        )
         self.exposure_box.setToolTip("Exposure in stops: colours times 2^EV before the tonemap")
         self.exposure_box.valueChanged.connect(lambda v: self.apply(exposure=v))
         self.gamma_box = RangeDoubleSpinBox("gamma", GAMMA_SRGB_VALUE, 4.0, GAMMA_SRGB_VALUE, 0.1)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 
 from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg
@@ -100,6 +101,11 @@ class PlotPanel(Panel):
         self, model: SceneModel, parent: QWidget | None = None, figsize=(4.0, 3.0)
     ) -> None:
         super().__init__(model, parent)
+        # a canvas laid out before its dock has room (start-up, a collapsed dock) cannot
+        # apply the constrained layout; it is drawn again once shown: not news for the Log
+        warnings.filterwarnings(
+            "ignore", message="constrained_layout not applied", category=UserWarning
+        )
         self.figure = Figure(figsize=figsize, dpi=80, layout="constrained")
         self.canvas = FigureCanvasQTAgg(self.figure)
         self.layout().addWidget(self.canvas)

@@ -37,13 +37,13 @@ class SamplesPanel(PlotPanel):
         self.scheme.setCurrentText("stratified")
         self.count = RangeSpinBox("sample count", 16, 16384, 256)
         self.count.refused.connect(lambda message: self.failed.emit(f"{self.title}: {message}"))
-        self.stat = QLabel()
-        self.stat.setWordWrap(True)  # a narrow column on a small screen
-        for w in (self.scheme, self.count, self.stat):
+        self.stat = QLabel()  # its own line: the row fits a narrow column (small screens)
+        for w in (self.scheme, self.count):
             row.layout().addWidget(w)
         self.layout().addWidget(row)
+        self.layout().addWidget(self.stat)
         self.bake_label = QLabel()  # what the selected mesh's bake really traced
-        self.bake_label.setWordWrap(True)
+        self.bake_label.setWordWrap(True)  # a narrow column on a small screen
         self.layout().addWidget(self.bake_label)
         self.scheme.currentTextChanged.connect(lambda _: self.refresh())
         self.count.valueChanged.connect(lambda _: self.refresh())
