@@ -17,9 +17,10 @@ pitch). The window places them and adds its own actions (*Auto*) after the contr
 from __future__ import annotations
 
 from PyQt5.QtCore import Qt, pyqtSignal
-from PyQt5.QtWidgets import QComboBox, QDoubleSpinBox, QLabel, QSlider, QSpinBox, QToolBar, QWidget
+from PyQt5.QtWidgets import QComboBox, QLabel, QSlider, QToolBar, QWidget
 
 from shvis.app.model import MAX_LIGHTS, SceneModel
+from shvis.app.spin_boxes import RangeDoubleSpinBox, RangeSpinBox
 from shvis.lighting.tonemap import OPERATORS, SRGB
 from shvis.shading.display import AUTO, PLAIN_MODES
 
@@ -50,6 +51,9 @@ class ModelToolBar(QToolBar):
             self.addWidget(QLabel(f" {label} "))
             self.addWidget(widget)
         self.controls = tuple(widget for _, widget in labelled)
+        for widget in self.controls:  # a number typed out of range: said, not clamped
+            if isinstance(widget, (RangeSpinBox, RangeDoubleSpinBox)):
+                widget.refused.connect(lambda message: self.refused.emit("Display", message))
         for name in EVENTS:
             getattr(self.model.events, name).connect(self.show_model)
         self.show_model()
@@ -92,22 +96,25 @@ class DisplayControls(ModelToolBar):
     def __init__(self, model: SceneModel, parent: QWidget | None = None) -> None:
         super().__init__("Display", model, parent)
         self.setObjectName("DisplayToolbar")
-        self.lmax_box = QSpinBox()
+        self.lmax_box = RangeSpinBox("lmax", 0, model.max_lmax, model.display.lmax)
+        self.lmax_box.setToolTip("Bands used for shading, up to the lowest lmax baked")
         self.lmax_box.valueChanged.connect(lambda v: self.apply(lmax=v))
-        self.exposure_box = QDoubleSpinBox()
-        self.exposure_box.setRange(-20, 20)
-        self.exposure_box.setSingleStep(0.5)
-        self.exposure_box.setDecimals(2)
+        self.exposure_box = RangeDoubleSpinBox("EV", -20.0, 20.0, model.display.exposure, 0.5)
+        self.exposure_box.setMinimumWidth(  # the metered EV has two decimals: -2.52
+            self.exposure_box.sizeHint().width()
+            + self.exposure_box.fontMetrics().horizontalAdvance(".00")
+        )
+        self.exposure_box.setToolTip("Exposure in stops: colours times 2^EV before the tonemap")
         self.exposure_box.valueChanged.connect(lambda v: self.apply(exposure=v))
-        self.gamma_box = QDoubleSpinBox()
-        self.gamma_box.setRange(GAMMA_SRGB_VALUE, 4.0)
-        self.gamma_box.setSingleStep(0.1)
+        self.gamma_box = RangeDoubleSpinBox("gamma", GAMMA_SRGB_VALUE, 4.0, GAMMA_SRGB_VALUE, 0.1)
         self.gamma_box.setSpecialValueText("sRGB")
+        self.gamma_box.setToolTip("Output encoding: sRGB (at 0) or x^(1/gamma)")
         self.gamma_box.valueChanged.connect(
             lambda v: self.apply(gamma=SRGB if v <= GAMMA_SRGB_VALUE else v)
         )
         self.operator_box = QComboBox()
         self.operator_box.addItems(OPERATORS)
+        self.operator_box.setToolTip("Tonemap operator: linear, Reinhard x/(1+x) or filmic")
         self.operator_box.currentTextChanged.connect(lambda t: self.apply(operator=t))
         self.mode_box = QComboBox()
         self.mode_box.setEditable(True)
@@ -116,8 +123,11 @@ class DisplayControls(ModelToolBar):
             lambda: self.apply(mode=self.mode_box.currentText())
         )
         self.mode_box.setMinimumContentsLength(8)
-        self.lights_box = QSpinBox()
-        self.lights_box.setRange(0, MAX_LIGHTS)
+        self.mode_box.setToolTip(
+            "Display mode (View > Display mode: Alt+1 ... for "
+            f"{', '.join(PLAIN_MODES)}); band:l and coeff:i may be typed"
+        )
+        self.lights_box = RangeSpinBox("lights", 0, MAX_LIGHTS, model.max_lights)
         self.lights_box.setSpecialValueText("none")
         self.lights_box.setToolTip("Suns and lamps taken out of the map as shadowed lights")
         self.lights_box.valueChanged.connect(self.model.set_max_lights)
@@ -155,13 +165,14 @@ class LightControls(ModelToolBar):
     def __init__(self, model: SceneModel, parent: QWidget | None = None) -> None:
         super().__init__("Light", model, parent)
         self.setObjectName("LightToolbar")
-        self.scale_box = QDoubleSpinBox()
-        self.scale_box.setRange(0.0, 100.0)
-        self.scale_box.setSingleStep(0.1)
+        self.scale_box = RangeDoubleSpinBox("SH scale", 0.0, 100.0, model.display.sh_scale, 0.1)
+        self.scale_box.setToolTip("SH scale s: the lit colour is s times albedo times T.L")
         self.scale_box.valueChanged.connect(lambda v: self.apply(sh_scale=v))
-        self.ao_box = QDoubleSpinBox()
-        self.ao_box.setRange(AO_AUTO_VALUE, 8.0)
+        self.ao_box = RangeDoubleSpinBox("AO^k", AO_AUTO_VALUE, 8.0, AO_AUTO_VALUE, 0.1)
         self.ao_box.setSpecialValueText("auto")
+        self.ao_box.setToolTip(
+            "AO exponent k of sh_ao and bent (auto: 1 for unshadowed+ao bakes, 0 otherwise)"
+        )
         self.ao_box.valueChanged.connect(
             lambda v: self.apply(ao_exponent=AUTO if v <= AO_AUTO_VALUE else v)
         )
@@ -169,6 +180,8 @@ class LightControls(ModelToolBar):
         self.yaw.setRange(-180, 180)
         self.pitch = QSlider(Qt.Horizontal)
         self.pitch.setRange(-90, 90)
+        self.yaw.setToolTip("Environment yaw, degrees (Rotate env mode drags it too)")
+        self.pitch.setToolTip("Environment pitch, degrees (Rotate env mode drags it too)")
         for slider in (self.yaw, self.pitch):
             slider.setFixedWidth(90)
             slider.valueChanged.connect(

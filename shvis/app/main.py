@@ -59,6 +59,9 @@ def run_workbench(
 ) -> int:
     """Open the window; with ``screenshot``, save it once everything is baked and exit.
 
+    Exit status 2 when something could not be opened or baked (then no screenshot is
+    written: the message is on stderr).
+
     ``lid``: the keyframe demo (a box with a hinged lid, posed by the *pose* slider);
     ``dynamic``: the demo scene with a chrome ball and a lamp, lighting each other;
     ``response``: an HDR Shop camera response curve (``.m``) to tonemap with;
@@ -80,8 +83,12 @@ def run_workbench(
     from shvis.shading.display import DisplayState
 
     model = SceneModel(display=DisplayState(lmax=DEMO_BAKE["lmax"] if demo else 4))
+    import warnings
+
     try:
-        model.set_environment(load_environment(env or "sky"))
+        with warnings.catch_warnings(record=True) as env_warnings:  # for the Log, below
+            warnings.simplefilter("always")
+            model.set_environment(load_environment(env or "sky"))
     except (ValueError, OSError) as exc:
         print(f"shvis: cannot open environment: {exc}", file=sys.stderr)
         return 2
@@ -97,6 +104,9 @@ def run_workbench(
         settings = QSettings(str(Path(scratch) / "workbench.ini"), QSettings.IniFormat)
     window = MainWindow(model, settings=settings, batch=screenshot is not None)
     sys.excepthook = window.unexpected_error  # PyQt5 would abort on a slot's exception
+    for w in env_warnings:  # the terminal and the Log dock
+        print(f"shvis: warning: {w.message}", file=sys.stderr)
+        window.warn(str(w.message))
     window.set_import_options(**(import_options or {}))
     window.show()
     if response is not None and not window.open_response(response):
@@ -112,8 +122,11 @@ def run_workbench(
 
     def finish() -> None:
         app.processEvents()
-        path = window.save_screenshot(screenshot)
-        print(f"wrote a screenshot of the workbench to {path.resolve()}")
+        if window.errors or status["code"]:  # said on stderr already; no picture of it
+            print(f"shvis: no screenshot written to {screenshot}", file=sys.stderr)
+        else:
+            path = window.save_screenshot(screenshot)
+            print(f"wrote a screenshot of the workbench to {path.resolve()}")
         window.close()
         app.quit()
 

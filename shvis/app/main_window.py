@@ -47,6 +47,7 @@ from shvis.app.panels.samples import SamplesPanel
 from shvis.app.panels.sparsity import SparsityPanel
 from shvis.app.panels.spectrum import SpectrumPanel
 from shvis.app.view import SceneView
+from shvis.app.warning_relay import WarningRelay
 from shvis.bake.cache import load_baked
 from shvis.bake.settings import BakeSettings
 from shvis.io_utils import atomic_path
@@ -57,14 +58,25 @@ from shvis.mesh import load_mesh
 from shvis.mesh.io import MESH_SUFFIXES
 from shvis.mesh.orient import ORIENT_MODES, UP_AXES
 from shvis.render.gl import render_checked
+from shvis.render.scene import save_screenshot
+from shvis.shading.display import PLAIN_MODES
 
 MAX_RECENT = 8
 #: Size the window asks for; it takes 90 % of the screen's free area when that is less.
 PREFERRED_SIZE = (1500, 950)
-#: Narrower than this (a 1280 x 720 screen), the bottom panels share one tabbed dock.
+#: Narrower than this (a 1280 x 720 screen), every panel is a tab of the right column: in
+#: a bottom row of their own their plots would get under 100 px of height.
 COMPACT_WIDTH = 1400
 #: Milliseconds between looks at the shadows traced in the background after a turn.
 REFINE_MS = 30
+#: The mouse modes: toolbar text, shortcut, tooltip.
+MOUSE_MODES = {
+    "camera": ("Camera", "Alt+C", "drag to orbit, click to pick a mesh and a vertex"),
+    "environment": ("Rotate env", "Alt+E", "drag to turn the environment (yaw, pitch)"),
+    "object": ("Move object", "Alt+O", "left drag turns, middle drag moves the selected mesh"),
+}
+#: The plain display modes get Alt+1, Alt+2, ... in this order (View > Display mode).
+DISPLAY_MODE_KEYS = tuple(f"Alt+{k + 1}" for k in range(len(PLAIN_MODES)))
 
 
 class MainWindow(QMainWindow):
@@ -98,6 +110,10 @@ class MainWindow(QMainWindow):
         self._build_toolbars()
         self._build_menus()
         self._build_status()
+        #: Python warnings raised while the window runs (any thread) go to the Log.
+        self.warning_relay = WarningRelay(self)
+        self.warning_relay.warned.connect(self.warn)
+        self.warning_relay.install()
         self.interaction = Interaction(self.model, self.view)
         self._restore()
 
@@ -112,7 +128,9 @@ class MainWindow(QMainWindow):
         self.resize(width, height)
 
     def _build_panels(self) -> None:
-        right, bottom = Qt.RightDockWidgetArea, Qt.BottomDockWidgetArea
+        compact = self.width() < COMPACT_WIDTH  # a small screen: the view keeps its room
+        right = Qt.RightDockWidgetArea
+        bottom = right if compact else Qt.BottomDockWidgetArea
         layout = [
             (LobesPanel, right),
             (AccuracyPanel, right),
@@ -122,7 +140,7 @@ class MainWindow(QMainWindow):
             (AOPanel, bottom),
             (SamplesPanel, bottom),
         ]
-        docks = {right: [], bottom: []}
+        docks = {Qt.RightDockWidgetArea: [], Qt.BottomDockWidgetArea: []}
         for cls, area in layout:
             panel = cls(self.model, self)
             dock = QDockWidget(cls.title, self)
@@ -139,25 +157,25 @@ class MainWindow(QMainWindow):
             self.tabifyDockWidget(docks[right][0], dock)
         docks[right][0].raise_()
         self.mesh_list = MeshListPanel(self.model, self.frame_selected, self.bake_dialog, self)
+        self.mesh_list.refused.connect(self.show_error)
         self.log = LogPanel(self)
         self.lamp_panel = LampPanel(self.model, self)
+        self.lamp_panel.refused.connect(self.show_error)
         left = self._dock(self.mesh_list, Qt.LeftDockWidgetArea)
         self.tabifyDockWidget(left, self._dock(self.log, Qt.LeftDockWidgetArea))
         self.tabifyDockWidget(left, self._dock(self.lamp_panel, Qt.LeftDockWidgetArea))
         left.raise_()
-        first, *others = docks[bottom]
-        compact = self.width() < COMPACT_WIDTH  # a small screen: the view keeps its room
-        for dock in others:
-            if compact:
-                self.tabifyDockWidget(docks[bottom][0], dock)
-            else:
-                self.splitDockWidget(first, dock, Qt.Horizontal)
-                first = dock
-        docks[bottom][0].raise_()
-        # the view gets about half the width and two thirds of the height
         w, h = self.width(), self.height()
         self.resizeDocks([left, docks[right][0]], [w // 5, w // 4], Qt.Horizontal)
-        self.resizeDocks([docks[bottom][0]], [int(h * (0.3 if compact else 0.36))], Qt.Vertical)
+        if compact:
+            return
+        first, *others = docks[bottom]
+        for dock in others:
+            self.splitDockWidget(first, dock, Qt.Horizontal)
+            first = dock
+        docks[bottom][0].raise_()
+        # the view gets about half the width and two thirds of the height
+        self.resizeDocks([docks[bottom][0]], [int(h * 0.36)], Qt.Vertical)
 
     def _dock(self, widget: QWidget, area) -> QDockWidget:
         dock = QDockWidget(widget.title, self)
@@ -170,18 +188,22 @@ class MainWindow(QMainWindow):
         """Files and mouse modes, then the model's display toolbars (and *Auto*)."""
         files = self.addToolBar("Files")
         files.setObjectName("FilesToolbar")
-        self._action(files, "Open mesh", self.open_mesh_dialog)
-        self._action(files, "Open env", self.open_env_dialog).setToolTip("Open environment")
-        self._action(files, "Bake...", self.bake_dialog)
+        self._action(files, "Open mesh", self.open_mesh_dialog).setToolTip(
+            "Open a mesh file (Ctrl+O): read and baked in the background"
+        )
+        self._action(files, "Open env", self.open_env_dialog).setToolTip(
+            "Open an environment map, EXR or .hdr (Ctrl+E)"
+        )
+        self._action(files, "Bake...", self.bake_dialog).setToolTip(
+            "Bake the selected mesh again with chosen settings (Ctrl+B)"
+        )
         files.addSeparator()
         group = QActionGroup(self)
         self.mode_actions = {}
-        for mode, text in (
-            ("camera", "Camera"),
-            ("environment", "Rotate env"),
-            ("object", "Move object"),
-        ):
+        for mode, (text, key, tip) in MOUSE_MODES.items():
             action = QAction(text, self, checkable=True)
+            action.setShortcut(key)
+            action.setToolTip(f"{text} mode ({key}): {tip}")
             action.triggered.connect(lambda _=False, m=mode: self.interaction.set_mode(m))
             group.addAction(action)
             files.addAction(action)
@@ -222,6 +244,7 @@ class MainWindow(QMainWindow):
         self.recent_menu = file_menu.addMenu("Recent files")
         self._build_import_menu(file_menu.addMenu("Mesh &import"))
         self._action(file_menu, "Save window &screenshot...", self.screenshot_dialog)
+        self._action(file_menu, "Save &view screenshot...", self.view_screenshot_dialog)
         file_menu.addSeparator()
         self._action(file_menu, "&Quit", self.close, "Ctrl+Q")
         bake_menu = self.menuBar().addMenu("&Bake")
@@ -240,6 +263,13 @@ class MainWindow(QMainWindow):
         )
         self.neighbours_action.setCheckable(True)
         self.neighbours_action.setChecked(self.model.neighbours)
+        modes_menu = view_menu.addMenu("Display &mode")
+        self.display_mode_actions = {}
+        for mode, key in zip(PLAIN_MODES, DISPLAY_MODE_KEYS, strict=True):
+            action = self._action(
+                modes_menu, mode, lambda m=mode: self.display_controls.apply(mode=m), key
+            )
+            self.display_mode_actions[mode] = action
         view_menu.addSeparator()
         for dock in self.findChildren(QDockWidget):
             view_menu.addAction(dock.toggleViewAction())
@@ -485,16 +515,29 @@ class MainWindow(QMainWindow):
             return None  # a plain .vtp mesh: bake it
 
     def bake_dialog(self) -> BakeJob | None:
-        """Re-bake the selected mesh with chosen settings; Cancel keeps the old result."""
-        entry = self.model.selected_mesh()
-        if entry is None:
-            self.show_error("Bake", "no mesh selected: open one first")
+        """Re-bake the selected mesh with chosen settings; Cancel keeps the old result.
+
+        With nothing selected the only mesh open is baked; among several, none is guessed.
+        """
+        index = self.model.selected
+        if index is None and len(self.model.meshes) == 1:
+            index = 0
+        if index is None:
+            self.show_error(
+                "Bake",
+                "no mesh selected: select one in the mesh list"
+                if self.model.meshes
+                else "no mesh open: open one first (File > Open mesh...)",
+            )
             return None
-        dialog = BakeSettingsDialog(self.jobs.default_bake(), parent=self)
+        entry = self.model.meshes[index]
+        dialog = BakeSettingsDialog(
+            self.jobs.default_bake(), parent=self, n_vertices=entry.baked.n_points
+        )
         if dialog.exec_() != BakeSettingsDialog.Accepted:
             return None
         return self.jobs.start_bake(
-            entry.baked, entry.name, dialog.settings(), entry.source, replace=self.model.selected
+            entry.baked, entry.name, dialog.settings(), entry.source, replace=index
         )
 
     def screenshot_dialog(self) -> None:
@@ -502,6 +545,14 @@ class MainWindow(QMainWindow):
         path, _ = QFileDialog.getSaveFileName(self, "Save screenshot", "shvis.png", "PNG (*.png)")
         if path:
             self.save_screenshot(path)
+
+    def view_screenshot_dialog(self) -> None:
+        """Ask for a PNG path and save the 3-D view alone there."""
+        path, _ = QFileDialog.getSaveFileName(
+            self, "Save view screenshot", "shvis-view.png", "PNG (*.png)"
+        )
+        if path:
+            self.save_view_screenshot(path)
 
     def reset_camera(self) -> None:
         """Every mesh in view, from where the camera looks now (Home)."""
@@ -530,6 +581,10 @@ class MainWindow(QMainWindow):
             if not self.grab().save(str(tmp), "PNG"):
                 raise OSError(f"{path}: could not write the screenshot")
         return path
+
+    def save_view_screenshot(self, path: str | Path) -> Path:
+        """The 3-D view alone (no panels), at the view's size, as a PNG written atomically."""
+        return save_screenshot(self.plotter, path)
 
     # ------------------------------------------------------------------ drag and drop
     def dragEnterEvent(self, event) -> None:
@@ -577,6 +632,7 @@ class MainWindow(QMainWindow):
         self.settings.setValue("window_geometry", self.saveGeometry())
         self.jobs.stop()
         self.timer.stop()
+        self.warning_relay.uninstall()
         for dock in self.findChildren(QDockWidget):
             widget: QWidget = dock.widget()
             widget.close()
