@@ -803,6 +803,62 @@ def _render(args: argparse.Namespace) -> None:
     print(f"wrote {path}")
 
 
+# ------------------------------------------------------------------ shvis serve
+def _add_serve(subparsers: argparse._SubParsersAction) -> None:
+    """``shvis serve``: the SH-lit scene in a browser (trame, rendered on this machine)."""
+    serve = subparsers.add_parser("serve", help="the SH-lit scene in a browser (trame)")
+    serve.add_argument("mesh", nargs="?", default="demo", help="mesh file, baked .vtp or 'demo'")
+    serve.add_argument("--env", default="sky", help="EXR/.hdr file or 'sky' (default)")
+    serve.add_argument(
+        "--lmax",
+        type=int,
+        default=None,
+        help="bands shown at start (default: a baked .vtp's own lmax; 4 for a mesh baked here)",
+    )
+    serve.add_argument(
+        "--exposure", type=float, default=None, help="stops (EV; default: metered from the map)"
+    )
+    serve.add_argument("--size", type=_size, default=(800, 600), metavar="WxH")
+    serve.add_argument("--port", type=int, default=8080, help="0 takes a free port (default: 8080)")
+    serve.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="interface to listen on (default: 127.0.0.1, this machine only)",
+    )
+    _add_mesh_options(serve)
+    serve.set_defaults(func=_serve)
+
+
+def _serve(args: argparse.Namespace) -> None:
+    """Run ``shvis serve`` until interrupted (baking first unless the cache holds the bake)."""
+    from shvis.web.app import LOCALHOST, WebApp, build_scene
+
+    bar, progress = _progress_bar("bake")
+    try:
+        scene = build_scene(
+            args.mesh,
+            args.env,
+            lmax=args.lmax,
+            exposure=args.exposure,
+            size=args.size,
+            progress=progress,
+            orient=args.orient,
+            up=args.up,
+        )
+    finally:
+        bar.close()
+    if args.host != LOCALHOST:
+        print(
+            f"shvis serve: listening on {args.host}, not only this machine: anyone who can "
+            "reach it can see and drive the view",
+            flush=True,
+        )
+    try:
+        WebApp(scene).start(args.host, args.port, lambda url: print(f"serving {url}", flush=True))
+    finally:
+        scene.close()
+
+
 # ------------------------------------------------------------------ shvis export
 def _albedo(text: str) -> tuple[float, float, float]:
     """``R,G,B`` (linear, each in [0, 1]) -> three floats."""
@@ -979,6 +1035,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_plan(subparsers)
     _add_render(subparsers)
     _add_export(subparsers)
+    _add_serve(subparsers)
     _add_bench(subparsers)
     return parser
 
