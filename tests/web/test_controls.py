@@ -54,3 +54,14 @@ def test_modes_offered_fit_the_bake(model):
     assert [m for m in modes if m.startswith("band:")] == [
         f"band:{l}" for l in range(model.max_lmax + 1)
     ]
+
+
+@pytest.mark.render
+def test_serve_refuses_bad_input_before_serving(tmp_path, baked_vtp, capsys):
+    from shvis.cli import main
+
+    missing = tmp_path / "missing.ply"
+    assert main(["serve", str(missing), "--port", "0"]) == 2
+    assert f"{missing}: no such file" in capsys.readouterr().err
+    assert main(["serve", str(baked_vtp), "--lmax", "5", "--port", "0"]) == 2
+    assert "the bake holds lmax 2, not 5" in capsys.readouterr().err
