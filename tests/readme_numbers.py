@@ -815,4 +815,11 @@ EXEMPT: tuple[Exempt, ...] = (
     ),
     Exempt("one binary glTF 2.0 file", "name"),
     Exempt("served from 127.0.0.1", "setting"),
+    Exempt("offers lmax up to 2000 and 1 … 2^20 rays", "setting"),
+    Exempt(
+        "so each plot keeps\nover 150 px of height",
+        "test-bound",
+        "tests/app/test_small_screen.py::test_every_toolbar_control_is_visible_at_1280x720",
+    ),
+    Exempt("it listens on 127.0.0.1 only", "setting"),
 )
