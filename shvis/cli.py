@@ -137,6 +137,8 @@ def _demo(args: argparse.Namespace) -> int:
         path = save_basis_picture(args.lobes, lmax=args.lmax)
         print(f"wrote the SH basis lobes (l = 0..{args.lmax}) to {path.resolve()}")
         return 0
+    if args.session is not None and args.env is not None:
+        raise UserError("--session holds the environment: pass --env or --session, not both")
     if needs_virtual_display():
         shot = args.screenshot or DEMO_SCREENSHOT
         print(f"no display: running the workbench under Xvfb, saving {shot}")
@@ -158,6 +160,12 @@ def _add_view(subparsers: argparse._SubParsersAction) -> None:
     view.add_argument("meshes", nargs="*", help="mesh files to open (baked on opening)")
     view.add_argument("--env", default=None, help="EXR/.hdr environment (default: sky)")
     view.add_argument(
+        "--session",
+        default=None,
+        metavar="FILE.shvis.json",
+        help="open a saved session (File > Save session...); meshes given join it",
+    )
+    view.add_argument(
         "--response", default=None, metavar="FILE.m", help="HDR Shop camera response curve"
     )
     _add_mesh_options(view)
@@ -169,11 +177,14 @@ def _view(args: argparse.Namespace) -> int:
     """Run ``shvis view`` (under Xvfb when there is no display); returns the exit status."""
     from shvis.app.main import needs_virtual_display, rerun_under_xvfb, run_workbench
 
+    if args.session is not None and args.env is not None:
+        raise UserError("--session holds the environment: pass --env or --session, not both")
     if needs_virtual_display():
         if args.screenshot is None:
             raise UserError("no display: pass --screenshot PATH to run headless")
         argv = ["view", *args.meshes, "--screenshot", str(args.screenshot)]
         argv += ["--env", args.env] if args.env else []
+        argv += ["--session", args.session] if args.session else []
         argv += ["--response", args.response] if args.response else []
         argv += ["--orient", args.orient, "--up", args.up]
         return rerun_under_xvfb(argv)
@@ -183,6 +194,7 @@ def _view(args: argparse.Namespace) -> int:
         args.screenshot,
         response=args.response,
         import_options={"orient": args.orient, "up": args.up},
+        session=args.session,
     )
 
 

@@ -48,6 +48,8 @@ def test_headless_modules_import_no_gui_and_no_vtk(module):
         "shvis.export.gltf",
         "shvis.bench.bake",
         "shvis.app.model",
+        "shvis.app.session",
+        "shvis.app.undo",
     ],
 )
 def test_bake_layer_and_the_model_touch_no_opengl_and_no_qt(module):

@@ -56,6 +56,7 @@ def run_workbench(
     import_options: dict | None = None,
     lid: bool = False,
     dynamic: bool = False,
+    session: str | None = None,
 ) -> int:
     """Open the window; with ``screenshot``, save it once everything is baked and exit.
 
@@ -66,7 +67,8 @@ def run_workbench(
     ``dynamic``: the demo scene with a chrome ball and a lamp, lighting each other;
     ``response``: an HDR Shop camera response curve (``.m``) to tonemap with;
     ``import_options``: ``orient`` and ``up`` for the meshes opened (see
-    :mod:`shvis.mesh.orient`).
+    :mod:`shvis.mesh.orient`); ``session``: a session file (:mod:`shvis.app.session`)
+    opened first, in place of ``env`` (``meshes`` join it).
     """
     os.environ.setdefault("QT_API", "pyqt5")
     from PyQt5.QtCore import QTimer
@@ -88,7 +90,8 @@ def run_workbench(
     try:
         with warnings.catch_warnings(record=True) as env_warnings:  # for the Log, below
             warnings.simplefilter("always")
-            model.set_environment(load_environment(env or "sky"))
+            if session is None:
+                model.set_environment(load_environment(env or "sky"))
     except (ValueError, OSError) as exc:
         print(f"shvis: cannot open environment: {exc}", file=sys.stderr)
         return 2
@@ -109,6 +112,9 @@ def run_workbench(
         window.warn(str(w.message))
     window.set_import_options(**(import_options or {}))
     window.show()
+    if session is not None and not window.open_session(session):
+        window.close()
+        return 2
     if response is not None and not window.open_response(response):
         window.close()
         return 2

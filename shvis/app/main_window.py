@@ -15,10 +15,12 @@ from pathlib import Path
 from types import TracebackType
 
 import pyvista as pv
-from PyQt5.QtCore import QSettings, Qt, QTimer
+from PyQt5.QtCore import QEvent, QObject, QSettings, Qt, QTimer
+from PyQt5.QtGui import QKeySequence
 from PyQt5.QtWidgets import (
     QAction,
     QActionGroup,
+    QApplication,
     QDockWidget,
     QFileDialog,
     QLabel,
@@ -46,6 +48,9 @@ from shvis.app.panels.lobes import LobesPanel
 from shvis.app.panels.samples import SamplesPanel
 from shvis.app.panels.sparsity import SparsityPanel
 from shvis.app.panels.spectrum import SpectrumPanel
+from shvis.app.session import SUFFIX as SESSION_SUFFIX
+from shvis.app.session import load_session, save_session
+from shvis.app.undo import UndoStack
 from shvis.app.view import SceneView
 from shvis.app.warning_relay import WarningRelay
 from shvis.bake.cache import load_baked
@@ -99,6 +104,9 @@ class MainWindow(QMainWindow):
         self.plotter = QtInteractor(self)
         self.setCentralWidget(self.plotter.interactor)
         self.view = SceneView(self.model, self.plotter)
+        #: Undo and redo of display, angle, pose and lamp changes (Edit menu).
+        self.undo_stack = UndoStack(self.model)
+        self._mouse_held = False  # a button held anywhere in the app: one undo step
         self.jobs = Jobs(self.model, self)
         #: The notice of the last *Auto* that missed its target (non-modal), if any.
         self.auto_notice: QMessageBox | None = None
@@ -116,6 +124,26 @@ class MainWindow(QMainWindow):
         self.warning_relay.install()
         self.interaction = Interaction(self.model, self.view)
         self._restore()
+        QApplication.instance().installEventFilter(self)
+
+    def eventFilter(self, watched: QObject, event: QEvent) -> bool:
+        """A mouse button held (a slider or a view drag) makes its changes one undo step."""
+        kind = event.type()
+        if kind == QEvent.MouseButtonPress and not self._mouse_held:
+            self._mouse_held = True
+            self.undo_stack.begin_group()
+        elif kind == QEvent.MouseButtonRelease and self._mouse_held:
+            self._mouse_held = False
+            self.undo_stack.end_group()
+        return False
+
+    def undo(self) -> bool:
+        """Undo the last display, angle, pose or lamp change (Ctrl+Z); False: none."""
+        return self.undo_stack.undo()
+
+    def redo(self) -> bool:
+        """Redo the last undone change (Ctrl+Shift+Z); False: none."""
+        return self.undo_stack.redo()
 
     # ------------------------------------------------------------------ layout
     def _fit_screen(self, width: int, height: int) -> None:
@@ -237,6 +265,8 @@ class MainWindow(QMainWindow):
         file_menu = self.menuBar().addMenu("&File")
         self._action(file_menu, "Open &mesh...", self.open_mesh_dialog, "Ctrl+O")
         self._action(file_menu, "Open &environment...", self.open_env_dialog, "Ctrl+E")
+        self._action(file_menu, "Open sessio&n...", self.open_session_dialog, "Ctrl+Shift+O")
+        self._action(file_menu, "Save sess&ion...", self.save_session_dialog, "Ctrl+S")
         self._action(file_menu, "Load camera &response curve (.m)...", self.open_response_dialog)
         self._action(
             file_menu, "Clear response curve", lambda: self.display_controls.apply(response=None)
@@ -247,6 +277,9 @@ class MainWindow(QMainWindow):
         self._action(file_menu, "Save &view screenshot...", self.view_screenshot_dialog)
         file_menu.addSeparator()
         self._action(file_menu, "&Quit", self.close, "Ctrl+Q")
+        edit_menu = self.menuBar().addMenu("&Edit")
+        self.undo_action = self._action(edit_menu, "&Undo", self.undo, QKeySequence.Undo)
+        self.redo_action = self._action(edit_menu, "&Redo", self.redo, "Ctrl+Shift+Z")
         bake_menu = self.menuBar().addMenu("&Bake")
         self._action(bake_menu, "&Bake selected mesh...", self.bake_dialog, "Ctrl+B")
         view_menu = self.menuBar().addMenu("&View")
@@ -440,6 +473,70 @@ class MainWindow(QMainWindow):
         if path:
             self.open_environment(path)
 
+    def open_session_dialog(self) -> None:
+        """Ask for a session file (``.shvis.json``) and open it."""
+        path, _ = QFileDialog.getOpenFileName(
+            self, "Open session", "", f"shvis sessions (*{SESSION_SUFFIX});;All files (*)"
+        )
+        if path:
+            self.open_session(path)
+
+    def save_session_dialog(self) -> None:
+        """Ask where to save the session and save it there."""
+        path, _ = QFileDialog.getSaveFileName(
+            self, "Save session", f"scene{SESSION_SUFFIX}", f"shvis sessions (*{SESSION_SUFFIX})"
+        )
+        if path:
+            self.save_session(path)
+
+    def camera(self) -> dict:
+        """The view's camera: position, focal point, up (world units), view angle (degrees)."""
+        cam = self.plotter.camera
+        return {
+            "position": list(cam.position),
+            "focal_point": list(cam.focal_point),
+            "view_up": list(cam.up),
+            "view_angle": float(cam.view_angle),
+        }
+
+    def set_camera(self, camera: dict) -> None:
+        """Place the view's camera as :meth:`camera` describes it."""
+        cam = self.plotter.camera
+        cam.position = camera["position"]
+        cam.focal_point = camera["focal_point"]
+        cam.up = camera["view_up"]
+        cam.view_angle = camera["view_angle"]
+        self.plotter.reset_camera_clipping_range()
+        self.plotter.render()
+
+    def open_session(self, path: str | Path) -> bool:
+        """Open a session (:mod:`shvis.app.session`); a bad file keeps the scene (dialog)."""
+        if self.jobs.running:
+            self.show_error("Cannot open session", "wait for the jobs under way to finish")
+            return False
+        try:
+            camera = load_session(path, self.model)
+        except (ValueError, OSError) as exc:
+            self.show_error("Cannot open session", str(exc))
+            return False
+        if camera is not None:
+            self.set_camera(camera)
+        self.undo_stack.clear()  # a new scene: nothing before it to go back to
+        self.log.add("info", f"opened the session {path}")
+        return True
+
+    def save_session(self, path: str | Path) -> bool:
+        """Save the scene as a session file (written atomically); what is left out is said."""
+        try:
+            left_out = save_session(path, self.model, self.camera())
+        except (ValueError, OSError) as exc:
+            self.show_error("Cannot save session", str(exc))
+            return False
+        if left_out:
+            self.warn(f"{path}: left out, not files a session can name: {', '.join(left_out)}")
+        self.log.add("info", f"saved the session {path}")
+        return True
+
     def open_response_dialog(self) -> None:
         """Ask for an HDR Shop camera response curve (.m) and tonemap with it."""
         path, _ = QFileDialog.getOpenFileName(
@@ -501,7 +598,11 @@ class MainWindow(QMainWindow):
             return entry
         options = dict(self.import_options)
         return self.jobs.start_bake(
-            lambda: load_mesh(path, warn=False, **options), Path(path).stem, settings, source=path
+            lambda: load_mesh(path, warn=False, **options),
+            Path(path).stem,
+            settings,
+            source=path,
+            entry_options={"load_options": options},
         )
 
     @staticmethod
@@ -630,6 +731,8 @@ class MainWindow(QMainWindow):
         """Stop jobs, save the layout, release panels and plotters."""
         self.settings.setValue("window_state", self.saveState())
         self.settings.setValue("window_geometry", self.saveGeometry())
+        QApplication.instance().removeEventFilter(self)
+        self.undo_stack.disconnect()
         self.jobs.stop()
         self.timer.stop()
         self.warning_relay.uninstall()

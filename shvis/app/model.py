@@ -64,6 +64,8 @@ class MeshEntry:
     pose: float = 0.0
     #: Mirror layers by part id (:mod:`shvis.lighting.reflection`); empty: all diffuse.
     materials: dict[int, Material] = field(default_factory=dict)
+    #: How ``source`` was read (``orient`` and ``up`` of :func:`shvis.mesh.load_mesh`).
+    load_options: dict[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.keyframes is not None:
@@ -81,6 +83,25 @@ class MeshEntry:
     def placement(self) -> Placement:
         """The bake as it sits in the world now (its reference is traced there)."""
         return Placement(self.baked, self.rotation, self.translation)
+
+
+@dataclass(frozen=True)
+class SceneSnapshot:
+    """What undo restores: display, environment angles, lamps, and each mesh's pose.
+
+    ``placements`` holds, per mesh (by identity), its rotation and translation as nested
+    tuples and its pose in degrees; two snapshots are equal when all of it is.
+    """
+
+    display: DisplayState
+    auto_exposure: bool
+    env_angles: tuple[float, float, float]
+    lamps: tuple[int, ...]  # identities of the lamp objects (lamps are replaced, not mutated)
+    lamp_strength: float
+    placements: tuple[tuple[int, tuple, tuple, float], ...]
+    #: The objects behind the identities above (not compared).
+    lamp_objects: tuple[NearLight, ...] = field(compare=False, default=())
+    entries: tuple[MeshEntry, ...] = field(compare=False, default=())
 
 
 @dataclass
@@ -214,7 +235,105 @@ class SceneModel:
             self._choice = choose_lmax(self.environment, "irradiance", 0.01, lmax_max=8)
         return self._choice
 
+    def snapshot(self) -> SceneSnapshot:
+        """The fields undo restores, as they are now (:meth:`restore` puts them back)."""
+        return SceneSnapshot(
+            display=self.display,
+            auto_exposure=self.auto_exposure,
+            env_angles=self.env_angles,
+            lamps=tuple(id(lamp) for lamp in self.lamps),
+            lamp_strength=self.lamp_strength,
+            placements=tuple(
+                (
+                    id(m),
+                    tuple(map(tuple, m.rotation.tolist())),
+                    tuple(m.translation.tolist()),
+                    m.pose,
+                )
+                for m in self.meshes
+            ),
+            lamp_objects=self.lamps,
+            entries=tuple(self.meshes),
+        )
+
     # ------------------------------------------------------------------ changes
+    def restore(self, snapshot: SceneSnapshot) -> None:
+        """Put back what :meth:`snapshot` took, as one change.
+
+        Meshes removed since are skipped; lmax is clamped to what the meshes hold now.
+        """
+        entries = {id(m): m for m in self.meshes}
+        old_display = (self.display, self.auto_exposure, self.env_angles)
+        old_lamps = (self.lamps, self.lamp_strength)
+        old_meshes = [(m, m.rotation, m.translation, m.pose, m.baked) for m in self.meshes]
+
+        def undo() -> None:
+            self.display, self.auto_exposure, self.env_angles = old_display
+            self.lamps, self.lamp_strength = old_lamps
+            for m, rotation, translation, pose, baked in old_meshes:
+                m.rotation, m.translation, m.pose, m.baked = rotation, translation, pose, baked
+
+        display = snapshot.display
+        if display.lmax > self.max_lmax:
+            limit = self.max_lmax
+            mode = display.mode if mode_fits(display.mode, limit) else "sh_ao"
+            display = display.replace(lmax=limit, mode=mode)
+        self.display, self.auto_exposure = display, snapshot.auto_exposure
+        self.env_angles = snapshot.env_angles
+        self.lamps, self.lamp_strength = snapshot.lamp_objects, snapshot.lamp_strength
+        for (key, rotation, translation, pose), entry in zip(
+            snapshot.placements, snapshot.entries, strict=True
+        ):
+            if entries.get(key) is not entry:
+                continue
+            entry.rotation, entry.translation = np.array(rotation), np.array(translation)
+            if entry.keyframes is not None and pose != entry.pose:
+                entry.pose, entry.baked = pose, entry.keyframes.at(pose)
+        events = self.events
+        self._transaction(undo, events.display, events.light, events.lamp, events.pose)
+
+    def load_scene(
+        self,
+        environment: Environment | None,
+        meshes: list[MeshEntry],
+        display: DisplayState,
+        env_angles: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        max_lights: int = 0,
+        lamps: tuple[NearLight, ...] = (),
+        lamp_strength: float = 1.0,
+        neighbours: bool = False,
+        auto_exposure: bool = False,
+        selected: int | None = None,
+    ) -> None:
+        """Replace the whole scene at once (a session file); a failing observer undoes it."""
+        if display.lmax > _max_lmax(meshes):
+            raise ValueError(
+                f"lmax {display.lmax} exceeds what the meshes hold ({_max_lmax(meshes)})"
+            )
+        if not 0 <= int(max_lights) <= MAX_LIGHTS:
+            raise ValueError(f"lights must be in [0, {MAX_LIGHTS}], got {max_lights}")
+        if selected is not None and not 0 <= selected < len(meshes):
+            raise ValueError(f"no mesh {selected}; the scene has {len(meshes)}")
+        names = (
+            "environment display env_angles max_lights lamps lamp_strength neighbours "
+            "auto_exposure meshes selected highlighted picked_vertex _light_cache _choice"
+        ).split()
+        old = {name: getattr(self, name) for name in names}
+
+        def undo() -> None:
+            for name, value in old.items():
+                setattr(self, name, value)
+
+        self.environment, self._light_cache, self._choice = environment, {}, None
+        self.display, self.auto_exposure = display, bool(auto_exposure)
+        self.env_angles = tuple(float(a) for a in env_angles)
+        self.max_lights, self.neighbours = int(max_lights), bool(neighbours)
+        self.lamps, self.lamp_strength = tuple(lamps), float(lamp_strength)
+        self.meshes, self.selected = list(meshes), selected
+        self.highlighted, self.picked_vertex = False, None
+        e = self.events
+        self._transaction(undo, e.environment, e.display, e.light, e.meshes, e.lamp, e.selection)
+
     def _transaction(self, undo: Callable[[], None], *emits: Signal) -> None:
         """Emit ``emits``; if an observer fails, ``undo``, emit again and re-raise."""
         try:
@@ -353,6 +472,7 @@ class SceneModel:
         self._check_index(index)
         meshes = list(self.meshes)
         entry.rotation = meshes[index].rotation
+        entry.load_options = entry.load_options or meshes[index].load_options
         meshes[index] = entry
         self._set_meshes(meshes, index)
 
