@@ -172,3 +172,28 @@ def test_shvis_view_opens_a_session_headless(scene, tmp_path):
     assert res.returncode == 2
     assert "scene.shvis.json" in res.stderr and "blob.ply is missing" in res.stderr
     assert not (tmp_path / "w.png").exists()
+
+
+def test_the_window_opens_a_session_with_its_camera_and_keeps_its_scene_on_a_bad_one(
+    scene, window, errors, tmp_path
+):
+    good, bad = tmp_path / "scene.shvis.json", tmp_path / "bad.shvis.json"
+    save_session(good, scene, CAMERA)
+    bad.write_text("not json")
+    before = window.model.meshes[0]
+    assert not window.open_session(bad)
+    assert (
+        errors[-1][0] == "Cannot open session" and "bad.shvis.json: not a session" in errors[-1][1]
+    )
+    assert window.model.meshes == [before]  # the scene it had
+    assert window.open_session(good)
+    assert [m.name for m in window.model.meshes] == ["blob"]
+    assert window.model.env_angles == (30.0, -10.0, 5.0)
+    camera = window.camera()
+    for key in CAMERA:
+        np.testing.assert_allclose(camera[key], CAMERA[key], atol=1e-9)
+    again = tmp_path / "again.shvis.json"
+    assert window.save_session(again)
+    saved, original = json.loads(again.read_text()), json.loads(good.read_text())
+    assert saved.pop("camera") is not None and original.pop("camera") is not None
+    assert saved == original
