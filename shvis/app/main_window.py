@@ -510,7 +510,11 @@ class MainWindow(QMainWindow):
         self.plotter.render()
 
     def open_session(self, path: str | Path) -> bool:
-        """Open a session (:mod:`shvis.app.session`); a bad file keeps the scene (dialog)."""
+        """Open a session (:mod:`shvis.app.session`); a bad file keeps the scene (dialog).
+
+        Its meshes are baked here, on the GUI thread: through the bake cache that is a read
+        of each file; a bake the cache lacks is computed while the window waits.
+        """
         if self.jobs.running:
             self.show_error("Cannot open session", "wait for the jobs under way to finish")
             return False
