@@ -5,6 +5,7 @@ from PyQt5.QtGui import QKeySequence
 
 from shvis.app.model import MeshEntry, SceneModel
 from shvis.app.undo import UndoStack
+from shvis.bake.keyframes import bake_keyframes, hinged_box
 from shvis.lighting.local import SphereLight
 from shvis.shading.display import DisplayState
 
@@ -72,3 +73,20 @@ def test_the_edit_menu_undoes_a_toolbar_change(window):
     assert window.model.lmax == 4 and window.display_controls.lmax_box.value() == 4
     window.redo_action.trigger()
     assert window.model.lmax == 2 and window.display_controls.lmax_box.value() == 2
+
+
+def test_a_pose_change_undoes_to_the_bake_of_the_old_pose():
+
+    box, hinge = hinged_box(resolution=4)
+    keyframes = bake_keyframes(box, 1, hinge, (0.0, 60.0), lmax=2, mode="unshadowed")
+    model = SceneModel(display=DisplayState(lmax=2))
+    model.add_mesh(MeshEntry("box", None, keyframes=keyframes, pose=0.0))
+    stack = UndoStack(model)
+    model.set_pose(0, 60.0)
+    stack.undo()
+    entry = model.meshes[0]
+    assert entry.pose == 0.0
+    np.testing.assert_array_equal(entry.baked.points, keyframes.at(0.0).points)
+    stack.redo()
+    np.testing.assert_array_equal(entry.baked.points, keyframes.at(60.0).points)
+    assert not np.array_equal(keyframes.at(0.0).points, keyframes.at(60.0).points)
