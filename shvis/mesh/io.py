@@ -9,13 +9,16 @@ comparison with other tools); other formats may be re-indexed by their readers.
 VRML goes through VTK's importer in a child process (:mod:`shvis.mesh.vrml_worker`): the
 importer segfaults on some files and imports nothing from files with unknown fields; then
 shvis' own reader (:mod:`shvis.mesh.vrml`) takes the file, with a :class:`MeshWarning`
-naming what it skipped. Other formats go through VTK's readers quietly
+naming what it skipped. VTK's importer ignores ``ccw FALSE`` (clockwise faces) and
+``solid FALSE`` (two-sided faces), so files that say either go to shvis' reader
+directly, which honours both. Other formats go through VTK's readers quietly
 (:mod:`shvis.mesh.vtk_readers`): their complaints end up in the ``ValueError``.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -36,6 +39,8 @@ from shvis.mesh.vtk_readers import read_mesh_file
 MESH_SUFFIXES = (".wrl", ".vrml", ".ply", ".obj", ".stl", ".vtk", ".vtp")
 ORDER_PRESERVING = (".ply", ".vtk", ".vtp")
 VRML_TIMEOUT_S = 300
+#: Geometry fields VTK's VRML importer drops: clockwise faces, two-sided faces.
+_WINDING_FLAGS = re.compile(r"\b(ccw|solid)[\s,]+FALSE\b")
 
 
 class MeshWarning(UserWarning):
@@ -95,11 +100,16 @@ def _read_vrml(path: Path) -> tuple[pv.DataSet, str | None]:
     Returns the geometry and, when shvis' reader took the file, the warning to give.
     """
     # empty, VRML 1.0, no header or cut short: say so before starting anything
-    check_vrml_text(path, read_text(path))
-    try:
-        return _import_with_vtk(path), None
-    except _NothingImported as exc:
-        why = str(exc)
+    text = read_text(path)
+    check_vrml_text(path, text)
+    flags = sorted({f"{m.group(1)} FALSE" for m in _WINDING_FLAGS.finditer(text)})
+    if flags:
+        why = f"the file says {' and '.join(flags)}, which VTK's VRML importer ignores"
+    else:
+        try:
+            return _import_with_vtk(path), None
+        except _NothingImported as exc:
+            why = str(exc)
     mesh, notes = read_vrml(path)
     note = f"{path}: {why}; read with shvis' VRML reader" + (
         f" (skipped {'; '.join(notes)})" if notes else ""
@@ -181,22 +191,28 @@ def prepare_mesh(
     else:
         normals = vertex_normals(points, faces)
     points, normals = to_y_up(points, normals, up)
-    faces, normals, orientation = orient_shells(points, faces, normals, orient)
+    two_sided = tri.cell_data.get("two_sided")
+    faces, normals, orientation = orient_shells(
+        points,
+        faces,
+        normals,
+        orient,
+        parts=cell_part,
+        two_sided=None if two_sided is None else np.asarray(two_sided, dtype=bool),
+    )
     report = diagnose(points, faces, normals, from_file)
     mesh = pv.PolyData(points, np.hstack([np.full((len(faces), 1), 3), faces]).ravel())
     mesh.point_data["Normals"] = normals
     mesh.point_data.active_normals_name = "Normals"
     mesh.field_data["flipped_shells"] = [orientation.flipped_shells]
-    mesh.field_data["inward_shells"] = [
-        orientation.inward_closed_shells + orientation.inward_open_shells
-    ]
+    mesh.field_data["inward_shells"] = [orientation.inward_shells]
     mesh.point_data["part_id"] = point_part.astype(np.int32)
     mesh.cell_data["part_id"] = cell_part.astype(np.int32)
+    if two_sided is not None:
+        mesh.cell_data["two_sided"] = np.asarray(two_sided, dtype=np.uint8)
     _attach_report(mesh, report, source)
     lines = report.warnings()
-    said = orientation.warning(orient)
-    if said:
-        lines.append(said)
+    lines.extend(orientation.warnings(orient))
     if lines:
         message = f"{source}: " + "; ".join(lines)
         mesh.field_data["warnings"] = [message]

@@ -11,7 +11,8 @@ What is read: the scene graph's ``Transform`` hierarchy (translation, rotation, 
 scaleOrientation, center: ``P' = T C R SR S SR^-1 C^-1 P``), ``Group``, ``Anchor``,
 ``Billboard``, ``Collision`` (children), ``Switch`` (the chosen child), ``LOD`` (the first,
 most detailed level), ``DEF``/``USE``, and each ``Shape``'s ``IndexedFaceSet`` (coord,
-coordIndex, ccw, convex polygons fanned into triangles, normal + normalIndex, per vertex
+coordIndex, ccw -- ``ccw FALSE`` faces are rewound to counter-clockwise --, solid,
+convex polygons fanned into triangles, normal + normalIndex, per vertex
 or per face, creaseAngle when the file has no normals) or ``IndexedTriangleSet``. Every
 Shape instance (a ``USE`` too) becomes one part. PROTO and EXTERNPROTO declarations,
 ROUTEs, scripts and interface declarations are parsed over; instances of unknown node
@@ -281,9 +282,10 @@ def read_text(path: Path) -> str:
 def read_vrml(path: Path | str) -> tuple[pv.PolyData, list[str]]:
     """Triangles of every Shape in the file, world coordinates, with notes on what was skipped.
 
-    The PolyData has point ``Normals`` (unit) and cell ``part_id`` (one per Shape
-    instance). Raises ``ValueError`` naming the file for syntax errors (with the line)
-    and for files without any supported geometry.
+    The PolyData has point ``Normals`` (unit), cell ``part_id`` (one per Shape
+    instance) and cell ``two_sided`` (1 where the geometry says ``solid FALSE``: its
+    winding does not tell the outside). Raises ``ValueError`` naming the file for syntax
+    errors (with the line) and for files without any supported geometry.
     """
     path = Path(path)
     parser = _Parser(read_text(path))
@@ -305,7 +307,7 @@ class _Walker:
 
     def __init__(self, protos: set[str]) -> None:
         self.protos = protos
-        self.parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self.parts: list[tuple[np.ndarray, np.ndarray, np.ndarray, bool]] = []
         self.skipped: dict[str, set[str]] = {
             "PROTO instances": set(), "unknown nodes": set(), "unsupported geometry": set(),
             "unknown fields": set(), "not followed": set(),
@@ -358,7 +360,7 @@ class _Walker:
         if np.linalg.det(linear) < 0:
             faces = faces[:, [0, 2, 1]]
         normals /= np.maximum(np.linalg.norm(normals, axis=1), 1e-300)[:, None]
-        self.parts.append((points, faces, normals))
+        self.parts.append((points, faces, normals, geometry.fields.get("solid", True) is False))
 
 
 def _children(node: Node) -> list:
@@ -541,15 +543,17 @@ def _unique_corners(points: np.ndarray, vertex: np.ndarray, normals: np.ndarray)
 
 
 def _merge(parts) -> pv.PolyData:
-    points, faces, normals, part_ids, offset = [], [], [], [], 0
-    for part, (p, f, n) in enumerate(parts):
+    points, faces, normals, part_ids, two_sided, offset = [], [], [], [], [], 0
+    for part, (p, f, n, loose) in enumerate(parts):
         points.append(p)
         faces.append(f + offset)
         normals.append(n)
         part_ids.append(np.full(len(f), part, dtype=np.int32))
+        two_sided.append(np.full(len(f), loose, dtype=np.uint8))
         offset += len(p)
     tri = np.vstack(faces)
     mesh = pv.PolyData(np.vstack(points), np.hstack([np.full((len(tri), 1), 3), tri]).ravel())
     mesh.point_data["Normals"] = np.vstack(normals)
     mesh.cell_data["part_id"] = np.concatenate(part_ids)
+    mesh.cell_data["two_sided"] = np.concatenate(two_sided)
     return mesh
