@@ -142,3 +142,49 @@ def test_a_shell_enclosed_by_another_is_named_as_doubtful():
     np.testing.assert_array_equal(fixed.regular_faces, kept.regular_faces)
     assert any("part 1:" in s and "blocked" in s for s in said), said
     assert not any("part 0:" in s for s in said)
+
+
+def vrml(points, faces, fields=""):
+    """One IndexedFaceSet Shape as VRML 2.0 text (``fields``: ccw, solid, ...)."""
+    point = ", ".join(" ".join(f"{v:.9g}" for v in p) for p in points)
+    index = ", ".join(" ".join(str(i) for i in f) + " -1" for f in faces)
+    return (
+        "#VRML V2.0 utf8\nShape { geometry IndexedFaceSet { "
+        f"{fields} coord Coordinate {{ point [ {point} ] }} coordIndex [ {index} ] }} }}\n"
+    )
+
+
+def load(path, orient):
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        mesh = load_mesh(path, orient=orient)
+    return mesh, [str(w.message) for w in seen if issubclass(w.category, MeshWarning)]
+
+
+def test_ccw_false_vrml_loads_with_the_normals_the_file_means(tmp_path):
+    """The same sphere, ccw TRUE and (index order reversed) ccw FALSE, welded and as a soup:
+    with ``--orient keep`` -- the reader alone -- both come out outward."""
+    for points, faces in (sphere_arrays(), soup(*sphere_arrays())):
+        (tmp_path / "ccw.wrl").write_text(vrml(points, faces, "ccw TRUE"))
+        (tmp_path / "cw.wrl").write_text(vrml(points, faces[:, ::-1], "ccw FALSE"))
+        ccw, _ = load(tmp_path / "ccw.wrl", "keep")
+        cw, said = load(tmp_path / "cw.wrl", "keep")
+        assert outward(ccw).all() and outward(cw).all()
+        assert face_outward(cw, np.arange(cw.n_cells)).all()
+        assert any("cw.wrl" in s and "ccw FALSE" in s for s in said), said
+        assert not any("wound inward" in s for s in said), said
+
+
+def test_solid_false_is_noted_and_its_winding_made_consistent(tmp_path):
+    """A two-sided (solid FALSE) closed sphere with every other face wound backwards."""
+    points, faces = sphere_arrays()
+    scrambled = faces.copy()
+    scrambled[::2] = scrambled[::2, ::-1]
+    (tmp_path / "shell.wrl").write_text(vrml(points, scrambled, "solid FALSE"))
+    mesh, said = load(tmp_path / "shell.wrl", "auto")
+    assert np.asarray(mesh.cell_data["two_sided"]).all()
+    assert face_outward(mesh, np.arange(mesh.n_cells)).all()
+    assert any("shell.wrl" in s and "two-sided (solid FALSE)" in s for s in said), said
+    kept, said_kept = load(tmp_path / "shell.wrl", "keep")
+    assert not face_outward(kept, np.arange(kept.n_cells)).all()
+    assert any("not trusted" in s for s in said_kept), said_kept
