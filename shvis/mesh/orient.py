@@ -18,9 +18,9 @@ Orientation modes (``--orient``):
               STL with one solid per patch) and wound against that surface, once it is
               wound consistently and outward by its signed volume.
 
-            A shell kept although nearly all its rays along the normals are blocked
-            (inside other geometry, or wound inward in a way the tests above cannot
-            tell) is named in the warning as doubtful;
+            A shell kept although nearly all rays about its normals are blocked -- AO
+            near 0: inside other geometry, or wound inward in a way the tests above
+            cannot tell -- is named in the warning as doubtful;
 ``"keep"``  nothing changes (inward and doubtful shells are still named);
 ``"flip"``  every shell is turned over.
 
@@ -49,9 +49,10 @@ UP_AXES: tuple[str, ...] = ("y", "z")
 #: two sides before a shell is turned (a flat sheet ties: kept).
 OPEN_SHELL_SAMPLES = 512
 OPEN_SHELL_MARGIN = 0.15
-#: Fraction of the rays along a shell's normals that must be blocked by the scene for the
-#: shell to be named as doubtful when no test above turns it.
-ENCLOSED_BLOCKED = 0.9
+#: Fraction of the rays cosine-distributed about a shell's normals (1 - its AO, roughly)
+#: that must be blocked by the scene for the shell to be named as doubtful when no test
+#: turns it.
+ENCLOSED_BLOCKED = 0.95
 #: Parts named in one warning line, at most.
 NAMED_PARTS = 8
 
@@ -112,9 +113,9 @@ class Orientation:
             lines.append(f"turned all {self.shells} shells over (--orient flip)")
         if self.doubtful_parts and mode != "flip":
             lines.append(
-                f"{_named(self.doubtful_parts)}: over {ENCLOSED_BLOCKED:.0%} of the rays along "
-                "the normals are blocked (inside other geometry, or wound inward?); kept -- "
-                "--orient flip turns every shell"
+                f"{_named(self.doubtful_parts)}: over {ENCLOSED_BLOCKED:.0%} of the rays about "
+                "their normals are blocked, AO near 0 (inside other geometry, or wound "
+                "inward?); kept -- --orient flip turns every shell"
             )
         if self.two_sided_parts:
             lines.append(
@@ -249,7 +250,7 @@ def orient(
     inward_open = ~closed & (sides.back_free > sides.front_free + OPEN_SHELL_MARGIN)
     inward_patch = ~closed & ~inward_open & _against_their_closure(points, faces, labels)
     inward = inward_closed | inward_open | inward_patch
-    doubtful = (sides.front_blocked >= ENCLOSED_BLOCKED) & ~inward
+    doubtful = (sides.hemisphere_blocked >= ENCLOSED_BLOCKED) & ~inward
     turn = np.ones(n_shells, bool) if mode == "flip" else (inward if mode == "auto" else None)
     flipped = 0
     if turn is not None and turn.any():
@@ -314,13 +315,13 @@ class RaySides:
     """Per shell label, ray rates over its sampled faces.
 
     Rays along (``front``) and against (``back``) the winding normals: ``*_free`` first
-    hit nothing or another shell; ``*_blocked`` hit anything.
+    hit nothing or another shell; ``hemisphere_blocked``: of
+    rays cosine-distributed about the normals, those that hit anything (1 - AO, roughly).
     """
 
     front_free: np.ndarray
     back_free: np.ndarray
-    front_blocked: np.ndarray
-    back_blocked: np.ndarray
+    hemisphere_blocked: np.ndarray
 
 
 def ray_sides(points: np.ndarray, faces: np.ndarray, labels: np.ndarray) -> RaySides:
@@ -335,7 +336,7 @@ def ray_sides(points: np.ndarray, faces: np.ndarray, labels: np.ndarray) -> RayS
     n_shells = int(labels.max() + 1) if len(labels) else 0
     zeros = np.zeros(n_shells)
     if n_shells == 0:
-        return RaySides(zeros, zeros, zeros, zeros)
+        return RaySides(zeros, zeros, zeros)
     shuffled = np.random.default_rng(0).permutation(len(faces))
     grouped = shuffled[np.argsort(labels[shuffled], kind="stable")]
     group_label = labels[grouped]
@@ -353,11 +354,13 @@ def ray_sides(points: np.ndarray, faces: np.ndarray, labels: np.ndarray) -> RayS
     try:
         hits = [
             np.asarray(
-                scene.intersect(
-                    surface_origins(centroid, sign * normal, 1e-4, scale), sign * normal
-                )["primID"]
+                scene.intersect(surface_origins(centroid, side, 1e-4, scale), direction)["primID"]
+            )  # each ray starts lifted off the face on the side it leaves by
+            for side, direction in (
+                (normal, normal),
+                (-normal, -normal),
+                (normal, cosine_directions(normal)),
             )
-            for sign in (1.0, -1.0)
         ]
     finally:
         scene.close()
@@ -367,8 +370,22 @@ def ray_sides(points: np.ndarray, faces: np.ndarray, labels: np.ndarray) -> RayS
         return np.bincount(shell, weights=flags, minlength=n_shells) / count
 
     free = [rate((hit < 0) | (labels[np.maximum(hit, 0)] != shell)) for hit in hits]
-    blocked = [rate(hit >= 0) for hit in hits]
-    return RaySides(free[0], free[1], blocked[0], blocked[1])
+    return RaySides(free[0], free[1], rate(hits[2] >= 0))
+
+
+def cosine_directions(normals: np.ndarray, seed: int = 0) -> np.ndarray:
+    """(N, 3) unit directions, one per unit normal, cosine-distributed about it (seeded)."""
+    u1, u2 = np.random.default_rng(seed).random((2, len(normals)))
+    radius, angle = np.sqrt(u1), 2.0 * np.pi * u2
+    helper = np.where(np.abs(normals[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    tangent = np.cross(normals, helper)
+    tangent /= np.linalg.norm(tangent, axis=1)[:, None]
+    bitangent = np.cross(normals, tangent)
+    return (
+        (radius * np.cos(angle))[:, None] * tangent
+        + (radius * np.sin(angle))[:, None] * bitangent
+        + np.sqrt(1.0 - u1)[:, None] * normals
+    )
 
 
 def to_y_up(points: np.ndarray, normals: np.ndarray | None, up: str):
