@@ -130,17 +130,34 @@ class Orientation:
         return "; ".join(lines) if lines else None
 
 
+def _row_ids(rows: np.ndarray) -> np.ndarray:
+    """(N,) int64 ids, equal exactly where two rows of ``rows`` (N, K) are equal."""
+    if len(rows) == 0:
+        return np.zeros(0, dtype=np.int64)
+    order = np.lexsort(rows.T[::-1])
+    ordered = rows[order]
+    starts = np.concatenate([[True], (ordered[1:] != ordered[:-1]).any(axis=1)])
+    ids = np.empty(len(rows), dtype=np.int64)
+    ids[order] = np.cumsum(starts) - 1
+    return ids
+
+
+def _pair_ids(first: np.ndarray, second: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Ids of (first, second) int pairs (equal where both are) and each id's count."""
+    key = first.astype(np.int64) * (int(second.max()) + 1 if len(second) else 1) + second
+    _, ids, counts = np.unique(key, return_inverse=True, return_counts=True)
+    return ids.ravel(), counts
+
+
 def welded_corners(
     points: np.ndarray, faces: np.ndarray, parts: np.ndarray | None = None
 ) -> np.ndarray:
     """(F, 3) corner ids equal where two corners share a part and an exact position."""
-    if len(faces) == 0:
-        return faces.copy()
-    part = np.zeros(len(faces)) if parts is None else np.asarray(parts, dtype=np.float64)
-    corner_points = points[faces.reshape(-1)]
-    key = np.column_stack([np.repeat(part, 3), corner_points])
-    _, ids = np.unique(key, axis=0, return_inverse=True)
-    return ids.reshape(-1, 3).astype(np.int64)
+    position = _row_ids(np.asarray(points))[faces.reshape(-1)]
+    if parts is None or len(faces) == 0:
+        return position.reshape(-1, 3)
+    part = np.repeat(np.asarray(parts, dtype=np.int64), 3)
+    return _pair_ids(part - part.min(), position)[0].reshape(-1, 3)
 
 
 def face_shells(faces: np.ndarray, n_points: int) -> np.ndarray:
@@ -173,8 +190,8 @@ def closed_shells(faces: np.ndarray, labels: np.ndarray) -> np.ndarray:
     n_shells = labels.max() + 1 if len(labels) else 0
     edges = np.sort(_edges(faces), axis=1)
     edge_label = np.tile(labels, 3)
-    _, inverse, counts = np.unique(edges, axis=0, return_inverse=True, return_counts=True)
-    boundary = counts[inverse.ravel()] == 1
+    inverse, counts = _pair_ids(edges[:, 0], edges[:, 1])
+    boundary = counts[inverse] == 1
     open_shell = np.bincount(edge_label[boundary], minlength=n_shells) > 0
     return ~open_shell
 
@@ -196,8 +213,7 @@ def consistent_winding(corners: np.ndarray, which: np.ndarray) -> np.ndarray:
     directed = _edges(sub)
     face_of = np.tile(np.arange(len(sub)), 3)
     key = np.sort(directed, axis=1)
-    _, edge_id, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
-    edge_id = edge_id.ravel()
+    edge_id, counts = _pair_ids(key[:, 0], key[:, 1])
     order = np.argsort(edge_id, kind="stable")
     pair = order[np.repeat(counts == 2, counts)].reshape(-1, 2)  # the two uses of each edge
     a, b = pair[:, 0], pair[:, 1]
