@@ -52,9 +52,9 @@ def load_mesh(
 ) -> pv.PolyData:
     """Read a mesh file into a triangulated PolyData with ``Normals`` and ``part_id``.
 
-    ``orient`` and ``up`` are those of :mod:`shvis.mesh.orient`: closed shells wound
-    inward are turned right side out by default (with a :class:`MeshWarning` saying how
-    many); ``up="z"`` brings Z-up data into the Y-up world.
+    ``orient`` and ``up`` are those of :mod:`shvis.mesh.orient`: shells wound inward
+    are turned right side out by default (with a :class:`MeshWarning` naming how many
+    and their parts); ``up="z"`` brings Z-up data into the Y-up world.
 
     Raises ``FileNotFoundError`` or ``ValueError`` naming the file for missing, unknown,
     unreadable, cut short (``file cut short: N of M bytes``, see

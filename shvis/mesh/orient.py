@@ -124,11 +124,6 @@ class Orientation:
             )
         return lines
 
-    def warning(self, mode: str) -> str | None:
-        """The :meth:`warnings` as one line, or None when there is nothing to say."""
-        lines = self.warnings(mode)
-        return "; ".join(lines) if lines else None
-
 
 def _row_ids(rows: np.ndarray) -> np.ndarray:
     """(N,) int64 ids, equal exactly where two rows of ``rows`` (N, K) are equal."""
