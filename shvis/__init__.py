@@ -9,8 +9,9 @@ Layers, each importing only the ones below it (import-linter contracts in
 :mod:`shvis.sh.conventions` and ``docs/conventions.md``.
 
 The small public namespace -- ``shvis.load_mesh``, ``shvis.bake``, ``shvis.plan``,
-``shvis.Plan``, ``shvis.Environment`` -- resolves on first use (PEP 562), so that
-``import shvis.sh`` stays free of VTK and quick to start.
+``shvis.Plan``, ``shvis.Environment``, ``shvis.show`` (a notebook's picture of the scene,
+:mod:`shvis.web.notebook`) -- resolves on first use (PEP 562), so that ``import shvis.sh``
+stays free of VTK and quick to start.
 """
 
 from __future__ import annotations
@@ -24,8 +25,9 @@ _PUBLIC = {
     "plan": "shvis.accuracy.plan",
     "Plan": "shvis.accuracy.plan",
     "Environment": "shvis.lighting.environment",
+    "show": "shvis.web.notebook",
 }
-__all__ = ["Environment", "Plan", "load_mesh", "plan"]
+__all__ = ["Environment", "Plan", "load_mesh", "plan", "show"]
 
 
 def __getattr__(name: str):

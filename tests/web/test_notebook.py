@@ -1,0 +1,131 @@
+"""``examples/notebook.ipynb`` runs top to bottom in a real IPython kernel; ``shvis.show``.
+
+The notebook is executed by nbclient in a fresh kernel (this interpreter, the worktree on
+``PYTHONPATH``) in a temporary folder, where its bake cell saves ``blob.vtp``. Oracles:
+the ``show`` cell's PNG against ``shvis render blob.vtp`` at the same size and exposure (a
+separate process's plotter; both lossless PNG, so the tolerance of
+:mod:`tests.web.test_serve` -- mean under one 8-bit level, p99 under four -- is loose
+here: measured 0 and 0); the ``error`` cell against a colour test (its error colour map
+has hues, the ``sh_ao`` picture of a white blob under the sky is grey); the chart against
+matplotlib's first two marker colours (one per model family: pure SH, one light + SH).
+Measured: the error picture has 19 % coloured pixels, the sh_ao one none.
+"""
+
+import base64
+import io
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import nbformat
+import numpy as np
+import pytest
+from nbclient import NotebookClient
+from PIL import Image
+
+from shvis.bake import bake
+from shvis.cli import main
+from shvis.mesh.generate import blob
+from shvis.web.notebook import show
+
+pytestmark = pytest.mark.render
+
+ROOT = Path(__file__).resolve().parents[2]
+NOTEBOOK = ROOT / "examples" / "notebook.ipynb"
+#: Seconds one cell may run (the whole notebook takes about 20 s here).
+CELL_TIMEOUT = 120
+#: The ``show`` cell's picture size (width, height) and exposure, as the notebook sets them.
+SIZE = (320, 240)
+#: matplotlib's first two cycle colours: the pure-SH and the one-light markers.
+MARKER_COLOURS = ((0x1F, 0x77, 0xB4), (0xFF, 0x7F, 0x0E))
+MEAN_LEVELS = 1.0
+P99_LEVELS = 4.0
+
+
+@pytest.fixture(scope="module")
+def executed(tmp_path_factory):
+    """The notebook after a run, and the folder it ran in."""
+    folder = tmp_path_factory.mktemp("notebook")
+    notebook = nbformat.read(NOTEBOOK, as_version=4)
+    client = NotebookClient(
+        notebook, timeout=CELL_TIMEOUT, resources={"metadata": {"path": str(folder)}}
+    )
+    client.execute(env=dict(os.environ, PYTHONPATH=str(ROOT)))  # a cell's error raises here
+    return notebook, folder
+
+
+def tagged(notebook, tag: str):
+    """The one cell carrying ``tag`` in its metadata."""
+    (cell,) = [c for c in notebook.cells if tag in c.metadata.get("tags", [])]
+    return cell
+
+
+def picture(cell) -> np.ndarray:
+    """The cell's one PNG output as an RGB array."""
+    (png,) = [o.data["image/png"] for o in cell.outputs if "image/png" in o.get("data", {})]
+    return np.asarray(Image.open(io.BytesIO(base64.b64decode(png))).convert("RGB"))
+
+
+def not_blank(image: np.ndarray) -> bool:
+    """More than 5 % of the pixels differ from the top-left corner's by over 16 levels."""
+    differs = np.abs(image.astype(int) - image[0, 0].astype(int)).max(axis=2) > 16
+    return differs.mean() > 0.05
+
+
+def coloured_share(image: np.ndarray) -> float:
+    """The share of pixels whose channels spread over 40 levels (not grey)."""
+    return float((np.ptp(image.astype(int), axis=2) > 40).mean())
+
+
+def test_committed_notebook_has_no_outputs():
+    notebook = nbformat.read(NOTEBOOK, as_version=4)
+    nbformat.validate(notebook)
+    code = [c for c in notebook.cells if c.cell_type == "code"]
+    assert code and all(not c.outputs and c.execution_count is None for c in code)
+
+
+def test_show_cell_is_shvis_render(executed, tmp_path):
+    notebook, folder = executed
+    shown = picture(tagged(notebook, "show"))
+    assert shown.shape == (SIZE[1], SIZE[0], 3)
+    assert not_blank(shown)
+    out = tmp_path / "render.png"
+    args = ["render", str(folder / "blob.vtp"), "-o", str(out)]
+    assert main([*args, "--size", f"{SIZE[0]}x{SIZE[1]}", "--exposure", "0"]) == 0
+    reference = np.asarray(Image.open(out).convert("RGB"))
+    d = np.abs(shown.astype(int) - reference.astype(int))
+    assert d.mean() < MEAN_LEVELS and np.percentile(d, 99) < P99_LEVELS, (d.mean(), d.max())
+
+
+def test_error_cell_shows_the_error_colours(executed):
+    notebook, _ = executed
+    cell = tagged(notebook, "error")
+    (caption,) = [o.data["text/plain"] for o in cell.outputs if "text/plain" in o.get("data", {})]
+    assert "· error ·" in caption
+    grey, coloured = picture(tagged(notebook, "show")), picture(cell)
+    assert coloured_share(grey) < 0.01 < 0.1 < coloured_share(coloured)
+
+
+def test_chart_cell_draws_both_model_families(executed):
+    notebook, _ = executed
+    chart = picture(tagged(notebook, "chart")).astype(int)
+    for colour in MARKER_COLOURS:  # measured: about 300 and 400 pixels
+        assert (np.abs(chart - colour).max(axis=2) < 30).sum() > 100, colour
+
+
+def test_show_refuses_an_unbaked_mesh_and_an_lmax_the_bake_lacks():
+    with pytest.raises(ValueError, match="needs a baked mesh"):
+        show(blob(200, seed=1))
+    baked = bake(blob(200, seed=1), lmax=1, mode="unshadowed")
+    with pytest.raises(ValueError, match="holds lmax 1, not 3"):
+        show(baked, lmax=3)
+
+
+def test_show_is_public_and_lazy():
+    code = (
+        "import sys, shvis; assert 'shvis.web.notebook' not in sys.modules; "
+        "from shvis.web.notebook import show; assert shvis.show is show"
+    )
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    subprocess.run([sys.executable, "-c", code], check=True, env=env, timeout=60)
