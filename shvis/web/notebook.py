@@ -19,7 +19,7 @@ import numpy as np
 import pyvista as pv
 from PIL import Image
 
-from shvis.bake.baked import BakedMesh, is_baked
+from shvis.bake.baked import BakedMesh
 from shvis.bake.settings import BakeSettings
 from shvis.io_utils import atomic_path
 from shvis.lighting.environment import Environment
@@ -91,8 +91,8 @@ def show(
     ``exposure`` (stops, default 0, as ``shvis render``), ``operator``, ``gamma``, ...
 
     A still picture rendered now, offscreen (Mesa EGL where there is no GPU), not an
-    interactive widget; bad input (an lmax above the bake's, an unknown mode or view)
-    raises ``ValueError`` before anything is drawn.
+    interactive widget. Bad input -- a mesh without a bake, an lmax above the bake's, an
+    unknown mode or view -- raises ``ValueError`` before anything is drawn.
     """
     baked = _baked(mesh, lmax)
     environment = env if isinstance(env, Environment) else load_environment(env)
@@ -129,14 +129,13 @@ def show(
 
 
 def _baked(mesh: pv.PolyData | BakedMesh | str, lmax: int | None) -> pv.PolyData:
-    """``mesh`` as a baked ``PolyData``: kept if baked, else baked as ``shvis render`` does."""
+    """``mesh`` as a baked ``PolyData``: kept as it is, or baked as ``shvis render`` does.
+
+    A ``PolyData`` without a bake is refused by :meth:`BakedMesh.from_polydata` (``bake
+    it first``).
+    """
     if isinstance(mesh, BakedMesh):
         return mesh.to_polydata()
     if isinstance(mesh, pv.PolyData):
-        if not is_baked(mesh):
-            raise ValueError(
-                "show needs a baked mesh: bake it first (shvis.bake.bake(mesh, lmax=...)) "
-                "or pass its file name to bake it into the cache"
-            )
         return mesh
     return baked_mesh(str(mesh), BakeSettings(lmax=DEFAULT_LMAX if lmax is None else lmax))

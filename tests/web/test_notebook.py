@@ -3,9 +3,9 @@
 The notebook is executed by nbclient in a fresh kernel (this interpreter, the worktree on
 ``PYTHONPATH``) in a temporary folder, where its bake cell saves ``blob.vtp``. Oracles:
 the ``show`` cell's PNG against ``shvis render blob.vtp`` at the same size and exposure (a
-separate process's plotter; both lossless PNG, so the tolerance of
-:mod:`tests.web.test_serve` -- mean under one 8-bit level, p99 under four -- is loose
-here: measured 0 and 0); the ``error`` cell against a colour test (its error colour map
+separate process's plotter; both lossless PNG, so held to a mean under a quarter of an
+8-bit level and a p99 of at most one: measured 0 and 0, and 0.62 and 7 for the picture at
+one band less); the ``error`` cell against a colour test (its error colour map
 has hues, the ``sh_ao`` picture of a white blob under the sky is grey); the chart against
 matplotlib's first two marker colours (one per model family: pure SH, one light + SH).
 Measured: the error picture has 19 % coloured pixels, the sh_ao one none.
@@ -39,8 +39,8 @@ CELL_TIMEOUT = 120
 SIZE = (320, 240)
 #: matplotlib's first two cycle colours: the pure-SH and the one-light markers.
 MARKER_COLOURS = ((0x1F, 0x77, 0xB4), (0xFF, 0x7F, 0x0E))
-MEAN_LEVELS = 1.0
-P99_LEVELS = 4.0
+MEAN_LEVELS = 0.25
+P99_LEVELS = 1.0
 
 
 @pytest.fixture(scope="module")
@@ -95,7 +95,7 @@ def test_show_cell_is_shvis_render(executed, tmp_path):
     assert main([*args, "--size", f"{SIZE[0]}x{SIZE[1]}", "--exposure", "0"]) == 0
     reference = np.asarray(Image.open(out).convert("RGB"))
     d = np.abs(shown.astype(int) - reference.astype(int))
-    assert d.mean() < MEAN_LEVELS and np.percentile(d, 99) < P99_LEVELS, (d.mean(), d.max())
+    assert d.mean() < MEAN_LEVELS and np.percentile(d, 99) <= P99_LEVELS, (d.mean(), d.max())
 
 
 def test_error_cell_shows_the_error_colours(executed):
@@ -114,12 +114,16 @@ def test_chart_cell_draws_both_model_families(executed):
         assert (np.abs(chart - colour).max(axis=2) < 30).sum() > 100, colour
 
 
-def test_show_refuses_an_unbaked_mesh_and_an_lmax_the_bake_lacks():
-    with pytest.raises(ValueError, match="needs a baked mesh"):
+def test_show_refuses_bad_input_by_name():
+    with pytest.raises(ValueError, match="no 'sh_transfer': bake it first"):
         show(blob(200, seed=1))
     baked = bake(blob(200, seed=1), lmax=1, mode="unshadowed")
     with pytest.raises(ValueError, match="holds lmax 1, not 3"):
         show(baked, lmax=3)
+    with pytest.raises(ValueError, match="unknown display mode 'nonsense'"):
+        show(baked, mode="nonsense")
+    with pytest.raises(ValueError, match="unknown view 'top'"):
+        show(baked, view="top")
 
 
 def test_show_is_public_and_lazy():
