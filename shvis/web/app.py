@@ -23,6 +23,7 @@ from shvis.app.model import MeshEntry, SceneModel
 from shvis.app.view import SceneView
 from shvis.bake.baked import BakedMesh
 from shvis.bake.settings import BakeSettings
+from shvis.lighting.environment import Environment
 from shvis.lighting.report import load_environment
 from shvis.lighting.tonemap import OPERATORS
 from shvis.render.gl import gl_limits
@@ -82,21 +83,50 @@ def build_scene(
             orient=orient,
             up=up,
         )
-        held = BakedMesh.from_polydata(baked).lmax
-        if lmax is not None and lmax > held:
-            raise ValueError(f"{mesh}: the bake holds lmax {held}, not {lmax}")
-        shown = held if lmax is None else lmax
-        check_gpu_fit(shown, baked.n_points, limits, "auto")
-        model = SceneModel(display=DisplayState(lmax=shown))
-        model.set_environment(environment)
-        if exposure is not None:
-            model.set_display(exposure=exposure)
-        model.add_mesh(MeshEntry(name=str(mesh), baked=baked, source=str(mesh)))
-        model.set_lmax(shown)
-        view = SceneView(model, plotter)
+        return _scene(plotter, baked, environment, lmax, exposure, str(mesh))
     except Exception:
         plotter.close()
         raise
+
+
+def scene_of(
+    baked: pv.PolyData,
+    environment: Environment,
+    lmax: int | None = None,
+    exposure: float | None = None,
+    size: tuple[int, int] = (800, 600),
+    name: str = "mesh",
+) -> WebScene:
+    """The scene of :func:`build_scene` for a mesh baked already (``name``: its label)."""
+    plotter = offscreen_plotter(size)
+    try:
+        return _scene(plotter, baked, environment, lmax, exposure, name)
+    except Exception:
+        plotter.close()
+        raise
+
+
+def _scene(
+    plotter: pv.Plotter,
+    baked: pv.PolyData,
+    environment: Environment,
+    lmax: int | None,
+    exposure: float | None,
+    name: str,
+) -> WebScene:
+    """The model and view of ``baked`` in ``plotter``; an lmax above the bake's is refused."""
+    held = BakedMesh.from_polydata(baked).lmax
+    if lmax is not None and lmax > held:
+        raise ValueError(f"{name}: the bake holds lmax {held}, not {lmax}")
+    shown = held if lmax is None else lmax
+    check_gpu_fit(shown, baked.n_points, gl_limits(plotter), "auto")
+    model = SceneModel(display=DisplayState(lmax=shown))
+    model.set_environment(environment)
+    if exposure is not None:
+        model.set_display(exposure=exposure)
+    model.add_mesh(MeshEntry(name=name, baked=baked, source=name))
+    model.set_lmax(shown)
+    view = SceneView(model, plotter)
     _add_trackball(plotter)
     return WebScene(model, plotter, view)
 

@@ -3,16 +3,23 @@
 The picture is rendered on the kernel's side by the real SH shaders, in an offscreen EGL
 plotter built by :func:`shvis.render.scene.build_scene` -- the engine of ``shvis render``,
 so the same baked mesh, environment, size, view and display fields give the same pixels.
-The result is a still image, not an interactive widget: :class:`NotebookView` carries the
-PNG and answers IPython's ``_repr_png_`` / ``_repr_mimebundle_``, so a notebook shows it
-(and keeps it in the saved file) without a running server; for a view to orbit and drive,
-run ``shvis serve`` (:mod:`shvis.web.app`).
+By default the result is a still image: :class:`NotebookView` carries the PNG and answers
+IPython's ``_repr_png_`` / ``_repr_mimebundle_``, so a notebook shows it (and keeps it in
+the saved file) without a running server. ``interactive=True`` gives a :class:`LiveView`
+instead: the page of ``shvis serve`` (:class:`shvis.web.app.WebApp`, the workbench's model
+and view) served from the kernel's own event loop on a free local port and embedded as an
+iframe -- drag to orbit, the sliders drive the model -- with the still PNG beside it in
+the bundle for viewers that show no HTML. The iframe points at ``127.0.0.1``: the browser
+must run on the kernel's machine (a remote kernel needs that port forwarded).
 """
 
 from __future__ import annotations
 
+import asyncio
 import io
-from dataclasses import dataclass
+import itertools
+import socket
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +37,9 @@ from shvis.render.scene import DEFAULT_LMAX, REFERENCE_RAYS, baked_mesh, build_s
 
 #: The picture's size in pixels (width, height) unless told otherwise.
 DEFAULT_SIZE = (480, 360)
+#: Pixels the live page needs around the view (its drawer of controls, title and status).
+PAGE_MARGIN = (360, 140)
+_SERVER_NUMBERS = itertools.count()
 
 
 @dataclass(frozen=True)
@@ -75,8 +85,9 @@ def show(
     skybox: bool = True,
     max_lights: int = 0,
     reference_rays: int = REFERENCE_RAYS,
+    interactive: bool = False,
     **display,
-) -> NotebookView:
+) -> NotebookView | LiveView:
     """The SH-lit picture of ``mesh`` under ``env``, for a notebook cell to display.
 
     ``mesh``: a baked mesh (:func:`shvis.bake.bake`'s ``PolyData`` or a
@@ -90,9 +101,12 @@ def show(
     :class:`~shvis.shading.display.DisplayState` fields -- ``mode`` (default ``sh_ao``),
     ``exposure`` (stops, default 0, as ``shvis render``), ``operator``, ``gamma``, ...
 
-    A still picture rendered now, offscreen (Mesa EGL where there is no GPU), not an
-    interactive widget. Bad input -- a mesh without a bake, an lmax above the bake's, an
-    unknown mode or view -- raises ``ValueError`` before anything is drawn.
+    A still picture rendered now, offscreen (Mesa EGL where there is no GPU);
+    ``interactive=True``: a :class:`LiveView` (module docstring), which starts from the
+    ``iso`` side without a skybox choice or an ``error`` mode (its reference is a workbench
+    job) and needs a running event loop (a Jupyter kernel). Bad input -- a mesh without a
+    bake, an lmax above the bake's, an unknown mode or view -- raises ``ValueError``
+    before anything is drawn.
     """
     baked = _baked(mesh, lmax)
     environment = env if isinstance(env, Environment) else load_environment(env)
@@ -100,6 +114,8 @@ def show(
     if lmax is not None and lmax > held:
         raise ValueError(f"the bake holds lmax {held}, not {lmax}")
     display = {"mode": "sh_ao", "exposure": 0.0, **display}
+    if interactive:
+        return _live(baked, environment, lmax, size, view, skybox, max_lights, display)
     plotter = offscreen_plotter(size)
     try:
         scene = build_scene(
@@ -119,13 +135,11 @@ def show(
         shown = scene.mesh.shown
     finally:
         plotter.close()
-    buffer = io.BytesIO()
-    Image.fromarray(np.asarray(pixels)[..., :3]).save(buffer, format="PNG")
     caption = (
         f"{baked.n_points} vertices · lmax {scene.mesh.lmax} · {shown.mode} · "
         f"{shown.exposure:+.2f} EV · {view} · {size[0]}x{size[1]}"
     )
-    return NotebookView(buffer.getvalue(), caption)
+    return NotebookView(_png(pixels), caption)
 
 
 def _baked(mesh: pv.PolyData | BakedMesh | str, lmax: int | None) -> pv.PolyData:
@@ -139,3 +153,92 @@ def _baked(mesh: pv.PolyData | BakedMesh | str, lmax: int | None) -> pv.PolyData
     if isinstance(mesh, pv.PolyData):
         return mesh
     return baked_mesh(str(mesh), BakeSettings(lmax=DEFAULT_LMAX if lmax is None else lmax))
+
+
+@dataclass
+class LiveView:
+    """``shvis serve``'s page of one scene, served from the kernel and shown as an iframe.
+
+    ``url``: the page (``127.0.0.1``, a free port); ``still``: the scene's first picture;
+    ``app``: the running :class:`~shvis.web.app.WebApp`.
+    """
+
+    url: str
+    still: NotebookView
+    app: object = field(repr=False)
+
+    def _repr_mimebundle_(self, include=None, exclude=None) -> dict[str, object]:
+        width, height = self.app.scene.plotter.window_size
+        frame = (
+            f'<iframe src="{self.url}" width="{width + PAGE_MARGIN[0]}" '
+            f'height="{height + PAGE_MARGIN[1]}" style="border: 0"></iframe>'
+        )
+        return {"text/html": frame, **self.still._repr_mimebundle_(include, exclude)}
+
+    def close(self) -> None:
+        """Stop serving the page and release the render window."""
+        stopped = self.app.server.stop()
+        if asyncio.iscoroutine(stopped):
+            asyncio.ensure_future(stopped)
+        self.app.scene.close()
+
+
+def _live(baked, environment, lmax, size, view, skybox, max_lights, display) -> LiveView:
+    """The :class:`LiveView` of :func:`show` (its arguments, checked for what a page has)."""
+    from shvis.web.app import WebApp, scene_of
+
+    if view != "iso" or not skybox or display["mode"] == "error":
+        raise ValueError(
+            "an interactive view starts from the iso side with its skybox and has no error "
+            "mode; leave view, skybox and mode='error' out, or show a still picture"
+        )
+    try:
+        asyncio.get_running_loop()
+    except RuntimeError:
+        raise RuntimeError(
+            "show(interactive=True) serves its page from a running event loop: call it in a "
+            "Jupyter kernel, or run shvis serve"
+        ) from None
+    exposure = display.pop("exposure")
+    scene = scene_of(baked, environment, lmax=lmax, exposure=exposure, size=size)
+    try:
+        scene.model.set_display(**display)
+        if max_lights:
+            scene.model.set_max_lights(max_lights)
+        app = WebApp(scene, name=f"shvis-notebook-{next(_SERVER_NUMBERS)}")
+        render_checked(scene.plotter)
+        still = _encoded(scene.plotter.screenshot(return_img=True), scene.model, size)
+        port = _free_port()
+        app.server.start(
+            exec_mode="task",
+            host="127.0.0.1",
+            port=port,
+            open_browser=False,
+            show_connection_info=False,
+            disable_logging=True,
+            timeout=0,
+        )
+    except Exception:
+        scene.close()
+        raise
+    return LiveView(f"http://127.0.0.1:{port}/", still, app)
+
+
+def _encoded(pixels, model, size) -> NotebookView:
+    """The live scene's first picture as a :class:`NotebookView`."""
+    caption = f"live view · lmax {model.lmax} · {model.display.mode} · {size[0]}x{size[1]}"
+    return NotebookView(_png(pixels), caption)
+
+
+def _png(pixels) -> bytes:
+    """A screenshot's RGB(A) array as PNG bytes (RGB)."""
+    buffer = io.BytesIO()
+    Image.fromarray(np.asarray(pixels)[..., :3]).save(buffer, format="PNG")
+    return buffer.getvalue()
+
+
+def _free_port() -> int:
+    """A TCP port free on 127.0.0.1 now (the OS's pick)."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]

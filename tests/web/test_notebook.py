@@ -14,6 +14,7 @@ Measured: the error picture has 19 % coloured pixels, the sh_ao one none.
 import base64
 import io
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -28,6 +29,8 @@ from shvis.bake import bake
 from shvis.cli import main
 from shvis.mesh.generate import blob
 from shvis.web.notebook import show
+from tests.web.page import new_picture, open_page, shown_lmax
+from tests.web.page import picture as picture_of
 
 pytestmark = pytest.mark.render
 
@@ -39,20 +42,26 @@ CELL_TIMEOUT = 120
 SIZE = (320, 240)
 #: matplotlib's first two cycle colours: the pure-SH and the one-light markers.
 MARKER_COLOURS = ((0x1F, 0x77, 0xB4), (0xFF, 0x7F, 0x0E))
+#: The live page shows JPEGs (quality 100): :mod:`tests.web.test_serve`'s tolerance.
+SERVE_MEAN_LEVELS = 1.0
+SERVE_P99_LEVELS = 4.0
 MEAN_LEVELS = 0.25
 P99_LEVELS = 1.0
 
 
 @pytest.fixture(scope="module")
 def executed(tmp_path_factory):
-    """The notebook after a run, and the folder it ran in."""
+    """The notebook after a run and the folder it ran in, its kernel kept up (the live page)."""
     folder = tmp_path_factory.mktemp("notebook")
     notebook = nbformat.read(NOTEBOOK, as_version=4)
     client = NotebookClient(
         notebook, timeout=CELL_TIMEOUT, resources={"metadata": {"path": str(folder)}}
     )
-    client.execute(env=dict(os.environ, PYTHONPATH=str(ROOT)))  # a cell's error raises here
-    return notebook, folder
+    client.reset_execution_trackers()
+    with client.setup_kernel(env=dict(os.environ, PYTHONPATH=str(ROOT))):
+        for index, cell in enumerate(notebook.cells):  # a cell's error raises here
+            client.execute_cell(cell, index, execution_count=client.code_cells_executed + 1)
+        yield notebook, folder
 
 
 def tagged(notebook, tag: str):
@@ -85,17 +94,48 @@ def test_committed_notebook_has_no_outputs():
     assert code and all(not c.outputs and c.execution_count is None for c in code)
 
 
+def rendered(vtp: Path, out: Path, lmax: int) -> np.ndarray:
+    """``shvis render`` of ``vtp`` at :data:`SIZE`, exposure 0 and ``lmax``."""
+    args = ["render", str(vtp), "-o", str(out), "--size", f"{SIZE[0]}x{SIZE[1]}"]
+    assert main([*args, "--exposure", "0", "--lmax", str(lmax)]) == 0
+    return np.asarray(Image.open(out).convert("RGB"))
+
+
+def levels(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    """Mean and 99th percentile of the absolute 8-bit difference."""
+    assert a.shape == b.shape, (a.shape, b.shape)
+    d = np.abs(a.astype(int) - b.astype(int))
+    return float(d.mean()), float(np.percentile(d, 99))
+
+
 def test_show_cell_is_shvis_render(executed, tmp_path):
     notebook, folder = executed
     shown = picture(tagged(notebook, "show"))
     assert shown.shape == (SIZE[1], SIZE[0], 3)
     assert not_blank(shown)
-    out = tmp_path / "render.png"
-    args = ["render", str(folder / "blob.vtp"), "-o", str(out)]
-    assert main([*args, "--size", f"{SIZE[0]}x{SIZE[1]}", "--exposure", "0"]) == 0
-    reference = np.asarray(Image.open(out).convert("RGB"))
-    d = np.abs(shown.astype(int) - reference.astype(int))
-    assert d.mean() < MEAN_LEVELS and np.percentile(d, 99) <= P99_LEVELS, (d.mean(), d.max())
+    mean, p99 = levels(shown, rendered(folder / "blob.vtp", tmp_path / "render.png", 2))
+    assert mean < MEAN_LEVELS and p99 <= P99_LEVELS, (mean, p99)
+
+
+def test_live_cell_serves_the_page_from_the_kernel(executed, browser, tmp_path):
+    notebook, folder = executed
+    cell = tagged(notebook, "live")
+    (frame,) = [o.data["text/html"] for o in cell.outputs if "text/html" in o.get("data", {})]
+    url = re.search(r'src="(http://127\.0\.0\.1:\d+/)"', frame).group(1)
+    vtp = folder / "blob.vtp"
+    page = open_page(browser, url)
+    assert shown_lmax(page) == 2
+    mean, p99 = levels(picture_of(page), rendered(vtp, tmp_path / "lmax2.png", 2))
+    assert mean < SERVE_MEAN_LEVELS and p99 < SERVE_P99_LEVELS, (mean, p99)
+    before = picture_of(page)
+    page.locator(".shvis-lmax [role=slider]").press("ArrowLeft")  # the kernel's model moves
+    new_picture(page, before)
+    page.wait_for_function(
+        "document.querySelector('#shvis-status').textContent.startsWith('lmax 1 ')"
+    )
+    mean, p99 = levels(picture_of(page), rendered(vtp, tmp_path / "lmax1.png", 1))
+    assert mean < SERVE_MEAN_LEVELS and p99 < SERVE_P99_LEVELS, (mean, p99)
+    page.context.close()
 
 
 def test_error_cell_shows_the_error_colours(executed):
