@@ -17,7 +17,10 @@ import os
 import re
 import subprocess
 import sys
+import time
 from pathlib import Path
+from urllib.error import URLError
+from urllib.request import urlopen
 
 import nbformat
 import numpy as np
@@ -61,7 +64,7 @@ def executed(tmp_path_factory):
     with client.setup_kernel(env=dict(os.environ, PYTHONPATH=str(ROOT))):
         for index, cell in enumerate(notebook.cells):  # a cell's error raises here
             client.execute_cell(cell, index, execution_count=client.code_cells_executed + 1)
-        yield notebook, folder
+        yield notebook, folder, client
 
 
 def tagged(notebook, tag: str):
@@ -109,7 +112,7 @@ def levels(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
 
 
 def test_show_cell_is_shvis_render(executed, tmp_path):
-    notebook, folder = executed
+    notebook, folder, _ = executed
     shown = picture(tagged(notebook, "show"))
     assert shown.shape == (SIZE[1], SIZE[0], 3)
     assert not_blank(shown)
@@ -118,7 +121,7 @@ def test_show_cell_is_shvis_render(executed, tmp_path):
 
 
 def test_live_cell_serves_the_page_from_the_kernel(executed, browser, tmp_path):
-    notebook, folder = executed
+    notebook, folder, client = executed
     cell = tagged(notebook, "live")
     (frame,) = [o.data["text/html"] for o in cell.outputs if "text/html" in o.get("data", {})]
     url = re.search(r'src="(http://127\.0\.0\.1:\d+/)"', frame).group(1)
@@ -136,10 +139,16 @@ def test_live_cell_serves_the_page_from_the_kernel(executed, browser, tmp_path):
     mean, p99 = levels(picture_of(page), rendered(vtp, tmp_path / "lmax1.png", 1))
     assert mean < SERVE_MEAN_LEVELS and p99 < SERVE_P99_LEVELS, (mean, p99)
     page.context.close()
+    notebook.cells.append(nbformat.v4.new_code_cell("live.close()"))
+    client.execute_cell(notebook.cells[-1], len(notebook.cells) - 1)  # an error raises here
+    with pytest.raises(URLError):  # closed: the port no longer answers
+        for _ in range(50):
+            urlopen(url, timeout=5).close()
+            time.sleep(0.1)
 
 
 def test_error_cell_shows_the_error_colours(executed):
-    notebook, _ = executed
+    notebook, _, _ = executed
     cell = tagged(notebook, "error")
     (caption,) = [o.data["text/plain"] for o in cell.outputs if "text/plain" in o.get("data", {})]
     assert "· error ·" in caption
@@ -148,7 +157,7 @@ def test_error_cell_shows_the_error_colours(executed):
 
 
 def test_chart_cell_draws_both_model_families(executed):
-    notebook, _ = executed
+    notebook, _, _ = executed
     chart = picture(tagged(notebook, "chart")).astype(int)
     for colour in MARKER_COLOURS:  # measured: about 300 and 400 pixels
         assert (np.abs(chart - colour).max(axis=2) < 30).sum() > 100, colour
