@@ -177,9 +177,7 @@ class LiveView:
 
     def close(self) -> None:
         """Stop serving the page and release the render window."""
-        stopped = self.app.server.stop()
-        if asyncio.iscoroutine(stopped):
-            asyncio.ensure_future(stopped)
+        asyncio.ensure_future(self.app.server.stop())  # trame's stop is a coroutine
         self.app.scene.close()
 
 
