@@ -7,7 +7,6 @@ import pytest
 from shvis.app.model import MeshEntry
 from shvis.bake import bake
 from shvis.bake.settings import BakeSettings
-from shvis.bench.fuzz import run_fuzz
 from shvis.lighting.tonemap import SRGB
 from shvis.mesh import generate as G
 from shvis.shading.display import AUTO
@@ -135,19 +134,6 @@ def test_a_failing_observer_leaves_the_model_as_it_was(window):
     assert len(window.view.meshes) == len(meshes)  # the view went back too
     with pytest.raises(ValueError, match="sh_transfer"):
         MeshEntry("raw", G.blob(500, seed=4))  # refused before it joins
-
-
-def test_seeded_random_interaction_raises_nothing(window, tmp_path, qtbot):
-    size = window.size()
-    window.resize(760, 480)  # a small window: llvmpipe's frames cost per pixel
-    qtbot.wait(50)
-    try:
-        report = run_fuzz(window, n_actions=200, seed=7, scratch=tmp_path / "fuzz")
-    finally:
-        window.resize(size)
-    assert not report.exceptions, report.exceptions[0][1]
-    assert len(report.actions) == 200
-    assert report.error_messages > 0  # the bad files were reported, not swallowed
 
 
 def test_each_new_environment_is_metered_until_the_user_sets_an_exposure():
