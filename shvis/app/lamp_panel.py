@@ -126,7 +126,12 @@ class LampPanel(QWidget):
             self.apply()
 
     def apply(self) -> None:
-        """The boxes into the chosen lamp, and the list (or nothing, when off) to the model."""
+        """The boxes into the chosen lamp, and the list (or nothing, when off) to the model.
+
+        A lamp the scene cannot take (a mesh's point inside a sphere lamp) is refused with
+        a message (:attr:`refused`); the model and the dock keep the lamps they had.
+        """
+        before = list(self.entries)
         if self.on.isChecked() and not self.entries:
             self.entries.append(self.lamp())
             self._refill(0)
@@ -135,7 +140,15 @@ class LampPanel(QWidget):
             self.entries[row] = self.lamp(like=self.entries[row])
             self.list.item(row).setText(_label(row, self.entries[row]))
         lamps = tuple(self.entries) if self.on.isChecked() else ()
-        self.model.set_lamps(lamps, self.boxes["strength"].value())
+        try:
+            self.model.set_lamps(lamps, self.boxes["strength"].value())
+        except Exception as exc:  # an observer refused the lamps: the model went back
+            cause = exc.__cause__ if exc.__cause__ is not None else exc
+            if not isinstance(cause, ValueError):
+                raise
+            self.entries = before
+            self.show_model()
+            self.refused.emit("Lamp", f"the lamps were not changed: {cause}")
 
     def show_model(self) -> None:
         """Show the model's lamps (dragged in the view or set from the API); sends nothing."""

@@ -178,3 +178,17 @@ def test_a_panel_that_fails_to_redraw_says_so_and_the_window_logs_it(window, mon
     panel.schedule_refresh()
     window.flush_panels()
     assert not panel.failure.isVisible()
+
+
+def test_a_lamp_grown_over_the_mesh_is_refused_and_the_lamps_stay(window, errors):
+    """Found by the fuzz: a radius typed so big that the blob lies inside the sphere lamp."""
+    panel = window.lamp_panel
+    panel.on.setChecked(True)
+    (lamp,) = window.model.lamps
+    points = window.model.meshes[0].baked.points
+    radius = np.linalg.norm(points - lamp.position, axis=1).max() + 0.5  # all inside
+    panel.boxes["radius"].setValue(float(radius))
+    assert window.model.lamps == (lamp,)  # the scene keeps its lamp
+    assert panel.entries == [lamp] and panel.boxes["radius"].value() == lamp.radius
+    assert [title for title, _ in errors] == ["Lamp"]
+    assert "inside the sphere light" in errors[0][1]
