@@ -2,8 +2,11 @@
 
 import pytest
 
+from shvis.app.model import MeshEntry
+from shvis.bake import bake
 from shvis.bench.fuzz import SCRIPTED, run_fuzz
 from shvis.bench.fuzz_controls import discover
+from shvis.mesh import generate as G
 
 #: Controls the window has (README, the menus' and docks' code): the fuzz must find each.
 KNOWN = (
@@ -26,9 +29,11 @@ KNOWN = (
 
 @pytest.fixture
 def small_window(window, qtbot):
-    """The window at 760 x 480 (llvmpipe's frames cost per pixel); layout put back after."""
+    """The window at 760 x 480 with a 700-vertex blob: traces and frames cost per vertex and
+    pixel. Its layout is put back after."""
     size, state = window.size(), window.saveState()
     window.resize(760, 480)
+    window.model.replace_mesh(0, MeshEntry("small", bake(G.blob(700, seed=5), 4, "shadowed", 16)))
     qtbot.wait(50)
     yield window
     window.jobs.stop()
@@ -42,7 +47,7 @@ def test_seeded_fuzz_works_every_action_type_without_a_crash(small_window, tmp_p
     names = {c.name for c in discover(small_window)}
     assert set(KNOWN) <= names, set(KNOWN) - names  # the controls are found by name
     report = run_fuzz(
-        small_window, seed=7, scratch=tmp_path / "fuzz", cover_all=True, job_wait_s=1.0
+        small_window, seed=7, scratch=tmp_path / "fuzz", cover_all=True, job_wait_s=0.5
     )
     assert not report.exceptions, "\n".join(f"{a}: {t}" for a, t in report.exceptions)
     assert set(report.actions) == set(SCRIPTED) | names  # each action type at least once
