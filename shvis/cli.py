@@ -137,8 +137,6 @@ def _demo(args: argparse.Namespace) -> int:
         path = save_basis_picture(args.lobes, lmax=args.lmax)
         print(f"wrote the SH basis lobes (l = 0..{args.lmax}) to {path.resolve()}")
         return 0
-    if args.session is not None and args.env is not None:
-        raise UserError("--session holds the environment: pass --env or --session, not both")
     if needs_virtual_display():
         shot = args.screenshot or DEMO_SCREENSHOT
         print(f"no display: running the workbench under Xvfb, saving {shot}")

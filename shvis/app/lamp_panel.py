@@ -34,8 +34,10 @@ from shvis.lighting.local import NearLight, RectLight, SphereLight
 START = (1.6, 1.4, 0.6)
 #: How far each added lamp sits from the one before it (world units).
 STEP = (-1.0, 0.0, 0.8)
-#: How far from the origin a lamp may be placed, per axis (world units).
-POSITION_LIMIT = 1e4
+#: How far from the origin a lamp may be placed, per axis (world units): far beyond any
+#: scene, since a drag of the lamp's sphere can carry it thousands of units out and the dock
+#: must show where it went, not a clamped value.
+POSITION_LIMIT = 1e8
 
 
 class LampPanel(QWidget):

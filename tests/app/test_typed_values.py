@@ -52,9 +52,9 @@ def test_lamp_x_keeps_its_decimals_and_out_of_range_is_said(window, qtbot, error
     assert window.model.lamps[0].position[0] == pytest.approx(-1.2, abs=1e-12)
     type_into(qtbot, x, "-1.234")
     assert window.model.lamps[0].position[0] == pytest.approx(-1.234, abs=1e-12)
-    type_into(qtbot, x, "30000")
+    type_into(qtbot, x, "300000000")
     qtbot.waitUntil(lambda: bool(errors), timeout=5000)
-    assert errors == [("Lamp", "lamp x must be in [-10000, 10000], got 30000")]
+    assert errors == [("Lamp", "lamp x must be in [-100000000, 100000000], got 300000000")]
     assert window.model.lamps[0].position[0] == pytest.approx(-1.234, abs=1e-12)
 
 
