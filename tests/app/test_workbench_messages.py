@@ -45,7 +45,7 @@ def test_warnings_of_a_load_a_job_and_a_cancelled_bake_reach_the_log(window, qtb
     data[3, 5, 1] = np.nan
     write_exr(tmp_path / "nan.exr", data)
     assert window.open_environment(str(tmp_path / "nan.exr"))
-    assert "clamped 1 NaN" in log[-1] and log[-1].split("] ")[1].startswith("warning: ")
+    assert any("clamped 1 NaN" in x and x.split("] ")[1].startswith("warning: ") for x in log[-20:])
     # pytest records each test's warnings with its own hook: the window's relay goes in
     # front of that one, as it does of Python's own when the window opens
     window.warning_relay.install()
@@ -56,7 +56,10 @@ def test_warnings_of_a_load_a_job_and_a_cancelled_bake_reach_the_log(window, qtb
 
         with qtbot.waitSignal(window.jobs.finished, timeout=10_000):
             window.jobs.start_task(work, "blob", "Testing")
-        qtbot.waitUntil(lambda: "UserWarning: a warning from the job's thread" in log[-1])
+        # other warnings (a panel's layout, say) may be logged after it: any recent line
+        qtbot.waitUntil(
+            lambda: any("UserWarning: a warning from the job's thread" in x for x in log[-20:])
+        )
     finally:
         window.warning_relay.uninstall()
     job = window.jobs.start_bake(
@@ -65,4 +68,5 @@ def test_warnings_of_a_load_a_job_and_a_cancelled_bake_reach_the_log(window, qtb
     qtbot.waitUntil(job.isRunning, timeout=5000)
     with qtbot.waitSignal(window.jobs.finished, timeout=60_000):
         job.cancel()
-    assert log[-1].endswith("warning: bake of big cancelled: nothing written, scene unchanged")
+    cancelled = "warning: bake of big cancelled: nothing written, scene unchanged"
+    assert any(x.endswith(cancelled) for x in log[-20:])
