@@ -38,6 +38,8 @@ STEP = (-1.0, 0.0, 0.8)
 #: scene, since a drag of the lamp's sphere can carry it thousands of units out and the dock
 #: must show where it went, not a clamped value.
 POSITION_LIMIT = 1e8
+#: The largest lamp radius the dock takes (world units).
+RADIUS_LIMIT = 1e4
 
 
 class LampPanel(QWidget):
@@ -75,7 +77,7 @@ class LampPanel(QWidget):
             ("x", -POSITION_LIMIT, POSITION_LIMIT, 0.1, START[0]),
             ("y", -POSITION_LIMIT, POSITION_LIMIT, 0.1, START[1]),
             ("z", -POSITION_LIMIT, POSITION_LIMIT, 0.1, START[2]),
-            ("radius", 1e-4, POSITION_LIMIT, 0.05, 0.25),
+            ("radius", 1e-4, RADIUS_LIMIT, 0.05, 0.25),
             ("radiance", 0.0, 1e9, 10.0, 200.0),
             ("strength", 0.0, 4.0, 0.25, 1.0),
         ):

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from PyQt5.QtCore import QSettings
 
+from shvis.app.lamp_panel import START
 from shvis.app.main_window import MainWindow
 from shvis.app.model import MeshEntry, SceneModel
 from shvis.bake import bake
@@ -67,6 +68,11 @@ def window(workbench, qtbot, tmp_path, monkeypatch, small_baked):
     model.env_angles = (0.0, 0.0, 0.0)
     model.max_lights = 0
     win.neighbours_action.setChecked(False)
+    for name, value in (*zip("xyz", START, strict=True), ("radius", 0.25), ("radiance", 200.0)):
+        box = win.lamp_panel.boxes[name]  # what an earlier test (the fuzz) typed is gone
+        box.blockSignals(True)
+        box.setValue(value)
+        box.blockSignals(False)
     win.lamp_panel.entries = []
     win.lamp_panel.show_model()  # the dock empty and off
     model.display = DisplayState(exposure=-3.0)
