@@ -32,6 +32,19 @@ CAMERA = {
 }
 
 
+#: Every display field the scene changes from its default, and what a loaded session holds.
+CHANGED_DISPLAY = dict(
+    mode="band:2",
+    exposure=1.5,
+    operator="filmic",
+    gamma=2.2,
+    sh_scale=1.25,
+    ao_exponent=0.5,
+    albedo=(0.5, 0.6, 0.7),
+    bent_normals=True,
+)
+
+
 @pytest.fixture
 def scene(tmp_path, monkeypatch):
     """A model with a blob baked from a .ply, an EXR environment, lamps and changed state."""
@@ -49,16 +62,7 @@ def scene(tmp_path, monkeypatch):
     model.add_mesh(entry)
     model.set_mesh_placement(0, turn, [0.5, -0.25, 2.0])
     model.set_visible(0, False)
-    model.set_display(
-        mode="band:2",
-        exposure=1.5,
-        operator="filmic",
-        gamma=2.2,
-        sh_scale=1.25,
-        ao_exponent=0.5,
-        albedo=(0.5, 0.6, 0.7),
-        bent_normals=True,
-    )
+    model.set_display(**CHANGED_DISPLAY)
     model.set_env_angles(30.0, -10.0, 5.0)
     model.set_max_lights(2)
     model.set_lamps(
@@ -81,17 +85,7 @@ def test_a_session_round_trip_restores_every_field(scene, tmp_path):
     assert load_session(out, fresh) == CAMERA
     assert sorted(cache_dir().iterdir()) == bakes  # the cached bake was found, not redone
     assert [p.stat().st_mtime_ns for p in bakes] == stamps
-    assert fresh.display == DisplayState(
-        lmax=3,
-        mode="band:2",
-        exposure=1.5,
-        operator="filmic",
-        gamma=2.2,
-        sh_scale=1.25,
-        ao_exponent=0.5,
-        albedo=(0.5, 0.6, 0.7),
-        bent_normals=True,
-    )
+    assert fresh.display == DisplayState(lmax=3, **CHANGED_DISPLAY)
     assert fresh.auto_exposure is False  # the saved exposure is kept, not metered again
     assert fresh.env_angles == (30.0, -10.0, 5.0)
     assert fresh.max_lights == 2 and fresh.lamp_strength == 2.0
