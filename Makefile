@@ -24,7 +24,7 @@ test: system-deps $(STAMP)
 	$(PY) -m pytest
 
 bench: system-deps $(STAMP)  # re-measure everything, then the committed report from it
-	$(VENV)/bin/shvis bench all --out-dir docs/benchmarks
+	$(VENV)/bin/shvis bench all --versus mitsuba --out-dir docs/benchmarks
 	$(VENV)/bin/shvis bench report --out-dir docs/benchmarks
 
 lint: $(STAMP)

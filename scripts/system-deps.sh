@@ -2,7 +2,8 @@
 # Install the Debian packages shvis needs (Xvfb for the Qt GUI, PyQt5's xcb plugin libraries,
 # Mesa's EGL/llvmpipe for offscreen VTK, npm where none is installed: the tests fetch real HDR
 # maps from npm and Debian packages into the user cache, shvis.bench.maps, and three.js for the
-# glTF viewer of examples/web; chromium: the browser the viewer's tests drive with Playwright).
+# glTF viewer of examples/web; chromium: the browser the viewer's tests drive with Playwright;
+# libllvm19: the CPU back end of Mitsuba 3, the path tracer `shvis bench accuracy --versus` runs).
 # As root: apt-get installs what is missing.
 # Otherwise: prints the exact apt-get line and fails.
 set -euo pipefail
@@ -13,6 +14,7 @@ PACKAGES=(
   libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglib2.0-0 libfontconfig1 libdbus-1-3
   libxrender1 libx11-6
   chromium
+  libllvm19
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

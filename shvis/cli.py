@@ -982,6 +982,13 @@ def _add_bench(subparsers: argparse._SubParsersAction) -> None:
         "--env", default=None, help="accuracy only: your EXR/.hdr map (or 'sky') for --mesh"
     )
     bench.add_argument(
+        "--versus",
+        choices=("mitsuba",),
+        default=None,
+        help="accuracy only: an independent path tracer on the same chart (Mitsuba 3: "
+        "pip install 'shvis[versus]', Debian's libllvm19)",
+    )
+    bench.add_argument(
         "--fuzz",
         type=int,
         default=0,
@@ -1020,10 +1027,20 @@ def _bench(args: argparse.Namespace) -> None:
         return
     if (args.mesh or args.env) and args.suite != "accuracy":
         raise UserError("--mesh and --env belong to `shvis bench accuracy`")
+    if args.versus and args.suite not in ("accuracy", "all"):
+        raise UserError("--versus belongs to `shvis bench accuracy` (or all)")
+    if args.versus:
+        from shvis.bench.mitsuba_irradiance import MitsubaMissing, require_mitsuba
+
+        try:
+            require_mitsuba()  # before minutes of planning, not after
+        except MitsubaMissing as exc:
+            raise UserError(str(exc)) from exc
     if args.suite == "accuracy" and (args.mesh or args.env):
         from shvis.bench.accuracy import run_on
 
-        for path in run_on(args.out_dir, args.mesh or "demo", args.env or "sky", args.quick):
+        mesh, env = args.mesh or "demo", args.env or "sky"
+        for path in run_on(args.out_dir, mesh, env, args.quick, args.versus):
             print(f"wrote {path}")
         return
     if args.suite == "report":
@@ -1037,7 +1054,8 @@ def _bench(args: argparse.Namespace) -> None:
     suites = SUITES if args.suite == "all" else (args.suite,)
     for suite in suites:
         run_suite = importlib.import_module(f"shvis.bench.{suite}").run
-        written = run_suite(args.out_dir, quick=args.quick)
+        versus = {"versus": args.versus} if suite == "accuracy" else {}
+        written = run_suite(args.out_dir, quick=args.quick, **versus)
         for path in written:
             print(f"wrote {path}")
 

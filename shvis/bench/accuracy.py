@@ -16,6 +16,13 @@ ray counts (no SH at all: MIS rays looking the map up), timed on the subsample a
 to the mesh: what the same rays buy without a band limit -- but traced again whenever the
 light turns.
 
+With ``--versus mitsuba`` (:func:`versus_mitsuba`), an independent path tracer on the same
+axes: Mitsuba 3's per-vertex MIS irradiance (:mod:`shvis.bench.mitsuba_irradiance`) at
+:data:`MITSUBA_SPP` samples per vertex, each solve of the whole mesh timed, judged against
+the same reference on the same vertices; for each, shvis's cheapest candidate at least as
+accurate, baked for real on the whole mesh and its relighting frame timed -- the cost of
+one picture against the cost of every later one.
+
 Also measured, for the issue's numbers: **unshadowed** irradiance of pure SH and the hybrid
 on 2000 Fibonacci normals against every texel of the map (exact), and on a 200k-vertex
 mesh the frame time of hybrid lmax 2 against pure SH lmax 4 (camera turning: nothing is
@@ -32,12 +39,13 @@ from pathlib import Path
 import numpy as np
 import pyvista as pv
 
-from shvis.accuracy.error import relative_error
+from shvis.accuracy.error import relative_error, vertex_relative_error
 from shvis.accuracy.plan import plan
 from shvis.accuracy.reference import reference_irradiance
 from shvis.bake import bake
-from shvis.bake.light_visibility import LightShadows
+from shvis.bake.light_visibility import LightShadows, light_visibility
 from shvis.bench.common import new_figure, save_figure, time_stats, write_json
+from shvis.bench.mitsuba_irradiance import mitsuba_irradiance, require_mitsuba
 from shvis.bench.render import SIZE, frame_stats
 from shvis.lighting import synthetic as S
 from shvis.lighting.environment import Environment
@@ -57,6 +65,12 @@ SAMPLE = 256
 #: Frames timed per model (camera turning 2 degrees each).
 FRAMES = 9
 TOL = 0.01
+#: Mitsuba's samples per vertex on the chart (each one map and one cosine sample).
+MITSUBA_SPP = (4, 8, 16, 32, 64, 128, 256)
+#: Mitsuba's samples per vertex of its own check of the reference (the subsample only).
+MITSUBA_CHECK_SPP = 4096
+#: The comparisons ``--versus`` knows.
+VERSUS = ("mitsuba",)
 
 
 def scenes(width: int) -> dict[str, Environment]:
@@ -95,8 +109,91 @@ def direct_points(mesh, env, ids, reference, rays=DIRECT_RAYS) -> list[dict]:
     return out
 
 
-def measure_scene(mesh, env, sample: int = SAMPLE, quick: bool = False) -> dict:
-    """Every candidate of the plan and the direct estimator on one scene."""
+def _frame_seconds(baked, light, lmax: int, lights=()) -> dict:
+    """Frame stats of the SH shader showing ``baked`` (camera turning, nothing retraced)."""
+    plotter = offscreen_plotter(SIZE)
+    try:
+        add_sh_mesh(plotter, baked, light[: (lmax + 1) ** 2], lmax=lmax, lights=lights)
+        set_view(plotter, baked, "iso")
+        return frame_stats(plotter, FRAMES)
+    finally:
+        plotter.close()
+
+
+def _shvis_model(mesh, env, row: dict) -> dict:
+    """``row``'s candidate made for real on the whole mesh: bake seconds and frame stats."""
+    t0 = time.perf_counter()
+    baked = bake(mesh, row["lmax"], "shadowed", row["rays"], scheme=row["scheme"])
+    lights = ()
+    if row["lights"]:
+        split = extract_lights(env, max_lights=row["lights"])
+        lights = split.lights
+        light_visibility(baked, lights)  # the lights' first shadow rays, as the plan counts
+        light = split.residual_sh(row["lmax"])
+    else:
+        light = env.project(row["lmax"])
+    seconds = time.perf_counter() - t0
+    return {
+        **{k: row[k] for k in ("lights", "lmax", "rays", "scheme", "mean", "vertex")},
+        "bake_seconds": seconds,
+        "frame": _frame_seconds(baked, light, row["lmax"], lights),
+        "turn_seconds_counted": row["turn_seconds"],
+    }
+
+
+def versus_mitsuba(mesh, env, ids, check, rows: list[dict], spp=MITSUBA_SPP) -> dict:
+    """Mitsuba 3 at ``spp`` against the same reference, and shvis's models that match it.
+
+    Each Mitsuba point: the whole mesh solved and timed, its ``mean``/``vertex`` errors on
+    ``ids`` against ``check``. ``matches``: per point, the cheapest of ``rows`` (by the
+    plan's counted cost) whose mean error is at most Mitsuba's, made for real
+    (:func:`_shvis_model`); ``None`` where no candidate is that accurate. ``check``:
+    Mitsuba at :data:`MITSUBA_CHECK_SPP` on ``ids`` against the reference (both noisy: the
+    figure bounds their disagreement).
+    """
+    require_mitsuba()
+    mitsuba_irradiance(mesh, env, 4, vertices=ids[:64])  # the kernels' first compile
+    points = []
+    for n in spp:
+        solve = mitsuba_irradiance(mesh, env, n, seed=n)
+        est = solve.irradiance[ids]
+        rel = relative_error(est, check)
+        points.append(
+            {
+                "spp": n,
+                "rays": 2 * n,
+                "cost": solve.seconds,
+                "mean": float(rel.mean()),
+                "p99": float(np.percentile(rel, 99)),
+                "vertex": float(vertex_relative_error(est, check).mean()),
+            }
+        )
+    made: dict[tuple, dict] = {}
+    matches = []
+    for p in points:
+        good = [r for r in rows if r["mean"] <= p["mean"]]
+        if not good:
+            matches.append(None)
+            continue
+        row = min(good, key=lambda r: r["cost"])
+        key = (row["lights"], row["lmax"], row["rays"], row["scheme"])
+        if key not in made:
+            made[key] = _shvis_model(mesh, env, row)
+        matches.append(made[key])
+    agree = mitsuba_irradiance(mesh, env, MITSUBA_CHECK_SPP, seed=1, vertices=ids)
+    return {
+        "spp": list(spp),
+        "points": points,
+        "matches": matches,
+        "check_spp": MITSUBA_CHECK_SPP,
+        "check_mean": float(relative_error(agree.irradiance, check).mean()),
+    }
+
+
+def measure_scene(
+    mesh, env, sample: int = SAMPLE, quick: bool = False, versus: str | None = None
+) -> dict:
+    """Every candidate of the plan and the direct estimator on one scene (and Mitsuba)."""
     kwargs = {"lmaxes": (1, 2, 4), "rays": (64, 256)} if quick else {}
     t0 = time.perf_counter()
     result = plan(mesh, env, TOL, sample=sample, reference_rays=1024 if quick else 4096, **kwargs)
@@ -110,6 +207,7 @@ def measure_scene(mesh, env, sample: int = SAMPLE, quick: bool = False) -> dict:
             **e.candidate.__dict__,
             "mean": e.mean_error,
             "p99": e.p99_error,
+            "vertex": e.vertex_error,
             "bake_seconds": e.bake_seconds,
             "frame_seconds": e.frame_seconds,
             "turn_seconds": e.turn_seconds,
@@ -117,7 +215,7 @@ def measure_scene(mesh, env, sample: int = SAMPLE, quick: bool = False) -> dict:
         }
         for e in result.evaluations
     ]
-    return {
+    out = {
         "vertices": mesh.n_points,
         "sample": len(ids),
         "lights_found": result.found,
@@ -129,6 +227,10 @@ def measure_scene(mesh, env, sample: int = SAMPLE, quick: bool = False) -> dict:
         "direct": direct_points(mesh, env, ids, check, (64, 256) if quick else DIRECT_RAYS),
         "reference_noise": result.reference_noise(),
     }
+    if versus == "mitsuba":
+        spp = MITSUBA_SPP[:3] if quick else MITSUBA_SPP
+        out["mitsuba"] = versus_mitsuba(mesh, env, ids, check, rows, spp)
+    return out
 
 
 def _light_fraction(env: Environment, split) -> float:
@@ -169,13 +271,7 @@ def frame_costs(env: Environment, vertices: int) -> dict:
         ("pure_sh_l4", 4, env.project(4), ()),
         ("hybrid_l2", 2, split.residual_sh(2), split.lights),
     ):
-        plotter = offscreen_plotter(SIZE)
-        try:
-            add_sh_mesh(plotter, baked, light[: (lmax + 1) ** 2], lmax=lmax, lights=lights)
-            set_view(plotter, baked, "iso")
-            out[name] = frame_stats(plotter, FRAMES)
-        finally:
-            plotter.close()
+        out[name] = _frame_seconds(baked, light, lmax, lights)
     for name, shadow_maps in (("vtk_plain", False), ("vtk_shadow_maps", True)):
         plotter = offscreen_plotter(SIZE)  # the alternative: VTK's own shadow-map pass
         try:
@@ -202,12 +298,15 @@ def frame_costs(env: Environment, vertices: int) -> dict:
     return out
 
 
-def measure(quick: bool) -> dict:
+def measure(quick: bool, versus: str | None = None) -> dict:
     """Every scene, the unshadowed figures and the frame costs."""
     mesh = G.demo_scene(8000 if quick else 30_000)
     skies = scenes(512 if quick else 1024)
     return {
-        "scenes": {name: measure_scene(mesh, env, quick=quick) for name, env in skies.items()},
+        "scenes": {
+            name: measure_scene(mesh, env, quick=quick, versus=versus)
+            for name, env in skies.items()
+        },
         "unshadowed_sun_sky": unshadowed(skies["sun sky"]),
         "frame": frame_costs(skies["sun sky"], 20_000 if quick else 200_000),
     }
@@ -223,7 +322,9 @@ def pareto(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
     return front
 
 
-def run_on(out_dir: Path, mesh: str, env: str, quick: bool = False) -> list[Path]:
+def run_on(
+    out_dir: Path, mesh: str, env: str, quick: bool = False, versus: str | None = None
+) -> list[Path]:
     """The accuracy chart of one user scene: ``mesh`` (a file or ``"demo"``) under ``env``.
 
     Writes ``accuracy_user.json`` and ``accuracy_user_pareto.png`` (the committed report
@@ -234,13 +335,13 @@ def run_on(out_dir: Path, mesh: str, env: str, quick: bool = False) -> list[Path
 
     scene = G.demo_scene() if mesh == "demo" else load_mesh(mesh)
     results = {"scenes": {f"{Path(mesh).name} / {Path(env).name}": measure_scene(
-        scene, load_environment(env), quick=quick)}, "quick": quick}  # fmt: skip
+        scene, load_environment(env), quick=quick, versus=versus)}, "quick": quick}  # fmt: skip
     return _write(Path(out_dir), results, "accuracy_user")
 
 
-def run(out_dir: Path, quick: bool = False) -> list[Path]:
-    """Run the suite; returns the files written."""
-    results = measure(quick)
+def run(out_dir: Path, quick: bool = False, versus: str | None = None) -> list[Path]:
+    """Run the suite (with ``versus="mitsuba"``: and the path tracer); the files written."""
+    results = measure(quick, versus)
     results["quick"] = quick
     return _write(Path(out_dir), results, "accuracy")
 
@@ -267,7 +368,34 @@ def _write(out_dir: Path, results: dict, stem: str) -> list[Path]:
         ax.axhline(TOL, color="grey", ls=":", lw=1)
         ax.set(xlabel="seconds (bake + 900 frames)", ylabel="mean relative error", title=name)
         ax.legend(fontsize=6)
-    return [
+    written = [
         write_json(out_dir / f"{stem}.json", results),
         save_figure(fig, out_dir / f"{stem}_pareto.png"),
     ]
+    if any("mitsuba" in scene for scene in results["scenes"].values()):
+        written.append(_versus_figure(results, out_dir / f"{stem}_versus_mitsuba.png"))
+    return written
+
+
+def _versus_figure(results: dict, path: Path) -> Path:
+    """Error against the seconds to the first picture: Mitsuba's solves, shvis's models."""
+    scenes_ = {name: sc for name, sc in results["scenes"].items() if "mitsuba" in sc}
+    fig, axes = new_figure(ncols=len(scenes_), width=4.6, height=4.0)
+    for ax, (name, scene) in zip(axes, scenes_.items(), strict=True):
+        versus = scene["mitsuba"]
+        pts = versus["points"]
+        ax.loglog([p["cost"] for p in pts], [p["mean"] for p in pts], "s-", color="C3",
+                  label="Mitsuba 3 MIS, one solve (4..256 spp)")  # fmt: skip
+        counted = pareto([(c["bake_seconds"], c["mean"]) for c in scene["candidates"]])
+        ax.loglog(*zip(*counted, strict=True), "-", color="C0", alpha=0.4,
+                  label="shvis models, counted bake seconds")  # fmt: skip
+        made = {(m["lights"], m["lmax"], m["rays"], m["scheme"]): m for m in versus["matches"] if m}
+        for m in made.values():
+            colour = "C1" if m["lights"] else "C0"
+            ax.loglog(m["bake_seconds"], m["mean"], "o", color=colour)
+        ax.plot([], [], "o", color="C0", label="shvis pure SH, baked (measured)")
+        ax.plot([], [], "o", color="C1", label="shvis lights + SH, baked (measured)")
+        ax.set(xlabel="seconds to the first picture (shvis: bake; Mitsuba: solve)",
+               ylabel="mean relative error", title=name)  # fmt: skip
+        ax.legend(fontsize=6)
+    return save_figure(fig, path)

@@ -588,8 +588,8 @@ def _accuracy(d: dict, rel: str) -> list[str]:
     out += [
         "Mean / p99 relative error of the shadowed irradiance against the SH-free MIS "
         "reference (its noise taken out), on a vertex subsample of the demo scene; cost = "
-        "predicted bake seconds of the whole mesh + 900 frames of per-frame CPU work "
-        "(`shvis plan`'s measure). *Direct* = the reference's own estimator at the bakes' "
+        "`shvis plan`'s counted seconds of the whole mesh (its bake + 900 frames + 30 turns "
+        "of the light). *Direct* = the reference's own estimator at the bakes' "
         "ray counts (no SH; traced again whenever the light turns).",
         "",
     ]
@@ -654,7 +654,81 @@ def _accuracy(d: dict, rel: str) -> list[str]:
         ),
         "",
     ]
+    if any("mitsuba" in sc for sc in d["scenes"].values()):
+        out += _versus_mitsuba(d)
+        return out + _charts(rel, ["accuracy_pareto.png", "accuracy_versus_mitsuba.png"])
     return out + _charts(rel, ["accuracy_pareto.png"])
+
+
+def _break_even(solve: float, model: dict) -> str:
+    """Pictures (lightings) from which shvis's bake + frames cost less than Mitsuba's solves."""
+    bake, frame = model["bake_seconds"], model["frame"]["median"]
+    if bake <= solve:
+        return "1 (shvis first)"
+    if frame >= solve:
+        return "never"
+    return f"{math.ceil(bake / (solve - frame)):,}"
+
+
+def _versus_mitsuba(d: dict) -> list[str]:
+    """The path tracer beside shvis: error, seconds to one picture, seconds per picture."""
+    rows, checks = [], []
+    for name, sc in d["scenes"].items():
+        versus = sc.get("mitsuba")
+        if not versus:
+            continue
+        checks.append(f"{name} {pct(versus['check_mean'])}")
+        for p, m in zip(versus["points"], versus["matches"], strict=True):
+            shvis = (
+                [
+                    _model(m),
+                    f"{pct(m['mean'])} / {pct(m['vertex'])}",
+                    secs(m["bake_seconds"]),
+                    ms(m["frame"]["median"]),
+                    f"{sig(p['cost'] / m['bake_seconds'])}×",
+                    _break_even(p["cost"], m),
+                ]
+                if m
+                else ["none as accurate", "—", "—", "—", "—", "—"]
+            )
+            rows.append(
+                [
+                    name,
+                    p["spp"],
+                    f"{pct(p['mean'])} / {pct(p['vertex'])}",
+                    secs(p["cost"]),
+                    *shvis,
+                ]
+            )
+    return [
+        "**Against a path tracer** (`--versus mitsuba`): Mitsuba 3's per-vertex irradiance "
+        "(its own envmap sampling and cosine sampling, balance heuristic, its own ray tracer; "
+        "spp = one sample of each, two rays) on the whole mesh, each solve timed, judged "
+        "against the same reference on the same vertices (mean / vertex metric). Beside "
+        "each, shvis's cheapest candidate at least as accurate (mean), baked for real on the "
+        "whole mesh (seconds to its first picture) with its frame time once baked (each "
+        "later picture, the light turned or the camera moved). *One picture*: Mitsuba's "
+        "solve over shvis's bake (above 1: shvis is faster at one picture); *pictures to "
+        "break even*: from how many lightings on shvis is cheaper. Mitsuba at "
+        f"{d['scenes'][next(iter(d['scenes']))]['mitsuba']['check_spp']} spp against the "
+        f"reference on the subsample: {', '.join(checks)} mean disagreement (both noisy).",
+        "",
+        *table(
+            [
+                "scene",
+                "spp",
+                "Mitsuba error",
+                "Mitsuba solve",
+                "shvis model",
+                "shvis error",
+                "shvis bake",
+                "shvis frame",
+                "one picture",
+                "pictures to break even",
+            ],
+            rows,
+        ),
+    ]
 
 
 def _scale(d: dict, rel: str) -> list[str]:
