@@ -512,7 +512,7 @@ def _add_plan(subparsers: argparse._SubParsersAction) -> None:
         choices=METRICS,
         default=Metric.MEAN.value,
         help="what --tol bounds: mean (|dE| / mean E, default) or vertex (|dE| / the "
-        f"vertex's own E, floored at {VERTEX_FLOOR:.0%} of the mean: shadows as seen)",
+        f"vertex's own E, floored at {VERTEX_FLOOR * 100:.0f}%% of the mean: shadows as seen)",
     )
     plan.add_argument(
         "--p99",

@@ -1,5 +1,6 @@
 """The ``shvis`` command end to end, in subprocesses (real argument parsing, real exit codes)."""
 
+import argparse
 import json
 import subprocess
 import sys
@@ -106,3 +107,18 @@ def test_render_shows_a_bake_at_its_own_lmax(tmp_path):
     assert res.returncode == 2
     assert "holds lmax 2, not 4" in res.stderr and str(baked) in res.stderr
     assert not (tmp_path / "four.png").exists()
+
+
+def test_every_command_prints_its_help():
+    """``shvis COMMAND --help`` for every command: a help text with a stray ``%`` (argparse
+    formats them) raised instead of printing (``shvis plan --help`` once did)."""
+    from shvis.cli import build_parser
+
+    parser = build_parser()
+    (commands,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    assert len(commands.choices) >= 9
+    for name, sub in commands.choices.items():
+        text = sub.format_help()
+        assert f"usage: shvis {name}" in text, name
+    plan_help = " ".join(commands.choices["plan"].format_help().split())
+    assert "floored at 5% of the mean" in plan_help

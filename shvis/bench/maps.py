@@ -87,9 +87,14 @@ def public_maps(folder: Path | None = None) -> list[Path]:
     return sorted(paths)
 
 
-def _run(command: list[str], cwd: Path) -> None:
+def run_fetch(command: list[str], cwd: Path) -> None:
+    """Run a fetching command (``npm pack``, ``apt-get download``) in ``cwd``.
+
+    ``RuntimeError`` naming the command and the end of its message when it fails or is
+    not installed.
+    """
     if shutil.which(command[0]) is None:
-        raise RuntimeError(f"{command[0]} is not installed: it fetches the public maps")
+        raise RuntimeError(f"{command[0]} is not installed: it fetches the public test data")
     done = subprocess.run(command, cwd=cwd, capture_output=True, text=True, timeout=TIMEOUT_S)
     if done.returncode != 0:
         raise RuntimeError(f"{' '.join(command)} failed: {done.stderr.strip()[-500:]}")
@@ -98,7 +103,7 @@ def _run(command: list[str], cwd: Path) -> None:
 def _fetch_npm(folder: Path) -> None:
     """``npm pack`` the assets and decode each ``hdri/<name>.exr.js`` data URL."""
     with tempfile.TemporaryDirectory() as tmp:
-        _run(["npm", "pack", NPM_PACKAGE, "--silent"], Path(tmp))
+        run_fetch(["npm", "pack", NPM_PACKAGE, "--silent"], Path(tmp))
         (tarball,) = Path(tmp).glob("*.tgz")
         with tarfile.open(tarball) as archive:
             for name in NPM_MAPS:
@@ -113,9 +118,9 @@ def _fetch_npm(folder: Path) -> None:
 def _fetch_debian(folder: Path) -> None:
     """``apt-get download`` Blender's data package and take its world maps out of it."""
     with tempfile.TemporaryDirectory() as tmp:
-        _run(["apt-get", "download", DEBIAN_PACKAGE], Path(tmp))
+        run_fetch(["apt-get", "download", DEBIAN_PACKAGE], Path(tmp))
         (deb,) = Path(tmp).glob("*.deb")
-        _run(["dpkg-deb", "-x", str(deb), "tree"], Path(tmp))
+        run_fetch(["dpkg-deb", "-x", str(deb), "tree"], Path(tmp))
         world = Path(tmp) / "tree" / DEBIAN_DIR
         for name in DEBIAN_MAPS:
             with atomic_path(folder / f"blender-{name}.exr") as out:
@@ -126,9 +131,9 @@ def _fetch_debian(folder: Path) -> None:
 def _fetch_qt(folder: Path) -> None:
     """``apt-get download`` Qt Creator's data and take its preview landscape."""
     with tempfile.TemporaryDirectory() as tmp:
-        _run(["apt-get", "download", QT_PACKAGE], Path(tmp))
+        run_fetch(["apt-get", "download", QT_PACKAGE], Path(tmp))
         (deb,) = Path(tmp).glob("*.deb")
-        _run(["dpkg-deb", "-x", str(deb), "tree"], Path(tmp))
+        run_fetch(["dpkg-deb", "-x", str(deb), "tree"], Path(tmp))
         tree = Path(tmp) / "tree"
         with atomic_path(folder / "qtcreator-landscape.hdr") as out:
             shutil.copyfile(tree / QT_FILE, out)
@@ -140,7 +145,7 @@ def _fetch_qt(folder: Path) -> None:
 def _fetch_viewer(folder: Path) -> None:
     """``npm pack`` the glTF viewer and decode the maps inlined in its bundle."""
     with tempfile.TemporaryDirectory() as tmp:
-        _run(["npm", "pack", VIEWER_PACKAGE, "--silent"], Path(tmp))
+        run_fetch(["npm", "pack", VIEWER_PACKAGE, "--silent"], Path(tmp))
         (tarball,) = Path(tmp).glob("*.tgz")
         with tarfile.open(tarball) as archive:
             text = archive.extractfile("package/lib/index.es.js").read().decode()
@@ -155,7 +160,7 @@ def _fetch_viewer(folder: Path) -> None:
 def _fetch_cube(folder: Path) -> None:
     """``npm pack`` the cube map, turn its OpenGL faces into the project's, write an EXR."""
     with tempfile.TemporaryDirectory() as tmp:
-        _run(["npm", "pack", CUBE_PACKAGE, "--silent"], Path(tmp))
+        run_fetch(["npm", "pack", CUBE_PACKAGE, "--silent"], Path(tmp))
         (tarball,) = Path(tmp).glob("*.tgz")
         with tarfile.open(tarball) as archive:
             archive.extractall(tmp, filter="data")
