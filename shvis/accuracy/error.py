@@ -41,8 +41,7 @@ def relative_error(estimate: np.ndarray, reference: ReferenceIrradiance) -> np.n
     the reference's noise is larger than the error. The same measure
     :func:`shvis.accuracy.plan.plan` chooses models by.
     """
-    scale = max(float(reference.irradiance.mean()), 1e-300)
-    return _noise_free_deviation(estimate, reference) / scale
+    return _over_mean(_noise_free_deviation(estimate, reference), reference)
 
 
 def vertex_relative_error(
@@ -54,9 +53,28 @@ def vertex_relative_error(
     reference irradiance (RGB averaged), floored at ``floor`` times the mean over the
     vertices: a vertex in shadow shows its error as the eye sees it there.
     """
+    return _over_own(_noise_free_deviation(estimate, reference), reference, floor)
+
+
+def both_relative_errors(
+    estimate: np.ndarray, reference: ReferenceIrradiance
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`relative_error` and :func:`vertex_relative_error`, each (V,), at once.
+
+    One deconvolution of the reference's noise (the costly step) serves both.
+    """
+    deviation = _noise_free_deviation(estimate, reference)
+    return _over_mean(deviation, reference), _over_own(deviation, reference, VERTEX_FLOOR)
+
+
+def _over_mean(deviation: np.ndarray, reference: ReferenceIrradiance) -> np.ndarray:
+    return deviation / max(float(reference.irradiance.mean()), 1e-300)
+
+
+def _over_own(deviation: np.ndarray, reference: ReferenceIrradiance, floor: float) -> np.ndarray:
     own = reference.irradiance.mean(axis=1)
     scale = np.maximum(own, floor * max(float(own.mean()), 1e-300))
-    return _noise_free_deviation(estimate, reference) / np.maximum(scale, 1e-300)
+    return deviation / np.maximum(scale, 1e-300)
 
 
 def metric_error(

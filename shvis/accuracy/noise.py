@@ -52,22 +52,43 @@ def noise_free_magnitude(deviation: np.ndarray, stderr: np.ndarray) -> np.ndarra
     x, sigma = d.ravel()[noisy], s.ravel()[noisy]
     bins = int(np.clip(noisy.size // BIN_MIN_ELEMENTS, 1, PRIOR_BINS))
     order = np.argsort(sigma, kind="stable")
+    parts = np.array_split(order, bins)
     flat = out.ravel()
-    for members in np.array_split(order, bins):
-        flat[noisy[members]] = _posterior_magnitude(x[members], sigma[members])
+    for members, magnitude in zip(
+        parts, _posterior_magnitudes([(x[m], sigma[m]) for m in parts]), strict=True
+    ):
+        flat[noisy[members]] = magnitude
     return out
 
 
-def _posterior_magnitude(x: np.ndarray, sigma: np.ndarray) -> np.ndarray:
-    """Posterior mean of ``|e|`` (n,) under one prior fitted to ``|d| = x`` with noise ``sigma``."""
-    grid = np.linspace(0.0, float(x.max()), PRIOR_GRID)
-    stride = max(1, -(-x.size // FIT_ELEMENTS))
-    fit = _likelihood(x[::stride], sigma[::stride], grid)
-    weights = np.full(PRIOR_GRID, 1.0 / PRIOR_GRID)
+def _posterior_magnitudes(bins: list[tuple[np.ndarray, np.ndarray]]) -> list[np.ndarray]:
+    """Posterior means of ``|e|`` per bin ``(x, sigma)``, each under its own fitted prior.
+
+    The priors are fitted side by side (one EM step of every bin per step: the same
+    arithmetic as one bin at a time, a fraction of the Python overhead); a bin's fit uses
+    at most :data:`FIT_ELEMENTS` of its elements (an even stride), padded rows weigh 0.
+    """
+    grids = [np.linspace(0.0, float(x.max()), PRIOR_GRID) for x, _ in bins]
+    fits = []
+    for (x, sigma), grid in zip(bins, grids, strict=True):
+        stride = max(1, -(-x.size // FIT_ELEMENTS))
+        fits.append(_likelihood(x[::stride], sigma[::stride], grid))
+    rows = max(len(f) for f in fits)
+    stacked = np.ones((len(fits), rows, PRIOR_GRID))
+    used = np.zeros((len(fits), rows, 1))
+    for b, f in enumerate(fits):
+        stacked[b, : len(f)] = f
+        used[b, : len(f)] = 1.0
+    counts = used.sum(axis=1)  # (B, 1)
+    across = stacked.transpose(0, 2, 1)
+    weights = np.full((len(fits), PRIOR_GRID, 1), 1.0 / PRIOR_GRID)
     for _ in range(EM_STEPS):  # w_j <- w_j mean_i(L_ij / sum_k L_ik w_k): the EM step
-        weights = weights * (fit.T @ (1.0 / (fit @ weights))) / len(fit)
-    posterior = _likelihood(x, sigma, grid) * weights
-    return (posterior @ grid) / posterior.sum(axis=1)
+        weights = weights * (across @ (used / (stacked @ weights))) / counts[:, None]
+    out = []
+    for (x, sigma), grid, w in zip(bins, grids, weights, strict=True):
+        posterior = _likelihood(x, sigma, grid) * w[:, 0]
+        out.append((posterior @ grid) / posterior.sum(axis=1))
+    return out
 
 
 def _likelihood(x: np.ndarray, sigma: np.ndarray, grid: np.ndarray) -> np.ndarray:

@@ -45,7 +45,7 @@ import numpy as np
 import pyvista as pv
 
 from shvis.accuracy.cost import FRAMES, TURNS, model_cost
-from shvis.accuracy.error import quantile_interval, relative_error, vertex_relative_error
+from shvis.accuracy.error import both_relative_errors, quantile_interval
 from shvis.accuracy.metric import P99_SAMPLE, SAMPLE, Metric
 from shvis.accuracy.reference import ReferenceIrradiance, reference_irradiance
 from shvis.bake.baked import BakedMesh
@@ -313,8 +313,7 @@ def plan(
                 for lights in splits:
                     sh = residual_sh[lights, lmax]
                     estimate = np.pi * transfer[:, :n] @ sh[:n] + direct[lights]
-                    rel = relative_error(estimate, reference)
-                    own = vertex_relative_error(estimate, reference)
+                    rel, own = both_relative_errors(estimate, reference)
                     cost = model_cost(
                         mesh.n_points, mesh.n_cells, lmax, n_rays, shadow_rays[lights]
                     )

@@ -290,6 +290,38 @@ def test_the_same_scene_gets_the_same_plan_under_load_and_a_looser_tol_never_cos
     assert all(r == runs[0] for r in runs), runs
 
 
+def test_a_scanned_mesh_under_a_real_map_gets_the_same_plan_under_load():
+    """The Stanford bunny (a real scan, open at the bottom) under Blender's interior map (a
+    real HDR photograph): five ``shvis plan`` runs at once beside two spinning processes
+    (seven on the cores) choose the same model at the same counted cost."""
+    import json
+    import os
+
+    from shvis.bench.maps import public_maps
+    from shvis.bench.meshes import public_mesh
+
+    mesh = public_mesh("stanford-bunny")
+    (env,) = [p for p in public_maps() if p.name == "blender-interior.exr"]
+    burn = "import time\nt = time.time()\nwhile time.time() - t < 600: pass"
+    burners = [subprocess.Popen([sys.executable, "-c", burn]) for _ in range(2)]
+    command = [sys.executable, "-m", "shvis.cli", "plan", str(mesh), "--env", str(env),
+               "--tol", "2%", "--json"]  # fmt: skip
+    try:
+        plans = [
+            subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             env={**os.environ, "OPENBLAS_NUM_THREADS": "2"})  # fmt: skip
+            for _ in range(5)
+        ]
+        outputs = [p.communicate(timeout=900) for p in plans]
+    finally:
+        for b in burners:
+            b.kill()
+    for p, (_, err) in zip(plans, outputs, strict=True):
+        assert p.returncode in (0, 1), err
+    chosen = [json.loads(out)["chosen"] for out, _ in outputs]
+    assert all(c == chosen[0] for c in chosen), chosen
+
+
 def test_a_looser_tol_never_returns_a_costlier_model(scene):
     env = S.sun_sky().to_environment(256)
     result = plan(scene, env, tol=0.02, sample=64, rays=(64, 256), lmaxes=(1, 2, 4))
