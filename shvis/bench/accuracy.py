@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 import pyvista as pv
+from matplotlib.ticker import FormatStrFormatter, LogLocator
 
 from shvis.accuracy.error import relative_error, vertex_relative_error
 from shvis.accuracy.plan import plan
@@ -147,7 +148,9 @@ def versus_mitsuba(mesh, env, ids, check, rows: list[dict], spp=MITSUBA_SPP) -> 
     Each Mitsuba point: the whole mesh solved and timed, its ``mean``/``vertex`` errors on
     ``ids`` against ``check``. ``matches``: per point, the cheapest of ``rows`` (by the
     plan's counted cost) whose mean error is at most Mitsuba's, made for real
-    (:func:`_shvis_model`); ``None`` where no candidate is that accurate. ``check``:
+    (:func:`_shvis_model`); ``None`` where no candidate is that accurate. ``front``: the
+    candidates no other beats in both counted bake seconds and mean error, made for real
+    (their measured seconds to the first picture for the chart). ``check``:
     Mitsuba at :data:`MITSUBA_CHECK_SPP` on ``ids`` against the reference (both noisy: the
     figure bounds their disagreement).
     """
@@ -169,22 +172,25 @@ def versus_mitsuba(mesh, env, ids, check, rows: list[dict], spp=MITSUBA_SPP) -> 
             }
         )
     made: dict[tuple, dict] = {}
-    matches = []
-    for p in points:
-        good = [r for r in rows if r["mean"] <= p["mean"]]
-        if not good:
-            matches.append(None)
-            continue
-        row = min(good, key=lambda r: r["cost"])
+
+    def make(row: dict) -> dict:
         key = (row["lights"], row["lmax"], row["rays"], row["scheme"])
         if key not in made:
             made[key] = _shvis_model(mesh, env, row)
-        matches.append(made[key])
+        return made[key]
+
+    matches = []
+    for p in points:
+        good = [r for r in rows if r["mean"] <= p["mean"]]
+        matches.append(make(min(good, key=lambda r: r["cost"])) if good else None)
+    by_bake = {(r["bake_seconds"], r["mean"]): r for r in rows}
+    front = [make(by_bake[point]) for point in pareto(list(by_bake))]
     agree = mitsuba_irradiance(mesh, env, MITSUBA_CHECK_SPP, seed=1, vertices=ids)
     return {
         "spp": list(spp),
         "points": points,
         "matches": matches,
+        "front": front,
         "check_spp": MITSUBA_CHECK_SPP,
         "check_mean": float(relative_error(agree.irradiance, check).mean()),
     }
@@ -386,15 +392,15 @@ def _versus_figure(results: dict, path: Path) -> Path:
         pts = versus["points"]
         ax.loglog([p["cost"] for p in pts], [p["mean"] for p in pts], "s-", color="C3",
                   label="Mitsuba 3 MIS, one solve (4..256 spp)")  # fmt: skip
-        counted = pareto([(c["bake_seconds"], c["mean"]) for c in scene["candidates"]])
-        ax.loglog(*zip(*counted, strict=True), "-", color="C0", alpha=0.4,
-                  label="shvis models, counted bake seconds")  # fmt: skip
-        made = {(m["lights"], m["lmax"], m["rays"], m["scheme"]): m for m in versus["matches"] if m}
-        for m in made.values():
-            colour = "C1" if m["lights"] else "C0"
-            ax.loglog(m["bake_seconds"], m["mean"], "o", color=colour)
+        front = sorted(versus["front"], key=lambda m: m["bake_seconds"])
+        ax.loglog([m["bake_seconds"] for m in front], [m["mean"] for m in front], "-",
+                  color="grey", lw=1)  # fmt: skip
+        for m in front:
+            ax.loglog(m["bake_seconds"], m["mean"], "o", color="C1" if m["lights"] else "C0")
         ax.plot([], [], "o", color="C0", label="shvis pure SH, baked (measured)")
         ax.plot([], [], "o", color="C1", label="shvis lights + SH, baked (measured)")
+        ax.xaxis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))
+        ax.xaxis.set_minor_formatter(FormatStrFormatter("%g"))
         ax.set(xlabel="seconds to the first picture (shvis: bake; Mitsuba: solve)",
                ylabel="mean relative error", title=name)  # fmt: skip
         ax.legend(fontsize=6)
