@@ -322,10 +322,16 @@ def test_a_scanned_mesh_under_a_real_map_gets_the_same_plan_under_load():
     assert all(c == chosen[0] for c in chosen), chosen
 
 
-def test_a_looser_tol_never_returns_a_costlier_model(scene):
-    env = S.sun_sky().to_environment(256)
+@pytest.mark.parametrize("sky", ["sun sky", "overcast", "night"])
+def test_a_looser_tol_never_returns_a_costlier_model(scene, sky):
+    """On each of ``shvis bench accuracy``'s skies, over tol 0.5-10 % (both metrics)."""
+    from shvis.bench.accuracy import scenes
+
+    env = scenes(256)[sky]
     result = plan(scene, env, tol=0.02, sample=64, rays=(64, 256), lmaxes=(1, 2, 4))
-    costs = [choose(result.evaluations, tol)[0].cost for tol in np.linspace(0.005, 0.1, 40)]
-    assert all(b <= a for a, b in zip(costs, costs[1:], strict=False)), costs
+    for metric in ("mean", "vertex"):
+        tols = np.linspace(0.005, 0.1, 40)
+        costs = [choose(result.evaluations, tol, metric=metric)[0].cost for tol in tols]
+        assert all(b <= a for a, b in zip(costs, costs[1:], strict=False)), (metric, costs)
     again = plan(scene, env, tol=0.02, sample=64, rays=(64, 256), lmaxes=(1, 2, 4))
     assert [e.cost for e in again.evaluations] == [e.cost for e in result.evaluations]
