@@ -118,6 +118,22 @@ def q(phrase: str, source: str, *fields: tuple[Getter, Callable[[Any], str]]) ->
     return Quote(phrase, source, tuple(Field(g, f) for g, f in fields))
 
 
+def shvis_first_from_spp(d: dict) -> int:
+    """The fewest Mitsuba spp from which shvis's matching bake is faster on every sky.
+
+    The README's sentence names the sun sky's error there: checked to be points[3]'s.
+    """
+    skies = [sc["mitsuba"] for sc in d["scenes"].values()]
+    spp = skies[0]["spp"]
+    first = next(
+        i for i in range(len(spp))
+        if all(m is not None and m["bake_seconds"] < p["cost"]
+               for v in skies for p, m in zip(v["points"][i:], v["matches"][i:], strict=True))
+    )  # fmt: skip
+    assert first == 3, first
+    return spp[first]
+
+
 # --- formatters (the report's where they fit; these for the README's other forms) ---
 
 
@@ -525,7 +541,7 @@ QUOTES: tuple[Quote, ...] = (
         (best_pure_sh_night_mean, pct),
     ),
     q(
-        "On {} vertices the hybrid at lmax 2 renders at **{}** the frame time of pure SH lmax "
+        "on {} vertices the hybrid at lmax 2 renders at **{}** the frame time of pure SH lmax "
         "4 ({} vs {} median,",
         "accuracy.json",
         ("frame.vertices", count),
@@ -543,6 +559,57 @@ QUOTES: tuple[Quote, ...] = (
         ("frame.vtk_shadow_maps.median", ms),
         ("frame.vtk_plain.median", ms),
         ("frame.plan_seconds", secs),
+    ),
+    q(
+        "Mitsuba at {} spp and the reference agree to {} (sun sky), {} (overcast) and {} "
+        "(night), the two estimates' noise included.",
+        "accuracy.json",
+        ('scenes["sun sky"].mitsuba.check_spp', plain),
+        ('scenes["sun sky"].mitsuba.check_mean', pct),
+        ("scenes.overcast.mitsuba.check_mean", pct),
+        ("scenes.night.mitsuba.check_mean", pct),
+    ),
+    q(
+        "under the sun sky at {} spp ({} mean error) its solve takes {} where shvis's cheapest "
+        "model ({}) bakes in {}.",
+        "accuracy.json",
+        ('scenes["sun sky"].mitsuba.points[0].spp', plain),
+        ('scenes["sun sky"].mitsuba.points[0].mean', pct),
+        ('scenes["sun sky"].mitsuba.points[0].cost', secs),
+        ('scenes["sun sky"].mitsuba.matches[0].mean', pct),
+        ('scenes["sun sky"].mitsuba.matches[0].bake_seconds', secs),
+    ),
+    q(
+        "From {} spp on ({} under the sun sky) shvis is faster at the first picture on all "
+        "three skies",
+        "accuracy.json",
+        (shvis_first_from_spp, plain),
+        ('scenes["sun sky"].mitsuba.points[3].mean', pct),
+    ),
+    q(
+        "Mitsuba at {} spp reaches {} in {}, where {} light + SH lmax {} at {} rays ({}) bakes "
+        "in {} and then draws every later picture",
+        "accuracy.json",
+        ('scenes["sun sky"].mitsuba.points[6].spp', plain),
+        ('scenes["sun sky"].mitsuba.points[6].mean', pct),
+        ('scenes["sun sky"].mitsuba.points[6].cost', secs),
+        ('scenes["sun sky"].mitsuba.matches[6].lights', plain),
+        ('scenes["sun sky"].mitsuba.matches[6].lmax', plain),
+        ('scenes["sun sky"].mitsuba.matches[6].rays', plain),
+        ('scenes["sun sky"].mitsuba.matches[6].mean', pct),
+        ('scenes["sun sky"].mitsuba.matches[6].bake_seconds', secs),
+    ),
+    q(
+        "the camera moved — in {}, which a path tracer solves again. Overcast, Mitsuba at {} "
+        "spp reaches {} in {}, pure SH lmax {} ({}) bakes in {}.",
+        "accuracy.json",
+        ('scenes["sun sky"].mitsuba.matches[6].frame.median', ms),
+        ("scenes.overcast.mitsuba.points[6].spp", plain),
+        ("scenes.overcast.mitsuba.points[6].mean", pct),
+        ("scenes.overcast.mitsuba.points[6].cost", secs),
+        ("scenes.overcast.mitsuba.matches[6].lmax", plain),
+        ("scenes.overcast.mitsuba.matches[6].mean", pct),
+        ("scenes.overcast.mitsuba.matches[6].bake_seconds", secs),
     ),
     # Benchmarks: Dask
     q(
