@@ -33,6 +33,7 @@ from shvis.mesh.normals import MeshReport, diagnose, vertex_normals
 from shvis.mesh.orient import ORIENT_MODES, to_y_up
 from shvis.mesh.orient import orient as orient_shells
 from shvis.mesh.truncation import check_vrml_text
+from shvis.mesh.twin_sheets import separate_twin_sheets
 from shvis.mesh.vrml import read_text, read_vrml
 from shvis.mesh.vtk_readers import read_mesh_file
 
@@ -200,6 +201,7 @@ def prepare_mesh(
         parts=cell_part,
         two_sided=None if two_sided is None else np.asarray(two_sided, dtype=bool),
     )
+    points, twins = separate_twin_sheets(points, normals)
     report = diagnose(points, faces, normals, from_file)
     mesh = pv.PolyData(points, np.hstack([np.full((len(faces), 1), 3), faces]).ravel())
     mesh.point_data["Normals"] = normals
@@ -213,6 +215,7 @@ def prepare_mesh(
     _attach_report(mesh, report, source)
     lines = report.warnings()
     lines.extend(orientation.warnings(orient))
+    lines.extend(twins.warnings())
     if lines:
         message = f"{source}: " + "; ".join(lines)
         mesh.field_data["warnings"] = [message]

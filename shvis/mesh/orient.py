@@ -53,6 +53,9 @@ OPEN_SHELL_MARGIN = 0.15
 #: that must be blocked by the scene for the shell to be named as doubtful when no test
 #: turns it.
 ENCLOSED_BLOCKED = 0.95
+#: A closed surface of several parts encloses nothing when its volume is below this many
+#: bounding-box diagonals times its area (two copies of a sheet back to back): not wound.
+FLAT_THICKNESS = 1e-6
 #: Parts named in one warning line, at most.
 NAMED_PARTS = 8
 
@@ -290,7 +293,9 @@ def _against_their_closure(points: np.ndarray, faces: np.ndarray, labels: np.nda
 
     That is where shells of several parts weld (across parts) into one closed surface.
     Such a surface is wound consistently (:func:`consistent_winding`), outward by its
-    signed volume; a shell is marked when over half its faces would then be rewound.
+    signed volume; a shell is marked when over half its faces would then be rewound. A
+    surface that encloses nothing (volume below :data:`FLAT_THICKNESS` diagonals times its
+    area: the two copies of a two-sided sheet) has no outward and marks nothing.
     """
     n_shells = int(labels.max() + 1) if len(labels) else 0
     marked = np.zeros(n_shells, dtype=bool)
@@ -305,8 +310,17 @@ def _against_their_closure(points: np.ndarray, faces: np.ndarray, labels: np.nda
     rewind = consistent_winding(corners, in_joined)
     wound = faces.copy()
     wound[rewind] = wound[rewind][:, [0, 2, 1]]
-    outward = signed_volumes(points, wound, group) >= 0
-    rewind = np.where(in_joined, rewind ^ ~outward[group], False)
+    volume = signed_volumes(points, wound, group)
+    # two copies of one sheet back to back weld into a "closed" surface that holds nothing
+    # (a two-sided sheet): no outward to wind it to
+    a, b, c = (points[wound[:, k]] for k in range(3))
+    area = np.bincount(
+        group, weights=0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1), minlength=n_groups
+    )
+    diag = float(np.linalg.norm(np.ptp(points, axis=0))) if len(points) else 0.0
+    holds = np.abs(volume) > FLAT_THICKNESS * diag * area
+    outward = volume >= 0
+    rewind = np.where(in_joined & holds[group], rewind ^ ~outward[group], False)
     share = np.bincount(labels, weights=rewind, minlength=n_shells)
     marked = share > 0.5 * np.bincount(labels, minlength=n_shells)
     return marked
