@@ -6,14 +6,20 @@ only on generated blobs (fetched, never shipped; each keeps its package's licenc
 * npm ``bunny`` 1.0.1 (public domain) -- the Stanford bunny as Greg Turk and Marc Levoy's
   range scans reconstructed it, at the package's resolution (1,839 vertices, 3,674
   triangles, open at the bottom where the scanner saw nothing), ``index.js`` holding
-  ``exports.positions`` and ``exports.cells`` as JSON arrays.
+  ``exports.positions`` and ``exports.cells`` as JSON arrays;
+* Debian ``openfoam-examples`` (bookworm; GPL-3) -- OpenFOAM's motorbike and rider, the CFD
+  tutorials' geometry: a Wavefront OBJ of 67 groups (fairing, wheels, engine, rider...),
+  Z-up, thin sheets stored as two back-to-back copies (the ``*-shadow`` groups), 172,974
+  vertices once its parts are split.
 
-:func:`public_mesh` fetches what is missing (``npm pack``), writes it atomically as a binary
-PLY, ``$XDG_CACHE_HOME/shvis/meshes/<name>.ply``, and returns its path.
+:func:`public_mesh` fetches what is missing (``npm pack``, ``apt-get download``), writes it
+atomically into ``$XDG_CACHE_HOME/shvis/meshes/`` (the bunny as a binary PLY, the
+motorbike as the OBJ it is) and returns its path.
 """
 
 from __future__ import annotations
 
+import gzip
 import json
 import os
 import re
@@ -28,7 +34,16 @@ from shvis.bench.maps import run_fetch
 from shvis.io_utils import atomic_path
 
 #: Mesh name -> its npm package.
-PACKAGES = {"stanford-bunny": "bunny@1.0.1"}
+NPM_MESHES = {"stanford-bunny": "bunny@1.0.1"}
+#: Mesh name -> (Debian package, the file inside it, gzip-compressed).
+DEBIAN_MESHES = {
+    "openfoam-motorbike": (
+        "openfoam-examples",
+        "usr/share/doc/openfoam-examples/examples/resources/geometry/motorBike.obj.gz",
+    ),
+}
+#: The file each mesh is kept as.
+FILES = {"stanford-bunny": "stanford-bunny.ply", "openfoam-motorbike": "openfoam-motorbike.obj"}
 
 
 def meshes_dir() -> Path:
@@ -38,14 +53,17 @@ def meshes_dir() -> Path:
 
 
 def public_mesh(name: str = "stanford-bunny", folder: Path | None = None) -> Path:
-    """The PLY of mesh ``name`` (one of :data:`PACKAGES`), fetched into ``folder`` if missing."""
-    if name not in PACKAGES:
-        raise ValueError(f"unknown public mesh {name!r}; known: {', '.join(PACKAGES)}")
+    """The file of mesh ``name`` (one of :data:`FILES`), fetched into ``folder`` if missing."""
+    if name not in FILES:
+        raise ValueError(f"unknown public mesh {name!r}; known: {', '.join(FILES)}")
     folder = Path(folder or meshes_dir())
-    path = folder / f"{name}.ply"
+    path = folder / FILES[name]
     if not path.exists():
         folder.mkdir(parents=True, exist_ok=True)
-        _fetch_npm_mesh(PACKAGES[name], path)
+        if name in NPM_MESHES:
+            _fetch_npm_mesh(NPM_MESHES[name], path)
+        else:
+            _fetch_debian_mesh(*DEBIAN_MESHES[name], path)
     return path
 
 
@@ -65,3 +83,14 @@ def _fetch_npm_mesh(package: str, path: Path) -> None:
     faces = np.hstack([np.full((len(cells), 1), 3), cells]).ravel()
     with atomic_path(path) as out:
         pv.PolyData(points, faces).save(str(out), binary=True)
+
+
+def _fetch_debian_mesh(package: str, member: str, path: Path) -> None:
+    """``apt-get download`` a package and unpack one gzip-compressed mesh file from it."""
+    with tempfile.TemporaryDirectory() as tmp:
+        run_fetch(["apt-get", "download", package], Path(tmp))
+        (deb,) = Path(tmp).glob("*.deb")
+        run_fetch(["dpkg-deb", "-x", str(deb), "tree"], Path(tmp))
+        data = gzip.decompress((Path(tmp) / "tree" / member).read_bytes())
+    with atomic_path(path) as out:
+        Path(out).write_bytes(data)

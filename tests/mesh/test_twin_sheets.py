@@ -128,3 +128,34 @@ def test_seen_from_the_front_the_sheet_shows_its_front_side_only():
     difference = np.abs(both - front)
     assert difference.mean() <= 1.0 and np.mean(difference > 8) < 0.001, (
         difference.mean(), np.mean(difference > 8))  # fmt: skip
+
+
+def test_openfoams_motorbike_fairing_is_drawn_without_speckles(tmp_path):
+    """OpenFOAM's motorbike (Debian's openfoam-examples; its fairing, mud guard, radiator
+    and frame are two-sided sheets stored as back-to-back copies), rendered by the CLI as a
+    user would: ``shvis render motorbike.obj --up z --mode ao``. Salt and pepper, by the
+    image's own measure: pixels more than 60 grey levels off the median of their 3 x 3
+    neighbourhood. Before the twins were parted 3.1 % of the bike's pixels were, after
+    0.11 %; held at 0.5 %."""
+    import subprocess
+    import sys
+
+    from PIL import Image
+    from scipy.ndimage import median_filter
+
+    from shvis.bench.meshes import public_mesh
+
+    out = tmp_path / "bike.png"
+    done = subprocess.run(
+        [sys.executable, "-m", "shvis.cli", "render", str(public_mesh("openfoam-motorbike")),
+         "--up", "z", "--mode", "ao", "--rays", "64", "--lmax", "2", "--view", "-x",
+         "--size", "900x600", "-o", str(out)],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "back-to-back twins" in done.stderr
+    grey = np.asarray(Image.open(out).convert("L"), dtype=np.float64)
+    bike = np.abs(grey - grey[0, 0]) > 3  # not the plain background
+    assert bike.mean() > 0.1
+    speckled = bike & (np.abs(grey - median_filter(grey, size=3)) > 60)
+    assert speckled.sum() / bike.sum() < 0.005, speckled.sum() / bike.sum()
