@@ -658,6 +658,15 @@ def _rect_lamp(text: str) -> RectLight:
         ) from exc
 
 
+def _light_count(text: str) -> int | str:
+    """``auto`` or a count of lights >= 0."""
+    if text == "auto":
+        return text
+    if not text.isdigit():
+        raise argparse.ArgumentTypeError(f"expected a count >= 0 or 'auto', got {text!r}")
+    return int(text)
+
+
 def _gamma(text: str) -> float | str:
     """``srgb`` or a power law's exponent > 0."""
     if text.lower() == SRGB:
@@ -727,10 +736,12 @@ def _add_render(subparsers: argparse._SubParsersAction) -> None:
     render.add_argument("--no-skybox", action="store_true", help="plain background")
     render.add_argument(
         "--lights",
-        type=int,
+        type=_light_count,
         default=0,
-        metavar="N",
-        help="take up to N suns/lamps out of the map as shadowed lights (default: 0, pure SH)",
+        metavar="N|auto",
+        help="take up to N suns/lamps out of the map as shadowed lights; auto: the "
+        "workbench's choice (every light found when the brightest holds a fifth of the "
+        "map's light, else none) (default: 0, pure SH)",
     )
     render.add_argument(
         "--lamp",

@@ -84,7 +84,9 @@ def run_workbench(
     from shvis.bake.settings import BakeSettings
     from shvis.shading.display import DisplayState
 
-    model = SceneModel(display=DisplayState(lmax=DEMO_BAKE["lmax"] if demo else 4))
+    model = SceneModel(
+        display=DisplayState(lmax=DEMO_BAKE["lmax"] if demo else 4), auto_lights=session is None
+    )
     import warnings
 
     try:

@@ -99,7 +99,7 @@ class MainWindow(QMainWindow):
         self.setWindowTitle("shvis -- spherical-harmonics lighting workbench")
         self._fit_screen(*PREFERRED_SIZE)
         self.setAcceptDrops(True)
-        self.model = model or SceneModel()
+        self.model = model or SceneModel(auto_lights=True)
         self.settings = settings or QSettings("shvis", "workbench")
         self.plotter = QtInteractor(self)
         self.setCentralWidget(self.plotter.interactor)
@@ -124,6 +124,7 @@ class MainWindow(QMainWindow):
         self.warning_relay.install()
         self.interaction = Interaction(self.model, self.view)
         self._restore()
+        self._say_lights()  # the environment the scene came with
         QApplication.instance().installEventFilter(self)
 
     def eventFilter(self, watched: QObject, event: QEvent) -> bool:
@@ -570,8 +571,15 @@ class MainWindow(QMainWindow):
         for w in seen:
             self.warn(str(w.message))
         self.model.set_environment(env)
+        self._say_lights()
         self._remember(path)
         return True
+
+    def _say_lights(self) -> None:
+        """The light model chosen for the environment, if chosen automatically: log and status."""
+        if self.model.auto_lights and self.model.lights_note:
+            self.log.add("info", self.model.lights_note)
+            self.statusBar().showMessage(self.model.lights_note, 15000)
 
     def open_mesh(
         self, path: str, settings: BakeSettings | None = None

@@ -19,6 +19,7 @@ from shvis.bake.baked import BakedMesh
 from shvis.bake.keyframes import KeyframeBake
 from shvis.lighting import Environment
 from shvis.lighting.bands import LmaxChoice, choose_lmax
+from shvis.lighting.dominant import default_lights
 from shvis.lighting.irradiance import auto_exposure
 from shvis.lighting.lights import DirectionalLight, LightSplit, extract_lights
 from shvis.lighting.local import NearLight
@@ -87,7 +88,7 @@ class MeshEntry:
 
 @dataclass(frozen=True)
 class SceneSnapshot:
-    """What undo restores: display, environment angles, lamps, and each mesh's pose.
+    """What undo restores: display, environment angles, lamps, lights, each mesh's pose.
 
     ``placements`` holds, per mesh (by identity), its rotation and translation as nested
     tuples and its pose in degrees; two snapshots are equal when all of it is.
@@ -99,6 +100,8 @@ class SceneSnapshot:
     lamps: tuple[int, ...]  # identities of the lamp objects (lamps are replaced, not mutated)
     lamp_strength: float
     placements: tuple[tuple[int, tuple, tuple, float], ...]
+    max_lights: int
+    auto_lights: bool
     #: The objects behind the identities above (not compared).
     lamp_objects: tuple[NearLight, ...] = field(compare=False, default=())
     entries: tuple[MeshEntry, ...] = field(compare=False, default=())
@@ -120,6 +123,12 @@ class SceneModel:
     auto_exposure: bool = True
     #: Suns and lamps taken out of the map as shadowed lights (0: pure SH).
     max_lights: int = 0
+    #: Choose :attr:`max_lights` for each new environment by its dominant light
+    #: (:func:`shvis.lighting.dominant.default_lights`) until the user sets it; the
+    #: workbench window turns this on, a bare model leaves the lights as they are.
+    auto_lights: bool = False
+    #: What the last automatic choice of lights found, one line ("" before any).
+    lights_note: str = ""
     #: Near sphere lights (world units), distance-weighted at :attr:`lamp_strength`.
     lamps: tuple[NearLight, ...] = ()
     lamp_strength: float = 1.0
@@ -243,6 +252,8 @@ class SceneModel:
             env_angles=self.env_angles,
             lamps=tuple(id(lamp) for lamp in self.lamps),
             lamp_strength=self.lamp_strength,
+            max_lights=self.max_lights,
+            auto_lights=self.auto_lights,
             placements=tuple(
                 (
                     id(m),
@@ -264,12 +275,12 @@ class SceneModel:
         """
         entries = {id(m): m for m in self.meshes}
         old_display = (self.display, self.auto_exposure, self.env_angles)
-        old_lamps = (self.lamps, self.lamp_strength)
+        old_lamps = (self.lamps, self.lamp_strength, self.max_lights, self.auto_lights)
         old_meshes = [(m, m.rotation, m.translation, m.pose, m.baked) for m in self.meshes]
 
         def undo() -> None:
             self.display, self.auto_exposure, self.env_angles = old_display
-            self.lamps, self.lamp_strength = old_lamps
+            self.lamps, self.lamp_strength, self.max_lights, self.auto_lights = old_lamps
             for m, rotation, translation, pose, baked in old_meshes:
                 m.rotation, m.translation, m.pose, m.baked = rotation, translation, pose, baked
 
@@ -281,6 +292,7 @@ class SceneModel:
         self.display, self.auto_exposure = display, snapshot.auto_exposure
         self.env_angles = snapshot.env_angles
         self.lamps, self.lamp_strength = snapshot.lamp_objects, snapshot.lamp_strength
+        self.max_lights, self.auto_lights = snapshot.max_lights, snapshot.auto_lights
         for (key, rotation, translation, pose), entry in zip(
             snapshot.placements, snapshot.entries, strict=True
         ):
@@ -305,7 +317,10 @@ class SceneModel:
         auto_exposure: bool = False,
         selected: int | None = None,
     ) -> None:
-        """Replace the whole scene at once (a session file); a failing observer undoes it."""
+        """Replace the whole scene at once (a session file); a failing observer undoes it.
+
+        ``max_lights`` is the scene's own choice: :attr:`auto_lights` ends.
+        """
         if display.lmax > _max_lmax(meshes):
             raise ValueError(
                 f"lmax {display.lmax} exceeds what the meshes hold ({_max_lmax(meshes)})"
@@ -315,8 +330,9 @@ class SceneModel:
         if selected is not None and not 0 <= selected < len(meshes):
             raise ValueError(f"no mesh {selected}; the scene has {len(meshes)}")
         names = (
-            "environment display env_angles max_lights lamps lamp_strength neighbours "
-            "auto_exposure meshes selected highlighted picked_vertex _light_cache _choice"
+            "environment display env_angles max_lights auto_lights lamps lamp_strength "
+            "neighbours auto_exposure meshes selected highlighted picked_vertex "
+            "_light_cache _choice"
         ).split()
         old = {name: getattr(self, name) for name in names}
 
@@ -328,6 +344,7 @@ class SceneModel:
         self.display, self.auto_exposure = display, bool(auto_exposure)
         self.env_angles = tuple(float(a) for a in env_angles)
         self.max_lights, self.neighbours = int(max_lights), bool(neighbours)
+        self.auto_lights = False
         self.lamps, self.lamp_strength = tuple(lamps), float(lamp_strength)
         self.meshes, self.selected = list(meshes), selected
         self.highlighted, self.picked_vertex = False, None
@@ -349,17 +366,37 @@ class SceneModel:
         """Replace the environment (light, spectrum and sky follow).
 
         While :attr:`auto_exposure` holds, the exposure is metered from the new
-        environment (a diffuse surface of the display's albedo to middle grey).
+        environment (a diffuse surface of the display's albedo to middle grey); while
+        :attr:`auto_lights` holds, a dominant light makes the display the hybrid
+        (:func:`~shvis.lighting.dominant.default_lights`; :attr:`lights_note` says what
+        was found) and a map without one gets pure SH.
         """
-        old = (self.environment, self._light_cache, self._choice, self.display)
+        old = (
+            self.environment,
+            self._light_cache,
+            self._choice,
+            self.display,
+            self.max_lights,
+            self.lights_note,
+        )
 
         def undo() -> None:
-            self.environment, self._light_cache, self._choice, self.display = old
+            (
+                self.environment,
+                self._light_cache,
+                self._choice,
+                self.display,
+                self.max_lights,
+                self.lights_note,
+            ) = old
 
         self.environment = env
         self._light_cache = {}
         self._choice = None
         emits = [self.events.environment, self.events.light]
+        if self.auto_lights:
+            choice = default_lights(env, MAX_LIGHTS)
+            self.max_lights, self.lights_note = choice.count, choice.message()
         if self.auto_exposure:
             stops = round(auto_exposure(env.project(2), self.display.albedo), 2)
             if stops != self.display.exposure:
@@ -386,15 +423,22 @@ class SceneModel:
         self._transaction(undo, self.events.lamp)
 
     def set_max_lights(self, count: int) -> None:
-        """Take up to ``count`` lights out of the map (0: pure SH)."""
+        """Take up to ``count`` lights out of the map (0: pure SH): the user's choice.
+
+        It ends :attr:`auto_lights`: later maps keep it.
+        """
         count = int(count)
         if not 0 <= count <= MAX_LIGHTS:
             raise ValueError(f"lights must be in [0, {MAX_LIGHTS}], got {count}")
-        if count == self.max_lights:
+        if count == self.max_lights and not self.auto_lights:
             return
-        old = self.max_lights
-        self.max_lights = count
-        self._transaction(lambda: setattr(self, "max_lights", old), self.events.light)
+        old = (self.max_lights, self.auto_lights)
+
+        def undo() -> None:
+            self.max_lights, self.auto_lights = old
+
+        self.max_lights, self.auto_lights = count, False
+        self._transaction(undo, self.events.light)
 
     def set_reference(self, index: int, reference: ReferenceIrradiance) -> None:
         """Keep ``reference`` for mesh ``index`` at the current orientation (the error view)."""

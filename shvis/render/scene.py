@@ -24,6 +24,7 @@ from shvis.bake.cache import cache_path, load_baked
 from shvis.bake.settings import BakeSettings
 from shvis.io_utils import atomic_path
 from shvis.lighting import Environment
+from shvis.lighting.dominant import default_lights
 from shvis.lighting.lights import extract_lights
 from shvis.lighting.local import SphereLight
 from shvis.lighting.reflection import Material
@@ -57,6 +58,10 @@ DEMO = "demo"
 DEFAULT_LMAX = BakeSettings().lmax
 #: Rays per vertex of the ``error`` mode's reference (MIS: half cosine, half map).
 REFERENCE_RAYS = 256
+#: ``max_lights`` of :func:`render_file` asking for the workbench's choice of lights.
+AUTO_LIGHTS = "auto"
+#: Lights that choice takes at most (the workbench's lights box goes as far).
+MAX_AUTO_LIGHTS = 8
 
 
 def baked_mesh(
@@ -221,7 +226,7 @@ def render_file(
     progress=None,
     orient: str = "auto",
     up: str = "y",
-    max_lights: int = 0,
+    max_lights: int | str = 0,
     reference_rays: int = REFERENCE_RAYS,
     reference_max_rays: int | None = None,
     report=None,
@@ -238,8 +243,10 @@ def render_file(
     (:class:`~shvis.bake.settings.BakeSettings`, ``mode`` there) when ``mesh`` is not baked.
     ``max_lights``, ``reference_rays``, ``reference_max_rays``, ``lamps``,
     ``lamp_strength``, ``mirror``: see
-    :func:`build_scene`; ``report`` (a callable
-    taking one line) hears the ``error`` mode's mean and p99 error.
+    :func:`build_scene`, except that ``max_lights="auto"`` chooses as the workbench does
+    when it opens a map (:func:`~shvis.lighting.dominant.default_lights`: the hybrid
+    under a dominant light, pure SH otherwise); ``report`` (a callable taking one line)
+    hears that choice and the ``error`` mode's mean and p99 error.
 
     Everything that can be refused is refused before baking or rendering: the mode, the
     view, the bake's size, and lmax against what this machine's OpenGL context can hold.
@@ -253,6 +260,11 @@ def render_file(
         raise ValueError(f"unknown view {view!r}; choose one of {', '.join(VIEWS)}")
     ensure_opengl()
     environment = load_environment(env).rotated(euler_yaw_pitch_roll(*rotate_env))
+    if max_lights == AUTO_LIGHTS:
+        choice = default_lights(environment, MAX_AUTO_LIGHTS)
+        max_lights = choice.count
+        if report is not None:
+            report(choice.message())
     plotter = offscreen_plotter(size)
     try:
         limits = gl_limits(plotter)

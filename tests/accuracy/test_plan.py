@@ -308,8 +308,13 @@ def test_a_scanned_mesh_under_a_real_map_gets_the_same_plan_under_load():
                "--tol", "2%", "--json"]  # fmt: skip
     try:
         plans = [
-            subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                             env={**os.environ, "OPENBLAS_NUM_THREADS": "2"})  # fmt: skip
+            subprocess.Popen(
+                command,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                text=True,
+                env={**os.environ, "OPENBLAS_NUM_THREADS": "2"},
+            )  # fmt: skip
             for _ in range(5)
         ]
         outputs = [p.communicate(timeout=900) for p in plans]

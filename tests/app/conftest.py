@@ -67,6 +67,7 @@ def window(workbench, qtbot, tmp_path, monkeypatch, small_baked):
     model.highlighted = False
     model.env_angles = (0.0, 0.0, 0.0)
     model.max_lights = 0
+    model.auto_lights = False  # the tests choose their lights (test_default_lights: auto)
     win.neighbours_action.setChecked(False)
     for name, value in (*zip("xyz", START, strict=True), ("radius", 0.25), ("radiance", 200.0)):
         box = win.lamp_panel.boxes[name]  # what an earlier test (the fuzz) typed is gone
