@@ -13,6 +13,7 @@
 //   float shvisScale           SH scale s
 //   vec3  shvisAlbedo          linear RGB albedo rho
 //   float shvisExposure, float shvisGamma: see tonemap.glsl; sampler2D shvisResponseTex
+//   float shvisSignedStops     -log2 of the signed views' scale top (shade.signed_scale_top)
 //   (declared here): the response LUT;
 //   ${reflect_dec}: the environment texture of mirror parts (sh_reflect_dec.glsl) or empty
 // Compile-time constants (${variant}, shvis.render.variant.ShadingVariant: a display

@@ -36,7 +36,7 @@ ${reflect}
   vec3 shvisDisplay = shvisKind == 1
     ? vec3(min(shvisAo, 1.0))
     : shvisSigned
-    ? shvisDiverging(shvisExitant, shvisExposure)
+    ? shvisDiverging(shvisExitant, shvisSignedStops)
     : shvisTonemap(shvisExitant, shvisExposure, shvisOperator, shvisPowerGamma, shvisGamma,
                    shvisResponse, shvisResponseTex);
   shvisColorVSOutput = vec4(shvisDisplay, shvisAlpha);

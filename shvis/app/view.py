@@ -98,15 +98,18 @@ class SceneView:
         return display
 
     def _show_legend(self) -> None:
+        """The legend of the selected mesh's scale (a signed view: the first mesh's without one)."""
         index = self.model.selected
-        state, top = self.model.display, 0.0
+        state, top, signed_top = self.model.display, 0.0, 1.0
+        ctrl = self.meshes[index] if index is not None and index < len(self.meshes) else None
         if state.parsed.kind == "error":
-            ctrl = self.meshes[index] if index is not None and index < len(self.meshes) else None
             if ctrl is None or ctrl.mode != "error":
                 self.legend.hide()
                 return
             top = ctrl.error_top
-        self.legend.show(state, top)
+        elif state.parsed.signed and (ctrl or self.meshes):
+            signed_top = (ctrl or self.meshes[0]).signed_top
+        self.legend.show(state, top, signed_top)
 
     def _push(self) -> None:
         if self.model.environment is None:

@@ -2,7 +2,8 @@
 
 ``ao``: AO in [0, 1] as the grey it is drawn with. ``band:<l>`` / ``coeff:<i>``: signed
 radiance on the diverging map (:func:`shvis.lighting.tonemap.diverging`), whose ends
-stand for ``+-2^-EV`` at exposure ``EV``. ``error``: the relative error in per cent on the
+stand for ``+-top``, the mesh's own scale (:func:`shvis.shading.shade.signed_scale_top`,
+whatever the exposure). ``error``: the relative error in per cent on the
 error map, up to the scale's top, and a swatch of the colour of the vertices below the
 reference's noise (the table's NaN colour, labelled
 :data:`~shvis.accuracy.error.BELOW_NOISE_LABEL`). Every other mode is a tonemapped picture and
@@ -19,14 +20,29 @@ from shvis.accuracy.error import BELOW_NOISE_COLOR, BELOW_NOISE_LABEL, error_col
 from shvis.lighting.tonemap import diverging
 from shvis.render._vtk import vtkLookupTable, vtkScalarBarActor
 from shvis.shading.display import DisplayState
+from shvis.shading.shade import signed_stops
 
 ENTRIES = 256
+#: Where the bar sits (viewport fractions: lower left corner, width and height).
+BAR_POSITION = (0.87, 0.06)
+BAR_SIZE = (0.1, 0.7)
+#: Title and tick-label heights (pixels) and the gap (pixels) between the title and the bar.
+TITLE_FONT_PX = 16
+LABEL_FONT_PX = 14
+TITLE_GAP_PX = 16
+#: The titles' units: AO is a fraction of the hemisphere; radiance is in the map's own
+#: units (W sr^-1 m^-2 where the map is physical: shvis never rescales it).
+AO_TITLE = "AO (0-1)"
+RADIANCE_TITLE = "radiance\n(map units)"
 
 
-def legend_table(state: DisplayState, error_top: float = 0.0) -> tuple[vtkLookupTable, str] | None:
+def legend_table(
+    state: DisplayState, error_top: float = 0.0, signed_top: float = 1.0
+) -> tuple[vtkLookupTable, str] | None:
     """The lookup table and title a state's legend shows, or None for pictures.
 
-    ``error_top``: the top of the ``error`` mode's scale (a fraction), as the mesh shows it.
+    ``error_top``: the top of the ``error`` mode's scale (a fraction), ``signed_top`` the
+    top of a band or coefficient view's (radiance), as the mesh shows them.
     """
     parsed = state.parsed
     if parsed.kind == "error":
@@ -35,13 +51,12 @@ def legend_table(state: DisplayState, error_top: float = 0.0) -> tuple[vtkLookup
         low, high, title = 0.0, 100.0 * error_top, "error %"
     elif parsed.kind == "ao":
         values = np.linspace(0.0, 1.0, ENTRIES)
-        colours, low, high, title = np.repeat(values[:, None], 3, axis=1), 0.0, 1.0, "AO"
+        colours, low, high, title = np.repeat(values[:, None], 3, axis=1), 0.0, 1.0, AO_TITLE
     elif parsed.signed:
-        high = 2.0**-state.exposure
-        low = -high
+        high, low = signed_top, -signed_top
         values = np.linspace(low, high, ENTRIES)
-        colours = diverging(np.repeat(values[:, None], 3, axis=1), state.exposure)
-        title = f"{state.mode} radiance"
+        colours = diverging(np.repeat(values[:, None], 3, axis=1), signed_stops(signed_top))
+        title = f"{state.mode}\n{RADIANCE_TITLE}"
     else:
         return None
     table = vtkLookupTable()
@@ -64,9 +79,9 @@ class Legend:
         self.title: str | None = None
         self.nan_label: str | None = None
 
-    def show(self, state: DisplayState, error_top: float = 0.0) -> None:
-        """The legend ``state`` calls for (or none); ``error_top``: see :func:`legend_table`."""
-        made = legend_table(state, error_top)
+    def show(self, state: DisplayState, error_top: float = 0.0, signed_top: float = 1.0) -> None:
+        """The legend ``state`` calls for (or none); the tops: see :func:`legend_table`."""
+        made = legend_table(state, error_top, signed_top)
         if made is None:
             self.hide()
             return
@@ -74,10 +89,17 @@ class Legend:
         if self.actor is None:
             self.actor = vtkScalarBarActor()
             self.actor.SetNumberOfLabels(5)
-            self.actor.SetPosition(0.88, 0.06)
-            self.actor.SetWidth(0.1)
-            self.actor.SetHeight(0.74)
+            self.actor.SetPosition(*BAR_POSITION)
+            self.actor.SetWidth(BAR_SIZE[0])
+            self.actor.SetHeight(BAR_SIZE[1])
             self.actor.SetLabelFormat("%-#6.3g")
+            # fixed pixel sizes and a gap: the title clears the top label (a half label
+            # above the bar's end) at any window size
+            self.actor.UnconstrainedFontSizeOn()
+            self.actor.GetTitleTextProperty().SetFontSize(TITLE_FONT_PX)
+            self.actor.GetTitleTextProperty().BoldOff()
+            self.actor.GetLabelTextProperty().SetFontSize(LABEL_FONT_PX)
+            self.actor.SetVerticalTitleSeparation(TITLE_GAP_PX)
             self.plotter.renderer.AddViewProp(self.actor)
         self.actor.SetLookupTable(table)
         self.actor.SetTitle(title)

@@ -83,6 +83,9 @@ from shvis.shading.shade import (
     display_colors,
     model_irradiance,
     neighbour_layers,
+    shade_display,
+    signed_scale_top,
+    signed_stops,
 )
 
 
@@ -125,6 +128,8 @@ class SHMeshController:
         self.shadows = self._new_shadows()
         self._reference = reference
         self.error_top = 0.0  # top of the error mode's colour scale (fraction)
+        #: Top of a band or coefficient view's scale (radiance, map units; 1 otherwise).
+        self.signed_top = 1.0
         self.limits = gl_limits(plotter)
         self.response = ResponseTexture()
         state = state or DisplayState(lmax=min(self.baked_lmax, self.light_lmax))
@@ -689,6 +694,12 @@ class SHMeshController:
         u.SetUniformf("shvisScale", state.sh_scale)
         u.SetUniform3f("shvisAlbedo", list(state.albedo))
         tonemap_uniforms(u, state)
+        self.signed_top = (
+            signed_scale_top(shade_display(self.baked, self.object_light(), state))
+            if parsed.signed
+            else 1.0
+        )
+        u.SetUniformf("shvisSignedStops", signed_stops(self.signed_top))
         self._set_env_uniforms()
         if program.n_lamps:  # the shader weighs the vertices itself: no per-vertex work here
             self._set_lamp_uniforms(mask)

@@ -174,8 +174,8 @@ def build_scene(
     for lamp in lamps:
         add_lamp_actor(plotter, lamp, controller.shown.exposure)
     sky = Skybox(plotter, env, controller.state) if skybox else None
-    if controller.shown.parsed.kind == "error":
-        Legend(plotter).show(controller.shown, controller.error_top)
+    if controller.shown.parsed.kind == "error" or controller.shown.parsed.signed:
+        Legend(plotter).show(controller.shown, controller.error_top, controller.signed_top)
     set_view(plotter, baked, view)
     shown_sh = light[: (controller.lmax + 1) ** 2]
     return Scene(plotter, controller, sky, ringing(shown_sh, lights))

@@ -242,18 +242,40 @@ def ringing_colors(
     return colors
 
 
+#: A signed view's scale reaches this percentile of its vertices' absolute values.
+SIGNED_PERCENTILE = 99.0
+
+
+def signed_scale_top(radiance: np.ndarray) -> float:
+    """Top of a band or coefficient view's scale: the p99 of ``|luminance|`` (N, 3) values.
+
+    The diverging map's ends stand for ``+-top`` (radiance in the map's units): the data's
+    own range, symmetric so grey stays zero, whatever the exposure -- a metered exposure
+    is made for the picture, whose values are far larger than one band's. About 1 % of
+    the vertices clamp at the ends. 1 where every value is 0.
+    """
+    values = np.abs(np.asarray(radiance, dtype=np.float64) @ REC709)
+    top = float(np.percentile(values, SIGNED_PERCENTILE)) if values.size else 0.0
+    return top if top > 0 else 1.0
+
+
+def signed_stops(top: float) -> float:
+    """The stops at which :func:`~shvis.lighting.tonemap.diverging` maps ``+-top`` to its ends."""
+    return -float(np.log2(top))
+
+
 def display_colors(
     mesh: pv.PolyData, light: np.ndarray | ObjectLight, state: DisplayState
 ) -> np.ndarray:
     """8-bit sRGB (or gamma / response-encoded) colours (N, 3) of :func:`shade_display`.
 
     The ``ao`` mode shows AO directly as the display value; band and coefficient views
-    (signed) go through the diverging map at the state's exposure; every other mode
-    through the tonemap of ``state``.
+    (signed) go through the diverging map at their own scale (:func:`signed_scale_top`,
+    not the exposure); every other mode through the tonemap of ``state``.
     """
     radiance = shade_display(mesh, light, state)
     if state.parsed.kind == "ao":
         return to_uint8(radiance)
     if state.parsed.signed:
-        return to_uint8(diverging(radiance, state.exposure))
+        return to_uint8(diverging(radiance, signed_stops(signed_scale_top(radiance))))
     return to_uint8(tonemap(radiance, state.exposure, state.operator, state.gamma, state.response))

@@ -418,14 +418,15 @@ def test_quantity_views_get_a_legend_drawn_with_the_meshes_colours(window):
     bar = win.view.legend.actor
     assert bar is not None and bar.GetVisibility() and "band:1" in bar.GetTitle()
     table = bar.GetLookupTable()
-    assert table.GetRange() == pytest.approx((-2.0, 2.0))  # +-2^-EV
-    for value in (-2.0, -0.5, 0.0, 1.3):  # the bar's colour = the mesh's colour for a value
-        want = diverging(np.full((1, 3), value), -1.0)[0]
+    top = win.view.meshes[0].signed_top  # the mesh's own scale, not the exposure's
+    assert table.GetRange() == pytest.approx((-top, top))
+    for share in (-1.0, -0.25, 0.0, 0.65):  # the bar's colour = the mesh's colour for a value
+        want = diverging(np.full((1, 3), share), 0.0)[0]
         rgb = [0.0, 0.0, 0.0]
-        table.GetColor(value, rgb)
+        table.GetColor(share * top, rgb)
         np.testing.assert_allclose(rgb, want, atol=0.01)
     win.model.set_display(mode="ao")
-    assert win.view.legend.title == "AO"
+    assert win.view.legend.title.startswith("AO")
     assert win.view.legend.actor.GetLookupTable().GetRange() == pytest.approx((0.0, 1.0))
     win.model.set_display(mode="sh_ao")
     assert win.view.legend.actor is None  # a picture: no legend

@@ -33,7 +33,7 @@ def test_baked_blob_under_synthetic_sky(plotter, baked_blobs, verify_image_cache
 @pytest.mark.parametrize("mode", MODES)
 def test_display_mode(plotter, baked_blobs, verify_image_cache, mode):
     env = S.sun_sky().to_environment(128)
-    signed = mode.startswith(("band", "coeff"))  # diverging map: ends at +-2^-EV
+    signed = mode.startswith(("band", "coeff"))  # diverging map at its own scale
     ctrl = add_sh_mesh(plotter, baked_blobs[4], env.project(4), exposure=0.0 if signed else -4.0)
     ctrl.set_display(mode=mode.replace("_1", ":1").replace("_6", ":6") if signed else mode)
     set_view(plotter, baked_blobs[4], "+z")

@@ -404,34 +404,43 @@ def test_skybox_follows_the_environment_rotation(plotter):
     assert shot(plotter).astype(float).sum(axis=2).max() < img.max() * 0.8
 
 
-def test_signed_views_use_the_diverging_map_with_its_closed_form(plotter):
+def test_signed_views_use_the_diverging_map_at_their_own_scale(plotter):
     """Light = Y_{1,0} only (L = c Y_{1,0}, Y_{1,0} = 0.4886 z: the basis' polar axis is
-    +Z), unshadowed sphere, mode coeff:2.
+    +Z), unshadowed sphere, mode coeff:2: the view shows the basis function itself.
 
     Exitant radiance along normal n: rho (2 pi / 3) c Y_{1,0}(n) / pi -- positive for
-    n_z > 0, negative below, zero on the z = 0 circle. The map must show red (R > B)
-    above, blue (B > R) below, and its grey midpoint (0.865 in sRGB) at the equator,
-    where values come from numpy's closed form, not from shvis' shading code.
+    n_z > 0, negative below, zero on the z = 0 circle. Its scale is its own: the map's
+    ends stand for +-p99 of |value| over the vertices, whatever the exposure (c = 240
+    would saturate every vertex but a thin equator at a scale of +-2^-EV, EV 0). The map
+    must show red (R > B) above, blue (B > R) below, its grey midpoint (0.865 in sRGB) at
+    the equator, colour strength |value| / p99, and no more than a few per cent of the
+    picture at its ends -- values from numpy's closed form, not from shvis' shading code.
     """
     sphere = prepare_mesh(pv.Sphere(theta_resolution=48, phi_resolution=48), "sphere")
     baked = bake(sphere, 2, "unshadowed")
     light = np.zeros((9, 3))
-    light[2] = 2.4  # Y_{1,0} (index l(l+1)+m = 2), grey
+    light[2] = 240.0  # Y_{1,0} (index l(l+1)+m = 2), grey
     ctrl = add_sh_mesh(plotter, baked, light, mode="coeff:2", exposure=0.0)
-    colours = display_colors(baked, ctrl.local_light(), ctrl.state).astype(float)
     n_z = np.asarray(baked.point_data["Normals"])[:, 2]
     y10 = np.sqrt(3 / (4 * np.pi))  # Y_{1,0}(n) = y10 n_z; clamped cosine band 1: 2 pi / 3
-    value = (2 * np.pi / 3) * 2.4 * y10 * n_z / np.pi  # albedo 1 (the default)
-    assert 0.7 < value.max() < 1.0  # inside the map's range: no clamping
+    value = (2 * np.pi / 3) * 240.0 * y10 * n_z / np.pi  # albedo 1 (the default)
+    top_expected = np.percentile(np.abs(value), 99)
+    assert ctrl.signed_top == pytest.approx(top_expected, rel=1e-3)
+    colours = display_colors(baked, ctrl.local_light(), ctrl.state).astype(float)
     top, bottom, equator = n_z > 0.5, n_z < -0.5, np.abs(n_z) < 0.02
     assert (colours[top, 0] > colours[top, 2] + 20).all()
     assert (colours[bottom, 2] > colours[bottom, 0] + 20).all()
     np.testing.assert_allclose(colours[equator], 0.865 * 255, atol=4)
-    # the strength of the colour follows |value| (linear map, ends at +-1)
-    t = np.abs(value[top])
-    expected_red = 255 * (0.865 + (0.706 - 0.865) * t)
-    np.testing.assert_allclose(colours[top, 0], expected_red, atol=1.5)
+    t = np.minimum(np.abs(value[top]) / top_expected, 1.0)  # linear, ends at +-top
+    np.testing.assert_allclose(colours[top, 0], 255 * (0.865 + (0.706 - 0.865) * t), atol=1.5)
     set_view(plotter, baked, "+x")
     gpu = shot(plotter)
     cpu = cpu_shot(plotter, ctrl, ctrl.state)
     assert image_diff(gpu, cpu)[1] <= 1
+    ends = np.array([[0.706, 0.016, 0.150], [0.230, 0.299, 0.754]]) * 255
+    pixels = gpu.reshape(-1, 3).astype(float)
+    on_mesh = np.abs(pixels - pixels[0]).sum(axis=1) > 6  # the corner is background
+    at_ends = (np.abs(pixels[on_mesh, None, :] - ends[None]).max(axis=2) <= 3).any(axis=1)
+    assert on_mesh.mean() > 0.2 and at_ends.mean() < 0.03
+    ctrl.set_display(exposure=-6.0)  # the exposure is the picture's, not the band's
+    assert image_diff(shot(plotter), gpu)[1] <= 1

@@ -57,7 +57,7 @@ class AOPanel(PlotPanel):
             ao = np.asarray(baked.ao, float)
             ax.hist(ao, bins=40, range=(0, 1), color="tab:green")
             ax.set(
-                xlabel="AO",
+                xlabel="AO (0-1, no unit)",
                 ylabel="vertices",
                 title=f"{entry.name}: mean {ao.mean():.3f} ({baked.mode})",
             )

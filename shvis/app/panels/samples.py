@@ -102,6 +102,6 @@ class SamplesPanel(PlotPanel):
         ax = self.figure.add_subplot(122)
         phi = np.mod(np.arctan2(dirs[:, 1], dirs[:, 0]), 2 * np.pi)
         ax.scatter(phi, dirs[:, 2], s=2)
-        ax.set(xlabel="phi", ylabel="cos theta", xlim=(0, 2 * np.pi), ylim=(-1, 1))
+        ax.set(xlabel="phi (rad)", ylabel="cos theta", xlim=(0, 2 * np.pi), ylim=(-1, 1))
         self.stat.setText(f"N={len(dirs)}  chi2/dof={uniformity_chi2(dirs):.2f}")
         self.canvas.draw_idle()

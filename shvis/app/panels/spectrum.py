@@ -52,7 +52,11 @@ class SpectrumPanel(PlotPanel):
         colors = ["tab:blue" if b <= self.model.lmax else "lightgrey" for b in bands]
         ax.bar(bands, np.maximum(spec.per_band, 1e-12), color=colors)
         ax.set_yscale("log")
-        ax.set(xlabel="band l", ylabel="energy", title="energy per band (blue: shown)")
+        ax.set(
+            xlabel="band l",
+            ylabel="energy (map units$^2$ sr)",
+            title="energy per band (blue: shown)",
+        )
         choice = self.model.band_choice()
         errors = choice.errors.get(min(self.model.lmax, max(choice.errors)), (np.nan, np.nan))
         self.label.setText(spectrum_text(choice, self.model.lmax, errors))
