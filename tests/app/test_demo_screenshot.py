@@ -1,7 +1,7 @@
 """The demo's whole-window screenshot against its cached image (the main job's output).
 
-Regenerate after an intended change, from an empty folder (the speed-vs-accuracy panel
-lists ``bench/results`` of the working directory, which changes the dock sizes)::
+Regenerate after an intended change, from an empty folder (no settings or bakes of an
+earlier run)::
 
     cd $(mktemp -d) && xvfb-run -a -s "-screen 0 1920x1200x24" \
         shvis demo --screenshot $REPO/tests/app/image_cache/workbench.png
