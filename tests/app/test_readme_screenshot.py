@@ -2,10 +2,13 @@
 
 The demo scene under the built-in sun sky (written as an EXR and opened from the File
 menu's path), so the window picks the hybrid by itself: the sun as a shadowed light plus
-the residual SH. The picture goes to ``docs/images/workbench.png`` (the README's
-*Using the workbench*).
+the residual SH. The picture is checked where it is made; with
+``SHVIS_WRITE_README_PICTURE=1`` it also replaces ``docs/images/workbench.png`` (the
+README's *Using the workbench*), so that a plain test run leaves the checkout as it was.
 """
 
+import os
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -44,11 +47,12 @@ def test_the_readme_screenshot_shows_the_hybrid_and_its_shadow(window, qtbot, tm
         qtbot.waitUntil(lambda: (window.width(), window.height()) == SIZE, timeout=5000)
         window.reset_camera()
         window.update_status()  # the status bar of this scene, not the timer's last
-        window.save_screenshot(PICTURE)
+        window.save_screenshot(tmp_path / PICTURE.name)
     finally:
         window.resize(1200, 800)
-    assert PICTURE.stat().st_size < MAX_BYTES
-    picture = np.asarray(Image.open(PICTURE).convert("RGB"), float)
+    made = tmp_path / PICTURE.name
+    assert made.stat().st_size < MAX_BYTES
+    picture = np.asarray(Image.open(made).convert("RGB"), float)
     assert picture.shape[:2] == SIZE[::-1]
     view = window.plotter.interactor
     corner = view.mapTo(window, view.rect().topLeft())
@@ -60,3 +64,7 @@ def test_the_readme_screenshot_shows_the_hybrid_and_its_shadow(window, qtbot, tm
     ground = BakedMesh.from_polydata(baked).part_ids == 1
     lit = np.percentile(irradiance[ground], 90)
     assert np.mean(irradiance[ground] < 0.5 * lit) > 0.01
+    if os.environ.get("SHVIS_WRITE_README_PICTURE") == "1":
+        shutil.copyfile(made, PICTURE)
+    committed = Image.open(PICTURE)
+    assert committed.size == SIZE and PICTURE.stat().st_size < MAX_BYTES
