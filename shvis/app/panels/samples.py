@@ -24,7 +24,11 @@ def uniformity_chi2(dirs: np.ndarray, cells: int = 8) -> float:
 
 
 class SamplesPanel(PlotPanel):
-    """Pick a scheme and count; see the points and a uniformity statistic."""
+    """Pick a scheme and count; see the points and a uniformity statistic.
+
+    A newly selected (or re-baked) mesh sets the scheme and count to its bake's own, so
+    the panel first shows what the bake traced; the user may then pick others.
+    """
 
     title = "Sample distribution"
 
@@ -45,6 +49,7 @@ class SamplesPanel(PlotPanel):
         self.bake_label = QLabel()  # what the selected mesh's bake really traced
         self.bake_label.setWordWrap(True)  # a narrow column on a small screen
         self.layout().addWidget(self.bake_label)
+        self._followed: int | None = None  # the bake whose scheme and count are shown
         self.scheme.currentTextChanged.connect(lambda _: self.refresh())
         self.count.valueChanged.connect(lambda _: self.refresh())
         self.listen("selection", "meshes")
@@ -77,8 +82,30 @@ class SamplesPanel(PlotPanel):
             f"({settings.mode}, lmax {settings.lmax}, seed {settings.seed})"
         )
 
+    def follow_bake(self) -> None:
+        """Show the selected mesh's own scheme and count, once per bake (then the user's)."""
+        from shvis.bake.baked import BakedMesh
+
+        entry = self.model.selected_mesh()
+        settings = BakedMesh.from_polydata(entry.baked).settings if entry is not None else None
+        if settings is None or not settings.traced or settings.scheme not in SPHERE_SCHEMES:
+            return
+        bake_id = id(entry.baked)
+        if bake_id == self._followed:
+            return
+        self._followed = bake_id
+        for widget in (self.scheme, self.count):
+            widget.blockSignals(True)
+        try:
+            self.scheme.setCurrentText(settings.scheme)
+            self.count.setValue(min(max(settings.rays, self.count.minimum()), self.count.maximum()))
+        finally:
+            for widget in (self.scheme, self.count):
+                widget.blockSignals(False)
+
     def refresh(self) -> None:
-        """Redraw from the model."""
+        """Redraw from the model (the scheme and count following a newly selected bake)."""
+        self.follow_bake()
         self.bake_label.setText(self.bake_text())
         dirs, _ = sample_sphere(self.scheme.currentText(), self.count.value(), seed=0)
         self.figure.clear()
