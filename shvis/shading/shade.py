@@ -119,7 +119,8 @@ def neighbour_layers(rgba: np.ndarray, to_object: np.ndarray) -> tuple[Environme
     ``(rgb, alpha)``, each looked up bilinearly like the GPU's texture; ``to_object``:
     ``R_obj^T``. See :func:`shvis.shading.neighbours.neighbour_view`.
     """
-    rgba = np.asarray(rgba, dtype=np.float32)
+    # the neighbours' own shading may ring a little below zero (SH): no radiance is negative
+    rgba = np.maximum(np.asarray(rgba, dtype=np.float32), 0.0)
     rgb = Environment.from_array(rgba[..., :3], "latlong")
     alpha = Environment.from_array(np.repeat(rgba[..., 3:], 3, axis=-1), "latlong")
     return rgb.rotated(to_object), alpha.rotated(to_object)

@@ -108,3 +108,21 @@ def test_a_window_in_view_adds_what_lamberts_formula_says(target):
     back = RectLight([0, 1.0, 0], [0, 0, 0.3], [0.3, 0, 0], [10.0, 10.0, 10.0])  # faces up
     dark = local_environments([target], constant_sky(), LMAX, face_size=32, emitters=[back])
     assert irradiance(constant_sky() + dark[0], [[0, 1, 0]])[0] < np.pi  # its back: no light
+
+
+def test_neighbour_layers_clip_the_rings_below_zero_without_a_warning():
+    """What the neighbours' SH shading rings below zero is no radiance: clipped to 0, and no
+    "clamped negative pixels" warning for a map nobody loaded (the fuzz met one)."""
+    import warnings
+
+    import numpy as np
+
+    from shvis.shading.shade import neighbour_layers
+
+    rgba = np.full((8, 16, 4), 0.25, dtype=np.float32)
+    rgba[2, 3, :3] = -0.01  # a ring of the neighbour's SH
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        rgb, alpha = neighbour_layers(rgba, np.eye(3))
+    assert rgb.data.min() == 0.0 and rgb.data[2, 3].tolist() == [0.0, 0.0, 0.0]
+    assert np.allclose(alpha.data, 0.25)
