@@ -75,3 +75,26 @@ def gpu_matches_cpu(plotter, ctrl, mean_max=MEAN_GREY_LEVELS, worst_max=WORST_GR
     assert mean <= mean_max and worst <= worst_max, (mean, worst)
     ctrl.set_display(mode="sh_ao")
     return gpu
+
+
+#: Image regression against the cached PNGs (tests/render/image_cache), in pytest-pyvista's
+#: measure: ``pyvista.compare_images``, VTK's ``vtkImageDifference`` error with threshold 1 --
+#: about the sum over pixels of the channel differences above one grey level, over 3 x 255,
+#: so it grows with the picture (all are ``SIZE`` here). Its own defaults (fail at 500, warn
+#: at 200) passed a 10 % change of exposure (122-126 on the ``sh_ao`` scene) and of the tone
+#: curve (371), and had hidden 35-52 in cached pictures made before the complement
+#: estimator took the ray noise out of the bakes. The independent rendering sets the floor:
+#: the GPU and CPU-reference pictures of one state measure 0.0 (they differ by one level at
+#: most, which the measure ignores); tests/render/test_thresholds.py shows that and the
+#: 10 % changes failing. Fail at a third of the smallest change, warn at a tenth of it,
+#: leaving room for another Mesa's rasterisation of the same picture.
+REGRESSION_ERROR = 40.0
+REGRESSION_WARNING = 10.0
+
+
+@pytest.fixture
+def verify_image_cache(verify_image_cache):
+    """pytest-pyvista's cached-image check, with :data:`REGRESSION_ERROR` and its warning."""
+    verify_image_cache.error_value = REGRESSION_ERROR
+    verify_image_cache.warning_value = REGRESSION_WARNING
+    return verify_image_cache
