@@ -39,6 +39,25 @@ def test_cosine_hemisphere(scheme):
     np.testing.assert_allclose((w * dirs[:, 2]).sum(), 2 * np.pi / 3, rtol=0.02)
 
 
+@pytest.mark.parametrize("scheme", HEMISPHERE_SCHEMES)
+def test_cosine_hemisphere_polar_angle_and_azimuth_are_independent(scheme):
+    # the marginals above could come from one coordinate; the joint law of a cosine density
+    # with a uniform azimuth: P(theta < 45 deg and phi < pi) = sin^2(45 deg) / 2 = 1/4
+    dirs, _ = sample_cosine_hemisphere(scheme, 4096, seed=2)
+    phi = np.mod(np.arctan2(dirs[:, 1], dirs[:, 0]), 2 * np.pi)
+    both = np.mean((dirs[:, 2] > np.cos(np.pi / 4)) & (phi < np.pi))
+    assert both == pytest.approx(0.25, abs=4 * np.sqrt(0.25 * 0.75 / 4096))
+
+
+def test_a_seeded_hemisphere_is_reproducible_and_the_seed_matters():
+    a, _ = sample_cosine_hemisphere("uniform", 100, seed=5)
+    b, _ = sample_cosine_hemisphere("uniform", 100, seed=5)
+    c, _ = sample_cosine_hemisphere("fibonacci", 100, seed=6)
+    d, _ = sample_cosine_hemisphere("fibonacci", 100, seed=7)
+    np.testing.assert_array_equal(a, b)
+    assert np.abs(c - d).max() > 0.1
+
+
 def test_seed_reproducible_and_distinct():
     a, _ = sample_sphere("uniform", 100, seed=5)
     b, _ = sample_sphere("uniform", 100, seed=5)
@@ -110,5 +129,7 @@ def test_bad_counts(n):
 def test_unknown_scheme():
     with pytest.raises(ValueError, match="unknown sampling scheme"):
         sample_sphere("sobol", 10)
-    with pytest.raises(ValueError, match="unknown hemisphere scheme"):
+    with pytest.raises(
+        ValueError, match="unknown hemisphere scheme .*choose one of uniform, stratified, fib"
+    ):
         sample_cosine_hemisphere("gauss_legendre", 10)
