@@ -83,6 +83,48 @@ def test_stratified_returns_exactly_n_one_per_equal_area_cell(n):
     assert len(dirs) == n and np.isclose(w.sum(), 4 * np.pi)
 
 
+@pytest.mark.parametrize("scheme", ["uniform", "stratified", "fibonacci", "hammersley"])
+@pytest.mark.parametrize("seed", [None, 3])
+def test_unit_square_points_are_n_pairs_in_the_half_open_square(scheme, seed):
+    if scheme in ("uniform", "stratified") and seed is None:
+        seed = 4
+    uv = unit_square(scheme, 250, seed=seed)
+    assert uv.shape == (250, 2)
+    assert uv.min() >= 0.0 and uv.max() < 1.0
+
+
+def test_fibonacci_points_are_the_lattice_of_the_definition():
+    # ((i + 1/2) / n, frac(i / golden ratio)), golden ratio from its own definition
+    n = 89
+    golden = (1 + 5**0.5) / 2
+    i = np.arange(n)
+    np.testing.assert_allclose(unit_square("fibonacci", n)[:, 0], (i + 0.5) / n, atol=1e-15)
+    np.testing.assert_allclose(unit_square("fibonacci", n)[:, 1], (i / golden) % 1.0, atol=1e-12)
+
+
+def test_a_random_shift_makes_each_point_uniform_on_the_square():
+    # Cranley-Patterson: one uniform shift per coordinate; over seeds, the first Fibonacci
+    # point is uniform on the square, so u - v is not the same for every seed
+    first = np.array([unit_square("fibonacci", 64, seed=s)[0] for s in range(400)])
+    assert np.std(np.mod(first[:, 0] - first[:, 1], 1.0)) > 0.2
+    assert np.abs(first.mean(axis=0) - 0.5).max() < 0.06
+
+
+def test_stratified_jitter_is_uniform_and_independent_within_each_cell():
+    # each point uniform in its own cell: its relative position there is uniform in [0, 1)^2
+    n = 1000
+    uv = unit_square("stratified", n, seed=1)
+    k = round(np.sqrt(n))
+    counts = np.array([n // k + (r < n % k) for r in range(k)])
+    edges = np.concatenate([[0.0], np.cumsum(counts) / n])
+    row = np.searchsorted(edges, uv[:, 0], side="right") - 1
+    ru = (uv[:, 0] - edges[row]) / (counts[row] / n)
+    rv = uv[:, 1] * counts[row] % 1.0
+    sigma = np.sqrt(1 / 12 / n)
+    assert abs(ru.mean() - 0.5) < 5 * sigma and abs(rv.mean() - 0.5) < 5 * sigma
+    assert abs(np.mean((ru - 0.5) * (rv - 0.5))) < 5 * sigma / np.sqrt(12)
+
+
 def test_radical_inverse():
     np.testing.assert_allclose(
         radical_inverse_base2(np.arange(8)), [0, 0.5, 0.25, 0.75, 0.125, 0.625, 0.375, 0.875]
@@ -127,7 +169,9 @@ def test_bad_counts(n):
 
 
 def test_unknown_scheme():
-    with pytest.raises(ValueError, match="unknown sampling scheme"):
+    with pytest.raises(
+        ValueError, match="unknown sampling scheme .*choose one of uniform, stratified, fibonacci"
+    ):
         sample_sphere("sobol", 10)
     with pytest.raises(
         ValueError, match="unknown hemisphere scheme .*choose one of uniform, stratified, fib"
