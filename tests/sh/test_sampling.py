@@ -58,6 +58,33 @@ def test_a_seeded_hemisphere_is_reproducible_and_the_seed_matters():
     assert np.abs(c - d).max() > 0.1
 
 
+@pytest.mark.parametrize("scheme", SPHERE_SCHEMES)
+def test_sphere_azimuths_cover_the_circle_once(scheme):
+    # odd functions integrate to 0 over the sphere: int y = int x = 0 (a uniform estimate
+    # of n = 4096 has sigma 4 pi sqrt(1/3) / 64 = 0.11; allowed 4 sigma)
+    dirs, w = sample_sphere(scheme, 4096, seed=1)
+    np.testing.assert_allclose(w @ dirs[:, :2], 0.0, atol=0.45)
+
+
+@pytest.mark.parametrize("n", [1, 8, 9, 50, 400])
+def test_gauss_legendre_takes_the_smallest_rule_with_n_points(n):
+    # brute force: the product rule of band l has (l + 1) (2 l + 2) points
+    lmax = next(l for l in range(100) if (l + 1) * (2 * l + 2) >= n)
+    dirs, w = sample_sphere("gauss_legendre", n)
+    assert len(dirs) == len(w) == (lmax + 1) * (2 * lmax + 2)
+    assert len(gauss_legendre(lmax)[0]) == (lmax + 1) * (2 * lmax + 2)
+
+
+def test_a_seeded_gauss_legendre_rule_is_reproducible_and_turned():
+    for make in (
+        lambda s: gauss_legendre(4, seed=s),
+        lambda s: sample_sphere("gauss_legendre", 50, s),
+    ):
+        a, b, c = make(3)[0], make(3)[0], make(None)[0]
+        np.testing.assert_array_equal(a, b)
+        assert np.abs(a - c).max() > 0.1
+
+
 def test_seed_reproducible_and_distinct():
     a, _ = sample_sphere("uniform", 100, seed=5)
     b, _ = sample_sphere("uniform", 100, seed=5)
