@@ -85,6 +85,18 @@ def test_a_seeded_gauss_legendre_rule_is_reproducible_and_turned():
         assert np.abs(a - c).max() > 0.1
 
 
+def test_an_unseeded_gauss_legendre_rule_is_the_grid_of_the_definition():
+    # z at scipy's Legendre roots, phi at (j + 1/2) 2 pi / (2 lmax + 2), not turned
+    from scipy.special import roots_legendre
+
+    lmax = 3
+    dirs, _ = gauss_legendre(lmax)
+    z = np.repeat(roots_legendre(lmax + 1)[0], 2 * lmax + 2)
+    phi = np.tile(2 * np.pi * (np.arange(2 * lmax + 2) + 0.5) / (2 * lmax + 2), lmax + 1)
+    np.testing.assert_allclose(dirs[:, 2], z, atol=1e-14)
+    np.testing.assert_allclose(np.mod(np.arctan2(dirs[:, 1], dirs[:, 0]), 2 * np.pi), phi)
+
+
 def test_seed_reproducible_and_distinct():
     a, _ = sample_sphere("uniform", 100, seed=5)
     b, _ = sample_sphere("uniform", 100, seed=5)
