@@ -39,6 +39,64 @@ def test_cosine_hemisphere(scheme):
     np.testing.assert_allclose((w * dirs[:, 2]).sum(), 2 * np.pi / 3, rtol=0.02)
 
 
+@pytest.mark.parametrize("scheme", HEMISPHERE_SCHEMES)
+def test_cosine_hemisphere_polar_angle_and_azimuth_are_independent(scheme):
+    # the marginals above could come from one coordinate; the joint law of a cosine density
+    # with a uniform azimuth: P(theta < 45 deg and phi < pi) = sin^2(45 deg) / 2 = 1/4
+    dirs, _ = sample_cosine_hemisphere(scheme, 4096, seed=2)
+    phi = np.mod(np.arctan2(dirs[:, 1], dirs[:, 0]), 2 * np.pi)
+    both = np.mean((dirs[:, 2] > np.cos(np.pi / 4)) & (phi < np.pi))
+    assert both == pytest.approx(0.25, abs=4 * np.sqrt(0.25 * 0.75 / 4096))
+
+
+def test_a_seeded_hemisphere_is_reproducible_and_the_seed_matters():
+    a, _ = sample_cosine_hemisphere("uniform", 100, seed=5)
+    b, _ = sample_cosine_hemisphere("uniform", 100, seed=5)
+    c, _ = sample_cosine_hemisphere("fibonacci", 100, seed=6)
+    d, _ = sample_cosine_hemisphere("fibonacci", 100, seed=7)
+    np.testing.assert_array_equal(a, b)
+    assert np.abs(c - d).max() > 0.1
+
+
+@pytest.mark.parametrize("scheme", SPHERE_SCHEMES)
+def test_sphere_azimuths_cover_the_circle_once(scheme):
+    # odd functions integrate to 0 over the sphere: int y = int x = 0 (a uniform estimate
+    # of n = 4096 has sigma 4 pi sqrt(1/3) / 64 = 0.11; allowed 4 sigma)
+    dirs, w = sample_sphere(scheme, 4096, seed=1)
+    np.testing.assert_allclose(w @ dirs[:, :2], 0.0, atol=0.45)
+
+
+@pytest.mark.parametrize("n", [1, 8, 9, 50, 400])
+def test_gauss_legendre_takes_the_smallest_rule_with_n_points(n):
+    # brute force: the product rule of band l has (l + 1) (2 l + 2) points
+    lmax = next(l for l in range(100) if (l + 1) * (2 * l + 2) >= n)
+    dirs, w = sample_sphere("gauss_legendre", n)
+    assert len(dirs) == len(w) == (lmax + 1) * (2 * lmax + 2)
+    assert len(gauss_legendre(lmax)[0]) == (lmax + 1) * (2 * lmax + 2)
+
+
+def test_a_seeded_gauss_legendre_rule_is_reproducible_and_turned():
+    for make in (
+        lambda s: gauss_legendre(4, seed=s),
+        lambda s: sample_sphere("gauss_legendre", 50, s),
+    ):
+        a, b, c = make(3)[0], make(3)[0], make(None)[0]
+        np.testing.assert_array_equal(a, b)
+        assert np.abs(a - c).max() > 0.1
+
+
+def test_an_unseeded_gauss_legendre_rule_is_the_grid_of_the_definition():
+    # z at scipy's Legendre roots, phi at (j + 1/2) 2 pi / (2 lmax + 2), not turned
+    from scipy.special import roots_legendre
+
+    lmax = 3
+    dirs, _ = gauss_legendre(lmax)
+    z = np.repeat(roots_legendre(lmax + 1)[0], 2 * lmax + 2)
+    phi = np.tile(2 * np.pi * (np.arange(2 * lmax + 2) + 0.5) / (2 * lmax + 2), lmax + 1)
+    np.testing.assert_allclose(dirs[:, 2], z, atol=1e-14)
+    np.testing.assert_allclose(np.mod(np.arctan2(dirs[:, 1], dirs[:, 0]), 2 * np.pi), phi)
+
+
 def test_seed_reproducible_and_distinct():
     a, _ = sample_sphere("uniform", 100, seed=5)
     b, _ = sample_sphere("uniform", 100, seed=5)
@@ -62,6 +120,48 @@ def test_stratified_returns_exactly_n_one_per_equal_area_cell(n):
     assert len(cells) == n  # no cell twice, so every cell once
     dirs, w = sample_sphere("stratified", n, seed=0)
     assert len(dirs) == n and np.isclose(w.sum(), 4 * np.pi)
+
+
+@pytest.mark.parametrize("scheme", ["uniform", "stratified", "fibonacci", "hammersley"])
+@pytest.mark.parametrize("seed", [None, 3])
+def test_unit_square_points_are_n_pairs_in_the_half_open_square(scheme, seed):
+    if scheme in ("uniform", "stratified") and seed is None:
+        seed = 4
+    uv = unit_square(scheme, 250, seed=seed)
+    assert uv.shape == (250, 2)
+    assert uv.min() >= 0.0 and uv.max() < 1.0
+
+
+def test_fibonacci_points_are_the_lattice_of_the_definition():
+    # ((i + 1/2) / n, frac(i / golden ratio)), golden ratio from its own definition
+    n = 89
+    golden = (1 + 5**0.5) / 2
+    i = np.arange(n)
+    np.testing.assert_allclose(unit_square("fibonacci", n)[:, 0], (i + 0.5) / n, atol=1e-15)
+    np.testing.assert_allclose(unit_square("fibonacci", n)[:, 1], (i / golden) % 1.0, atol=1e-12)
+
+
+def test_a_random_shift_makes_each_point_uniform_on_the_square():
+    # Cranley-Patterson: one uniform shift per coordinate; over seeds, the first Fibonacci
+    # point is uniform on the square, so u - v is not the same for every seed
+    first = np.array([unit_square("fibonacci", 64, seed=s)[0] for s in range(400)])
+    assert np.std(np.mod(first[:, 0] - first[:, 1], 1.0)) > 0.2
+    assert np.abs(first.mean(axis=0) - 0.5).max() < 0.06
+
+
+def test_stratified_jitter_is_uniform_and_independent_within_each_cell():
+    # each point uniform in its own cell: its relative position there is uniform in [0, 1)^2
+    n = 1000
+    uv = unit_square("stratified", n, seed=1)
+    k = round(np.sqrt(n))
+    counts = np.array([n // k + (r < n % k) for r in range(k)])
+    edges = np.concatenate([[0.0], np.cumsum(counts) / n])
+    row = np.searchsorted(edges, uv[:, 0], side="right") - 1
+    ru = (uv[:, 0] - edges[row]) / (counts[row] / n)
+    rv = uv[:, 1] * counts[row] % 1.0
+    sigma = np.sqrt(1 / 12 / n)
+    assert abs(ru.mean() - 0.5) < 5 * sigma and abs(rv.mean() - 0.5) < 5 * sigma
+    assert abs(np.mean((ru - 0.5) * (rv - 0.5))) < 5 * sigma / np.sqrt(12)
 
 
 def test_radical_inverse():
@@ -108,7 +208,11 @@ def test_bad_counts(n):
 
 
 def test_unknown_scheme():
-    with pytest.raises(ValueError, match="unknown sampling scheme"):
+    with pytest.raises(
+        ValueError, match="unknown sampling scheme .*choose one of uniform, stratified, fibonacci"
+    ):
         sample_sphere("sobol", 10)
-    with pytest.raises(ValueError, match="unknown hemisphere scheme"):
+    with pytest.raises(
+        ValueError, match="unknown hemisphere scheme .*choose one of uniform, stratified, fib"
+    ):
         sample_cosine_hemisphere("gauss_legendre", 10)
