@@ -351,16 +351,19 @@ def extract_lights(
         rows, cols = boxes[label]
         rows = slice(max(rows.start - RING_TEXELS, 0), min(rows.stop + RING_TEXELS, h))
         cols = slice(max(cols.start - RING_TEXELS, 0), min(cols.stop + RING_TEXELS, w))
-        inside = np.zeros_like(bright)
-        inside[rows, cols] = labels[rows, cols] == label
-        ring = np.zeros_like(bright)
-        ring[rows, cols] = ndimage.binary_dilation(inside[rows, cols], iterations=RING_TEXELS)
-        ring &= ~bright
-        fill = np.median(image[ring], axis=0) if ring.any() else np.zeros(3)
-        for part in _core_and_glow(inside, np.maximum(image - fill, 0.0) @ REC709, omega):
-            excess = np.maximum(image[part] - fill, 0.0)
-            part_flux = float((excess @ REC709) @ omega[part])
+        # everything of one component within its box and ring (row-major like the whole
+        # map: the same texels in the same order, so the same sums)
+        window, window_omega = image[rows, cols], omega[rows, cols]
+        inside = labels[rows, cols] == label
+        ring = ndimage.binary_dilation(inside, iterations=RING_TEXELS) & ~bright[rows, cols]
+        fill = np.median(window[ring], axis=0) if ring.any() else np.zeros(3)
+        excess_luminance = np.maximum(window - fill, 0.0) @ REC709
+        for part_in_window in _core_and_glow(inside, excess_luminance, window_omega):
+            excess = np.maximum(window[part_in_window] - fill, 0.0)
+            part_flux = float((excess @ REC709) @ window_omega[part_in_window])
             if part_flux > MIN_FLUX_SHARE * total_flux:
+                part = np.zeros_like(bright)
+                part[rows, cols] = part_in_window
                 found.append((part_flux, part, fill))
     found.sort(key=lambda item: -item[0])
     if len(found) > max_lights > 0:  # the last light holds every region left over

@@ -263,49 +263,14 @@ def test_the_plan_weighs_every_light_count_and_predicts_what_the_display_shows(s
         assert measured == pytest.approx(evaluation.mean_error, rel=1e-6, abs=1e-9), k
 
 
-def test_the_same_scene_gets_the_same_plan_under_load_and_a_looser_tol_never_costs_more():
-    """Costs are counted, not timed: five ``shvis plan demo --tol 2% --json`` runs beside two
-    processes spinning on the cores return the same model; over tol 0.5-10 % the chosen
-    cost never rises as tol loosens (on the same evaluations)."""
+def plans_under_load(command: list[str], runs: int = 5) -> list[dict]:
+    """The ``chosen`` models of ``runs`` copies of ``command`` run at once beside a spinning
+    process: ``runs + 1`` processes on the cores, each plan's machine a busy one."""
     import json
     import os
 
     burn = "import time\nt = time.time()\nwhile time.time() - t < 600: pass"
-    burners = [subprocess.Popen([sys.executable, "-c", burn]) for _ in range(2)]
-    try:
-        runs = []
-        for _ in range(5):
-            res = subprocess.run(
-                [sys.executable, "-m", "shvis.cli", "plan", "demo", "--tol", "2%", "--json"],
-                capture_output=True,
-                text=True,
-                timeout=600,
-                env={**os.environ, "OPENBLAS_NUM_THREADS": "2"},
-            )
-            assert res.returncode in (0, 1), res.stderr
-            runs.append(json.loads(res.stdout)["chosen"])
-    finally:
-        for b in burners:
-            b.kill()
-    assert all(r == runs[0] for r in runs), runs
-
-
-def test_a_scanned_mesh_under_a_real_map_gets_the_same_plan_under_load():
-    """The Stanford bunny (a real scan, open at the bottom) under Blender's interior map (a
-    real HDR photograph): five ``shvis plan`` runs at once beside two spinning processes
-    (seven on the cores) choose the same model at the same counted cost."""
-    import json
-    import os
-
-    from shvis.bench.maps import public_maps
-    from shvis.bench.meshes import public_mesh
-
-    mesh = public_mesh("stanford-bunny")
-    (env,) = [p for p in public_maps() if p.name == "blender-interior.exr"]
-    burn = "import time\nt = time.time()\nwhile time.time() - t < 600: pass"
-    burners = [subprocess.Popen([sys.executable, "-c", burn]) for _ in range(2)]
-    command = [sys.executable, "-m", "shvis.cli", "plan", str(mesh), "--env", str(env),
-               "--tol", "2%", "--json"]  # fmt: skip
+    burner = subprocess.Popen([sys.executable, "-c", burn])
     try:
         plans = [
             subprocess.Popen(
@@ -315,15 +280,48 @@ def test_a_scanned_mesh_under_a_real_map_gets_the_same_plan_under_load():
                 text=True,
                 env={**os.environ, "OPENBLAS_NUM_THREADS": "2"},
             )  # fmt: skip
-            for _ in range(5)
+            for _ in range(runs)
         ]
         outputs = [p.communicate(timeout=900) for p in plans]
     finally:
-        for b in burners:
-            b.kill()
+        burner.kill()
     for p, (_, err) in zip(plans, outputs, strict=True):
         assert p.returncode in (0, 1), err
-    chosen = [json.loads(out)["chosen"] for out, _ in outputs]
+    return [json.loads(out)["chosen"] for out, _ in outputs]
+
+
+def test_the_same_scene_gets_the_same_plan_under_load():
+    """Costs are counted, not timed: five ``shvis plan demo --tol 2% --json`` runs at once
+    beside a spinning process return the same model."""
+    chosen = plans_under_load(
+        [sys.executable, "-m", "shvis.cli", "plan", "demo", "--tol", "2%", "--json"]
+    )
+    assert all(c == chosen[0] for c in chosen), chosen
+
+
+def test_a_scanned_mesh_under_a_real_map_gets_the_same_plan_under_load():
+    """The Stanford bunny (a real scan, open at the bottom) under Blender's interior map (a
+    real HDR photograph): five ``shvis plan`` runs at once beside a spinning process choose
+    the same model at the same counted cost."""
+    from shvis.bench.maps import public_maps
+    from shvis.bench.meshes import public_mesh
+
+    mesh = public_mesh("stanford-bunny")
+    (env,) = [p for p in public_maps() if p.name == "blender-interior.exr"]
+    chosen = plans_under_load(
+        [
+            sys.executable,
+            "-m",
+            "shvis.cli",
+            "plan",
+            str(mesh),
+            "--env",
+            str(env),
+            "--tol",
+            "2%",
+            "--json",
+        ]  # fmt: skip
+    )
     assert all(c == chosen[0] for c in chosen), chosen
 
 
