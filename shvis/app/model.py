@@ -371,24 +371,12 @@ class SceneModel:
         (:func:`~shvis.lighting.dominant.default_lights`; :attr:`lights_note` says what
         was found) and a map without one gets pure SH.
         """
-        old = (
-            self.environment,
-            self._light_cache,
-            self._choice,
-            self.display,
-            self.max_lights,
-            self.lights_note,
-        )
+        fields = ("environment", "_light_cache", "_choice", "display", "max_lights", "lights_note")
+        old = tuple(getattr(self, name) for name in fields)
 
         def undo() -> None:
-            (
-                self.environment,
-                self._light_cache,
-                self._choice,
-                self.display,
-                self.max_lights,
-                self.lights_note,
-            ) = old
+            for name, value in zip(fields, old, strict=True):
+                setattr(self, name, value)
 
         self.environment = env
         self._light_cache = {}
